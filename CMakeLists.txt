@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.22)
+project(facetrack VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FACETRACK_BUILD_TESTS "Build the tests" ON)
+option(FACETRACK_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings apply to our own code only; generated IDL code is compiled without them.
+set(FACETRACK_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+include(cmake/FacetrackIdl.cmake)
+
+add_subdirectory(idl)
+add_subdirectory(components)
+add_subdirectory(apps)
+
+if(FACETRACK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FACETRACK_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

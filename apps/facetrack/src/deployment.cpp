@@ -1,0 +1,180 @@
+#include "facetrack/app/deployment.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "facetrack/runtime/config_reader.h"
+#include "facetrack/runtime/topics.h"
+
+namespace facetrack::app {
+
+using config::ConfigNode;
+using config::positive;
+using config::non_negative;
+using config::in_range;
+
+const std::vector<std::string>& component_names() {
+  static const std::vector<std::string> names{"camera_face_detector", "tracking_controller",
+                                              "quantizer_robust_law", "base_tilt_driver"};
+  return names;
+}
+
+namespace {
+
+Eigen::Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+camera_face_detector::CameraModel load_camera_model(ConfigNode n) {
+  camera_face_detector::CameraModel c;
+  c.width = static_cast<int>(n.integer("width", c.width, positive()));
+  c.height = static_cast<int>(n.integer("height", c.height, positive()));
+  c.intrinsics.fx = n.number("fx", c.intrinsics.fx, positive());
+  c.intrinsics.fy = n.number("fy", c.intrinsics.fy, positive());
+  c.cx = n.number("cx", c.width / 2.0, in_range(0.0, c.width));
+  c.cy = n.number("cy", c.height / 2.0, in_range(0.0, c.height));
+  c.intrinsics.face_width = n.number("face_width", c.intrinsics.face_width, positive());
+  return c;
+}
+
+struct Geometry {
+  model::RobotGeometry robot;
+  double wheel_base = 0.40;
+};
+
+Geometry load_geometry(ConfigNode n) {
+  Geometry g;
+  g.wheel_base = n.number("wheel_base", g.wheel_base, positive());
+  g.robot.tilt_axis_height = n.number("tilt_axis_height", g.robot.tilt_axis_height, non_negative());
+  g.robot.camera_offset = n.number("camera_offset", g.robot.camera_offset, in_range(-1.0, 1.0));
+  return g;
+}
+
+camera_face_detector::CameraConfig load_camera(ConfigNode n,
+                                               const camera_face_detector::CameraModel& model,
+                                               const Geometry& g) {
+  camera_face_detector::CameraConfig c;
+  c.camera = model;
+  c.geometry = g.robot;
+  c.source = n.choice("source", c.source, {"sim"});
+  c.rate = n.number("rate", c.rate, in_range(1.0, 1000.0));
+  c.pixel_noise = n.number("pixel_noise", c.pixel_noise, non_negative());
+  c.seed = static_cast<std::uint64_t>(n.integer("seed", 1, non_negative()));
+  ConfigNode p = n.child("person");
+  const std::string motion = p.choice("motion", "static", {"static", "circle"});
+  c.person.motion = motion == "circle" ? camera_face_detector::PersonMotion::Circle
+                                       : camera_face_detector::PersonMotion::Static;
+  c.person.start = vec(p.vector3("start", arr(c.person.start)));
+  c.person.speed = p.number("speed", c.person.speed, non_negative());
+  c.person.turn_per_step = p.number("turn_per_step", c.person.turn_per_step, in_range(-M_PI, M_PI));
+  c.person.step_period = p.number("step_period", c.person.step_period, positive());
+  return c;
+}
+
+tracking_controller::TrackingControllerConfig load_controller(
+    ConfigNode n, const camera_face_detector::CameraModel& model, const Geometry& g) {
+  tracking_controller::TrackingControllerConfig c;
+  c.model.intrinsics = model.intrinsics;
+  c.model.camera_offset = g.robot.camera_offset;
+  c.desired = vec(n.vector3("desired", arr(c.desired)));
+  if (!(c.desired.z() > 0.0)) n.fail("desired", "the desired face width d_x (third value) must be > 0");
+  c.rho = vec(n.vector3("rho", arr(c.rho), positive()));
+  c.beta = vec(n.vector3("beta", arr(c.beta), positive()));
+  const std::string vs = n.choice("velocity_source", "zero", {"zero", "truth"});
+  c.velocity_source = vs == "truth" ? tracking_controller::VelocitySource::Truth
+                                    : tracking_controller::VelocitySource::Zero;
+  c.si_threshold = n.number("si_threshold", c.si_threshold, non_negative());
+  ConfigNode l = n.child("limits");
+  c.limits.v_max = l.number("v_max", c.limits.v_max, positive());
+  c.limits.w_max = l.number("w_max", c.limits.w_max, positive());
+  c.limits.w_t_max = l.number("w_t_max", c.limits.w_t_max, positive());
+  return c;
+}
+
+quantizer_robust_law::QuantizerConfig load_quantizer(ConfigNode n, const Geometry& g) {
+  quantizer_robust_law::QuantizerConfig c;
+  c.wheel_base = g.wheel_base;
+  const std::string mode = n.choice("mode", "round", {"none", "round"});
+  c.mode = mode == "none" ? quantizer_robust_law::QuantizationMode::None
+                          : quantizer_robust_law::QuantizationMode::Round;
+  c.wheel_step = n.number("wheel_step", c.wheel_step, positive());
+  c.tilt_step = n.number("tilt_step", c.tilt_step, positive());
+  c.wheel_speed_max = n.number("wheel_speed_max", c.wheel_speed_max, positive());
+  c.tilt_rate_max = n.number("tilt_rate_max", c.tilt_rate_max, positive());
+  if (c.wheel_step > c.wheel_speed_max) n.fail("wheel_step", "must not exceed wheel_speed_max");
+  if (c.tilt_step > c.tilt_rate_max) n.fail("tilt_step", "must not exceed tilt_rate_max");
+  return c;
+}
+
+base_tilt_driver::DriverConfig load_driver(ConfigNode n, const Geometry& g) {
+  base_tilt_driver::DriverConfig c;
+  c.wheel_base = g.wheel_base;
+  c.backend = n.choice("backend", c.backend, {"sim"});
+  c.rate = n.number("rate", c.rate, in_range(1.0, 1000.0));
+  c.command_timeout = n.number("command_timeout", c.command_timeout, positive());
+  ConfigNode s = n.child("sim");
+  const auto pose = s.vector3("pose", {0.0, 0.0, 0.0});
+  c.initial_pose.z = pose[0];
+  c.initial_pose.x = pose[1];
+  c.initial_pose.theta = pose[2];
+  c.initial_pose.phi = s.number("tilt", 0.0, in_range(-M_PI / 2, M_PI / 2));
+  return c;
+}
+
+}  // namespace
+
+Deployment load_deployment(const std::string& file, const std::vector<std::string>& overrides) {
+  ConfigNode root = ConfigNode::load(file, overrides);
+  Deployment d;
+  d.file = file;
+  d.overrides = overrides;
+  d.robot = root.required_string("robot");
+  if (!runtime::valid_robot_name(d.robot))
+    root.fail("robot", "must be 1 to 32 letters, digits or '_', got '" + d.robot + "'");
+  // Fast DDS maps a domain to UDP ports 7400 + 250 * domain: above 232 they pass 65535.
+  d.domain = static_cast<int>(root.required_integer("domain", in_range(0, 232)));
+
+  ConfigNode dds = root.child("dds", true);
+  const std::string profile = dds.required_string("profile");
+  const std::filesystem::path base = std::filesystem::path(file).parent_path();
+  std::filesystem::path profile_path = std::filesystem::path(profile).is_absolute()
+                                           ? std::filesystem::path(profile)
+                                           : base / profile;
+  if (!std::filesystem::is_regular_file(profile_path))
+    dds.fail("profile", "file not found: " + profile_path.string());
+  d.profile_file = std::filesystem::absolute(profile_path).lexically_normal().string();
+  d.profile_name = dds.string("participant_profile", d.profile_name);
+
+  const std::string clock = root.choice("clock", "realtime", {"lockstep", "realtime"});
+  d.clock = clock == "lockstep" ? runtime::ClockMode::Lockstep : runtime::ClockMode::Realtime;
+  d.duration = root.number("duration", d.duration, positive());
+  d.run_root = root.string("run_root", d.run_root);
+  d.stall_timeout = root.number("stall_timeout", d.stall_timeout, positive());
+
+  const camera_face_detector::CameraModel cam = load_camera_model(root.child("camera"));
+  const Geometry geo = load_geometry(root.child("geometry"));
+
+  ConfigNode comps = root.child("components", true);
+  d.camera = load_camera(comps.child("camera_face_detector", true), cam, geo);
+  d.controller = load_controller(comps.child("tracking_controller", true), cam, geo);
+  d.quantizer = load_quantizer(comps.child("quantizer_robust_law", true), geo);
+  d.driver = load_driver(comps.child("base_tilt_driver", true), geo);
+  root.finish();
+  return d;
+}
+
+runtime::RunContext Deployment::context(const std::string& run_dir) const {
+  runtime::RunContext ctx;
+  ctx.dds.domain = domain;
+  ctx.dds.profile_file = profile_file;
+  ctx.dds.profile_name = profile_name;
+  ctx.dds.robot = robot;
+  ctx.dds.lockstep = clock == runtime::ClockMode::Lockstep;
+  ctx.run_dir = run_dir;
+  ctx.clock = clock;
+  ctx.period_ns = static_cast<std::int64_t>(std::llround(1e9 / camera.rate));
+  ctx.frames = static_cast<std::uint32_t>(std::llround(duration * camera.rate));
+  ctx.stall_timeout = stall_timeout;
+  return ctx;
+}
+
+}  // namespace facetrack::app

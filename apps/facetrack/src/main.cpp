@@ -1,0 +1,178 @@
+// facetrack: the face-tracking robot program.
+//   facetrack run CONFIG [--only NAME]   all components in one process, or one of them
+//   facetrack launch CONFIG              one process per component
+// Exit codes: 0 done, 1 a component failed, 2 bad command line or config.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "facetrack/app/deployment.h"
+#include "facetrack/app/runner.h"
+#include "facetrack/runtime/config_reader.h"
+
+namespace {
+
+using facetrack::app::Deployment;
+
+const char* kUsage =
+    "usage: facetrack <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  run CONFIG       run the components of CONFIG (all in this process, or --only one)\n"
+    "  launch CONFIG    run each component of CONFIG in its own process\n"
+    "  help             show this text\n"
+    "\n"
+    "Run 'facetrack <command> --help' for a command's options.\n";
+
+const char* kRunUsage =
+    "usage: facetrack run CONFIG [--only NAME] [--run-dir DIR] [--set KEY=VALUE]...\n"
+    "\n"
+    "Runs every component of the deployment CONFIG in this process (composed mode), or only the\n"
+    "component NAME (multi-process mode: start the others elsewhere with the same CONFIG).\n"
+    "\n"
+    "options:\n"
+    "  --only NAME         camera_face_detector, tracking_controller, quantizer_robust_law or\n"
+    "                      base_tilt_driver\n"
+    "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
+    "  --set KEY=VALUE     override a config value, e.g. --set domain=7 or\n"
+    "                      --set components.quantizer_robust_law.mode=none (VALUE is YAML)\n"
+    "  -h, --help          show this text\n";
+
+const char* kLaunchUsage =
+    "usage: facetrack launch CONFIG [--run-dir DIR] [--set KEY=VALUE]...\n"
+    "\n"
+    "Starts one process per component ('facetrack run CONFIG --only NAME'), prefixes each output\n"
+    "line with the component's name, stops them all on SIGINT or SIGTERM, and exits non-zero if\n"
+    "one of them fails.\n"
+    "\n"
+    "options:\n"
+    "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
+    "  --set KEY=VALUE     override a config value (VALUE is YAML)\n"
+    "  -h, --help          show this text\n";
+
+struct UsageError {
+  std::string message;
+};
+
+struct Args {
+  std::string command;
+  std::string config;
+  std::optional<std::string> only;
+  std::string run_dir;
+  std::vector<std::string> overrides;
+  bool help = false;
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  if (argc < 2) throw UsageError{"missing command (see facetrack --help)"};
+  a.command = argv[1];
+  if (a.command == "-h" || a.command == "--help" || a.command == "help") {
+    a.command = "help";
+    return a;
+  }
+  if (a.command != "run" && a.command != "launch")
+    throw UsageError{"unknown command '" + a.command + "' (see facetrack --help)"};
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&](const char* opt) {
+      if (i + 1 >= argc) throw UsageError{std::string(opt) + " needs a value"};
+      return std::string(argv[++i]);
+    };
+    if (arg == "-h" || arg == "--help") {
+      a.help = true;
+    } else if (arg == "--only" && a.command == "run") {
+      a.only = value("--only");
+      bool known = false;
+      for (const auto& n : facetrack::app::component_names()) known = known || n == *a.only;
+      if (!known)
+        throw UsageError{"--only: unknown component '" + *a.only +
+                         "' (camera_face_detector, tracking_controller, quantizer_robust_law, "
+                         "base_tilt_driver)"};
+    } else if (arg == "--run-dir") {
+      a.run_dir = value("--run-dir");
+    } else if (arg == "--set") {
+      a.overrides.push_back(value("--set"));
+    } else if (!arg.empty() && arg[0] == '-') {
+      throw UsageError{"unknown option '" + arg + "' (see facetrack " + a.command + " --help)"};
+    } else if (a.config.empty()) {
+      a.config = arg;
+    } else {
+      throw UsageError{"unexpected argument '" + arg + "' (see facetrack " + a.command + " --help)"};
+    }
+  }
+  if (!a.help && a.config.empty())
+    throw UsageError{"missing CONFIG (see facetrack " + a.command + " --help)"};
+  return a;
+}
+
+std::string self_exe(const char* argv0) {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return argv0;
+  buf[n] = '\0';
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  try {
+    args = parse(argc, argv);
+  } catch (const UsageError& e) {
+    std::cerr << "facetrack: " << e.message << "\n";
+    return 2;
+  }
+  if (args.command == "help") {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (args.help) {
+    std::cout << (args.command == "run" ? kRunUsage : kLaunchUsage);
+    return 0;
+  }
+
+  Deployment d;
+  try {
+    d = facetrack::app::load_deployment(args.config, args.overrides);
+  } catch (const facetrack::config::ConfigError& e) {
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+    const bool top = !args.only.has_value();
+    const std::string run_dir = facetrack::app::make_run_dir(d, args.run_dir);
+    if (top) std::cout << "run folder: " << run_dir << "\n" << std::flush;
+    const auto start = std::chrono::steady_clock::now();
+    int code = 0;
+    std::string mode;
+    if (args.command == "launch") {
+      code = facetrack::app::launch(d, run_dir, self_exe(argv[0]));
+      mode = "launch";
+    } else {
+      code = facetrack::app::run_components(d, run_dir, args.only);
+      mode = "composed";
+    }
+    if (top) {
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const auto s = facetrack::app::write_summary(d, run_dir, mode, wall);
+      std::printf("summary: %s, %llu frames, %.2f s simulated in %.2f s wall; final |x_e| %.4f "
+                  "|y_e| %.4f |d_e| %.4f px; min SI %.1f px; final mode %s\n",
+                  mode.c_str(), static_cast<unsigned long long>(s.frames), s.sim_time, s.wall_time,
+                  s.x_e, s.y_e, s.d_e, s.min_si, s.final_mode.c_str());
+      std::printf("summary file: %s/summary.json\n", run_dir.c_str());
+    }
+    return code;
+  } catch (const std::exception& e) {
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,312 @@
+#include "facetrack/app/runner.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/signalfd.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "facetrack/base_tilt_driver/node.h"
+#include "facetrack/camera_face_detector/node.h"
+#include "facetrack/quantizer_robust_law/node.h"
+#include "facetrack/tracking_controller/node.h"
+
+namespace facetrack::app {
+namespace {
+
+sigset_t stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  return set;
+}
+
+std::unique_ptr<runtime::Component> make_component(const std::string& name, const Deployment& d,
+                                                   const runtime::RunContext& ctx) {
+  if (name == "camera_face_detector")
+    return std::make_unique<camera_face_detector::CameraFaceDetectorNode>(ctx, d.camera);
+  if (name == "tracking_controller")
+    return std::make_unique<tracking_controller::TrackingControllerNode>(ctx, d.controller);
+  if (name == "quantizer_robust_law")
+    return std::make_unique<quantizer_robust_law::QuantizerNode>(ctx, d.quantizer);
+  if (name == "base_tilt_driver")
+    return std::make_unique<base_tilt_driver::BaseTiltDriverNode>(ctx, d.driver);
+  throw std::invalid_argument("unknown component '" + name + "'");
+}
+
+std::string mode_text(int mode) {
+  static const char* names[] = {"STARTING", "TRACKING",  "PID_FALLBACK",  "HOLD",    "SEARCH",
+                                "STOPPED",  "NO_FACE",   "INVALID_INPUT", "SINGULAR"};
+  if (mode >= 0 && mode < static_cast<int>(sizeof(names) / sizeof(names[0]))) return names[mode];
+  return "UNKNOWN";
+}
+
+}  // namespace
+
+std::string make_run_dir(const Deployment& d, const std::string& explicit_dir) {
+  std::filesystem::path dir;
+  if (!explicit_dir.empty()) {
+    dir = explicit_dir;
+  } else {
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    localtime_r(&now, &tm);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+    dir = std::filesystem::path(d.run_root) /
+          (d.robot + "-" + stamp + "-" + std::to_string(::getpid()));
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create run folder: " + ec.message());
+  return std::filesystem::absolute(dir).lexically_normal().string();
+}
+
+int run_components(const Deployment& d, const std::string& run_dir,
+                   const std::optional<std::string>& only) {
+  // Block the stop signals before any thread exists, so every thread (DDS ones included) inherits
+  // the mask and only the watcher below receives them.
+  const sigset_t signals = stop_signals();
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  const runtime::RunContext ctx = d.context(run_dir);
+  runtime::Wakeup wake;
+  std::vector<std::unique_ptr<runtime::Component>> components;
+  // The driver first, so its RobotState is there when the camera starts.
+  const std::vector<std::string> order{"base_tilt_driver", "quantizer_robust_law",
+                                       "tracking_controller", "camera_face_detector"};
+  for (const auto& name : order)
+    if (!only || *only == name) components.push_back(make_component(name, d, ctx));
+
+  std::atomic<bool> done{false};
+  std::atomic<int> signalled{0};
+  std::thread watcher([&] {
+    const timespec tick{0, 100 * 1000 * 1000};
+    while (!done.load()) {
+      const int sig = sigtimedwait(&signals, nullptr, &tick);
+      if (sig > 0) {
+        signalled.store(sig);
+        wake.notify();
+      }
+    }
+  });
+
+  for (auto& c : components) c->start(&wake);
+  const auto start = std::chrono::steady_clock::now();
+  std::uint64_t seen = 0;
+  bool stopping = false;
+  while (true) {
+    bool all = true, failed = false;
+    for (auto& c : components) {
+      all = all && c->finished();
+      failed = failed || c->failed();
+    }
+    if (all) break;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const bool timeout = !ctx.lockstep() && elapsed >= d.duration;
+    if (!stopping && (failed || signalled.load() != 0 || timeout)) {
+      stopping = true;
+      for (auto& c : components) c->request_stop();
+    }
+    wake.wait(seen, std::chrono::milliseconds(200));
+  }
+  int code = 0;
+  for (auto& c : components) {
+    c->join();
+    if (c->failed()) {
+      std::cerr << "facetrack: " << c->name() << " failed: " << c->last_error() << "\n";
+      code = 1;
+    }
+  }
+  components.clear();
+  done.store(true);
+  watcher.join();
+  return code;
+}
+
+int launch(const Deployment& d, const std::string& run_dir, const std::string& self_exe) {
+  const sigset_t signals = [] {
+    sigset_t s = stop_signals();
+    sigaddset(&s, SIGCHLD);
+    return s;
+  }();
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const int sfd = signalfd(-1, &signals, SFD_CLOEXEC);
+  if (sfd < 0) throw std::runtime_error(std::string("signalfd: ") + std::strerror(errno));
+
+  struct Child {
+    std::string name;
+    pid_t pid = -1;
+    int out = -1;
+    std::string partial;
+    bool exited = false;
+    int code = 0;
+  };
+  std::vector<Child> children;
+  for (const auto& name : component_names()) {
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
+    std::vector<std::string> args{self_exe, "run", d.file, "--only", name, "--run-dir", run_dir};
+    for (const auto& ov : d.overrides) {
+      args.push_back("--set");
+      args.push_back(ov);
+    }
+    const pid_t pid = fork();
+    if (pid < 0) throw std::runtime_error("fork failed");
+    if (pid == 0) {
+      // A child never outlives its launcher, even one killed with SIGKILL.
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      sigset_t none;
+      sigemptyset(&none);
+      sigprocmask(SIG_SETMASK, &none, nullptr);
+      dup2(fds[1], STDOUT_FILENO);
+      dup2(fds[1], STDERR_FILENO);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(self_exe.c_str(), argv.data());
+      _exit(127);
+    }
+    close(fds[1]);
+    children.push_back({name, pid, fds[0], "", false, 0});
+  }
+
+  auto emit = [](const Child& c, const std::string& line) {
+    std::cout << c.name << " | " << line << "\n" << std::flush;
+  };
+  auto stop_all = [&] {
+    for (auto& c : children)
+      if (!c.exited) kill(c.pid, SIGTERM);
+  };
+
+  int code = 0;
+  bool stopping = false;
+  std::size_t open_pipes = children.size();
+  while (true) {
+    std::vector<pollfd> fds{{sfd, POLLIN, 0}};
+    for (auto& c : children) fds.push_back({c.out, static_cast<short>(c.out >= 0 ? POLLIN : 0), 0});
+    if (poll(fds.data(), fds.size(), 1000) < 0 && errno != EINTR) break;
+    if (fds[0].revents & POLLIN) {
+      signalfd_siginfo info{};
+      if (read(sfd, &info, sizeof info) == sizeof info &&
+          (info.ssi_signo == SIGINT || info.ssi_signo == SIGTERM) && !stopping) {
+        std::cout << "launch: signal " << info.ssi_signo << ", stopping every component\n";
+        stopping = true;
+        stop_all();
+      }
+    }
+    for (std::size_t i = 0; i < children.size(); ++i) {
+      Child& c = children[i];
+      if (c.out < 0 || !(fds[i + 1].revents & (POLLIN | POLLHUP))) continue;
+      char buf[4096];
+      const ssize_t n = read(c.out, buf, sizeof buf);
+      if (n <= 0) {
+        if (!c.partial.empty()) emit(c, c.partial);
+        close(c.out);
+        c.out = -1;
+        --open_pipes;
+        continue;
+      }
+      c.partial.append(buf, static_cast<std::size_t>(n));
+      for (auto nl = c.partial.find('\n'); nl != std::string::npos; nl = c.partial.find('\n')) {
+        emit(c, c.partial.substr(0, nl));
+        c.partial.erase(0, nl + 1);
+      }
+    }
+    for (auto& c : children) {
+      if (c.exited) continue;
+      int status = 0;
+      if (waitpid(c.pid, &status, WNOHANG) != c.pid) continue;
+      c.exited = true;
+      c.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      if (c.code != 0) {
+        std::cout << "launch: " << c.name << " exited with code " << c.code
+                  << "; stopping the others\n";
+        code = 1;
+        if (!stopping) {
+          stopping = true;
+          stop_all();
+        }
+      }
+    }
+    bool all_exited = open_pipes == 0;
+    for (auto& c : children) all_exited = all_exited && c.exited;
+    if (all_exited) break;
+  }
+  close(sfd);
+  return code;
+}
+
+Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode,
+                      double wall_time) {
+  Summary s;
+  s.wall_time = wall_time;
+  std::ifstream in(run_dir + "/tracking_command.csv");
+  std::string line;
+  std::map<std::string, std::size_t> col;
+  if (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::size_t i = 0;
+    for (std::string name; std::getline(ss, name, ',');) col[name] = i++;
+  }
+  std::int64_t last_stamp = 0, first_stamp = -1;
+  s.min_si = INFINITY;
+  int mode = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+    if (f.size() < col.size()) continue;
+    ++s.frames;
+    last_stamp = std::stoll(f[col["stamp_ns"]]);
+    if (first_stamp < 0) first_stamp = last_stamp;
+    s.x_e = std::abs(std::stod(f[col["x_e"]]));
+    s.y_e = std::abs(std::stod(f[col["y_e"]]));
+    s.d_e = std::abs(std::stod(f[col["d_e"]]));
+    mode = std::stoi(f[col["mode"]]);
+    const double si = std::stod(f[col["si"]]);
+    if (mode == 1 || mode == 2 || mode == 8) s.min_si = std::min(s.min_si, si);
+  }
+  if (!std::isfinite(s.min_si)) s.min_si = 0.0;
+  const double period = 1.0 / d.camera.rate;
+  s.sim_time = s.frames == 0 ? 0.0 : static_cast<double>(last_stamp - first_stamp) * 1e-9 + period;
+  s.final_mode = s.frames == 0 ? "NONE" : mode_text(mode);
+
+  std::ofstream out(run_dir + "/summary.json");
+  out.precision(12);
+  out << "{\n"
+      << "  \"robot\": \"" << d.robot << "\",\n"
+      << "  \"run_mode\": \"" << run_mode << "\",\n"
+      << "  \"clock\": \"" << (d.clock == runtime::ClockMode::Lockstep ? "lockstep" : "realtime")
+      << "\",\n"
+      << "  \"frames\": " << s.frames << ",\n"
+      << "  \"final_abs_x_e_px\": " << s.x_e << ",\n"
+      << "  \"final_abs_y_e_px\": " << s.y_e << ",\n"
+      << "  \"final_abs_d_e_px\": " << s.d_e << ",\n"
+      << "  \"min_si_px\": " << s.min_si << ",\n"
+      << "  \"final_mode\": \"" << s.final_mode << "\",\n"
+      << "  \"sim_time_s\": " << s.sim_time << ",\n"
+      << "  \"wall_time_s\": " << s.wall_time << "\n"
+      << "}\n";
+  return s;
+}
+
+}  // namespace facetrack::app

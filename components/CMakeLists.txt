@@ -1,0 +1,6 @@
+add_subdirectory(model)
+add_subdirectory(runtime)
+add_subdirectory(camera_face_detector)
+add_subdirectory(tracking_controller)
+add_subdirectory(quantizer_robust_law)
+add_subdirectory(base_tilt_driver)

@@ -1,0 +1,8 @@
+add_library(facetrack_base_tilt_driver_core src/hardware.cpp src/driver.cpp)
+target_include_directories(facetrack_base_tilt_driver_core PUBLIC include)
+target_link_libraries(facetrack_base_tilt_driver_core PUBLIC facetrack_model)
+target_compile_options(facetrack_base_tilt_driver_core PRIVATE ${FACETRACK_WARNINGS})
+
+add_library(facetrack_base_tilt_driver src/node.cpp)
+target_link_libraries(facetrack_base_tilt_driver PUBLIC facetrack_base_tilt_driver_core facetrack_runtime)
+target_compile_options(facetrack_base_tilt_driver PRIVATE ${FACETRACK_WARNINGS})

@@ -1,0 +1,40 @@
+// The base_tilt_driver participant: the thin DDS adapter around DriverCore and a hardware backend.
+//
+// Inputs:  WheelCommand.   Outputs: RobotState.
+// Lockstep: RobotState k+1 is published once the command for frame k has been applied for one
+// camera period, which is what lets the camera take frame k+1. Real time: RobotState at `rate`,
+// and a command older than command_timeout when it arrives is ignored, never applied.
+#pragma once
+
+#include <memory>
+
+#include "facetrack/base_tilt_driver/driver.h"
+#include "facetrack/runtime/component.h"
+
+namespace facetrack::base_tilt_driver {
+
+class BaseTiltDriverNode : public runtime::Component {
+ public:
+  BaseTiltDriverNode(const runtime::RunContext& ctx, const DriverConfig& config);
+  ~BaseTiltDriverNode() override;
+
+ private:
+  void run() override;
+  void on_exit() override;
+  void run_lockstep();
+  void run_realtime();
+  void publish_state(std::uint32_t seq, std::int64_t stamp_ns, const HardwareState& hw);
+
+  DriverConfig config_;
+  std::unique_ptr<BaseTiltHardware> hardware_;
+  DriverCore core_;
+  runtime::GuardedQueue<msg::WheelCommand, 64> commands_;
+  runtime::Writer<msg::RobotStatePubSubType> state_writer_;
+  runtime::CsvRecorder state_csv_;
+  runtime::Throttle stale_throttle_;
+  std::uint32_t last_command_seq_ = 0;
+  std::int64_t now_ns_ = 0;
+  std::unique_ptr<runtime::Reader<msg::WheelCommandPubSubType>> command_reader_;
+};
+
+}  // namespace facetrack::base_tilt_driver

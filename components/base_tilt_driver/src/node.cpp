@@ -1,0 +1,141 @@
+#include "facetrack/base_tilt_driver/node.h"
+
+#include <stdexcept>
+
+namespace facetrack::base_tilt_driver {
+
+static_assert(static_cast<int>(DriverStatus::WatchdogStop) == msg::DRIVER_WATCHDOG_STOP);
+static_assert(static_cast<int>(DriverStatus::Idle) == msg::DRIVER_IDLE);
+
+using runtime::TopicKind;
+
+namespace {
+
+std::unique_ptr<BaseTiltHardware> make_hardware(const DriverConfig& config) {
+  if (config.backend == "sim")
+    return std::make_unique<SimBaseTilt>(config.wheel_base, config.initial_pose);
+  throw std::runtime_error("base_tilt_driver: unknown backend '" + config.backend + "'");
+}
+
+}  // namespace
+
+BaseTiltDriverNode::BaseTiltDriverNode(const runtime::RunContext& ctx, const DriverConfig& config)
+    : Component("base_tilt_driver", ctx),
+      config_(config),
+      hardware_(make_hardware(config)),
+      core_(config, *hardware_),
+      commands_(wakeup_),
+      state_writer_(participant_, topics_.robot_state, TopicKind::Pipeline),
+      state_csv_(ctx.run_dir, "robot_state") {
+  command_reader_ = std::make_unique<runtime::Reader<msg::WheelCommandPubSubType>>(
+      participant_, topics_.wheel_command, TopicKind::Pipeline,
+      [this](const msg::WheelCommand& s) { commands_.push(s); });
+}
+
+BaseTiltDriverNode::~BaseTiltDriverNode() {
+  request_stop();
+  join();
+  command_reader_.reset();
+}
+
+void BaseTiltDriverNode::run() {
+  if (ctx_.lockstep())
+    run_lockstep();
+  else
+    run_realtime();
+}
+
+void BaseTiltDriverNode::on_exit() {
+  core_.shutdown(now_ns_);
+  log_->info("stopped: zero speeds written to {}", hardware_->describe());
+}
+
+void BaseTiltDriverNode::publish_state(std::uint32_t seq, std::int64_t stamp_ns,
+                                       const HardwareState& hw) {
+  msg::RobotState s;
+  s.stamp_ns(stamp_ns);
+  s.seq(seq);
+  s.z(hw.pose.z);
+  s.x(hw.pose.x);
+  s.theta(hw.pose.theta);
+  s.phi(hw.pose.phi);
+  s.v_left(hw.measured.v_left);
+  s.v_right(hw.measured.v_right);
+  s.v((hw.measured.v_left + hw.measured.v_right) / 2.0);
+  s.w((hw.measured.v_right - hw.measured.v_left) / config_.wheel_base);
+  s.w_t(hw.measured.w_t);
+  s.last_command_seq(last_command_seq_);
+  s.status(static_cast<msg::DriverStatus>(core_.status()));
+  state_writer_.write(s);
+  state_csv_.write(s);
+  ++samples_out_;
+}
+
+void BaseTiltDriverNode::run_lockstep() {
+  HardwareState hw;
+  now_ns_ = 0;
+  core_.update(now_ns_, hw);
+  publish_state(0, now_ns_, hw);
+  std::uint32_t expected = 0;
+  auto last_progress = std::chrono::steady_clock::now();
+  while (!stopping() && expected < ctx_.frames) {
+    msg::WheelCommand cmd;
+    if (!commands_.pop(cmd)) {
+      check_stall(last_progress);
+      wait_for_input(std::chrono::milliseconds(100));
+      continue;
+    }
+    ++samples_in_;
+    if (cmd.seq() != expected) {
+      ++samples_dropped_;
+      log_->warn("ignored WheelCommand seq {}: expected seq {}", cmd.seq(), expected);
+      continue;
+    }
+    core_.command(ctx_.stamp_of(expected), {cmd.v_left(), cmd.v_right(), cmd.w_t()});
+    last_command_seq_ = cmd.seq();
+    ++expected;
+    now_ns_ = ctx_.stamp_of(expected);
+    core_.update(now_ns_, hw);
+    publish_state(expected, now_ns_, hw);
+    last_progress = std::chrono::steady_clock::now();
+  }
+}
+
+void BaseTiltDriverNode::run_realtime() {
+  const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.rate));
+  const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.command_timeout * 1e9);
+  auto next = std::chrono::steady_clock::now();
+  std::uint32_t seq = 0;
+  HardwareState hw;
+  while (!stopping()) {
+    const auto now_tp = std::chrono::steady_clock::now();
+    if (now_tp < next) {
+      wait_for_input(next - now_tp);
+      continue;
+    }
+    next += period;
+    now_ns_ = runtime::system_now_ns();
+    msg::WheelCommand cmd;
+    if (commands_.pop_latest(cmd)) {
+      ++samples_in_;
+      const std::int64_t age = now_ns_ - cmd.stamp_ns();
+      if (age > timeout_ns || age < -timeout_ns) {
+        ++samples_dropped_;
+        ++warnings_;
+        std::uint64_t suppressed = 0;
+        if (stale_throttle_.allow(suppressed))
+          log_->warn("ignored WheelCommand seq {}: {:.3f} s old, beyond command_timeout {:.3f} s",
+                     cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
+      } else {
+        core_.command(now_ns_, {cmd.v_left(), cmd.v_right(), cmd.w_t()});
+        last_command_seq_ = cmd.seq();
+      }
+    }
+    const DriverStatus before = core_.status();
+    if (core_.update(now_ns_, hw) == DriverStatus::WatchdogStop && before != DriverStatus::WatchdogStop)
+      log_->warn("watchdog: no WheelCommand for {:.3f} s, speeds set to zero", config_.command_timeout);
+    publish_state(seq++, now_ns_, hw);
+  }
+}
+
+}  // namespace facetrack::base_tilt_driver

@@ -1,0 +1,11 @@
+find_package(OpenCV REQUIRED COMPONENTS core)
+
+add_library(facetrack_camera_core src/person.cpp src/source.cpp)
+target_include_directories(facetrack_camera_core PUBLIC include)
+target_include_directories(facetrack_camera_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(facetrack_camera_core PUBLIC facetrack_model opencv_core)
+target_compile_options(facetrack_camera_core PRIVATE ${FACETRACK_WARNINGS})
+
+add_library(facetrack_camera_face_detector src/node.cpp)
+target_link_libraries(facetrack_camera_face_detector PUBLIC facetrack_camera_core facetrack_runtime)
+target_compile_options(facetrack_camera_face_detector PRIVATE ${FACETRACK_WARNINGS})

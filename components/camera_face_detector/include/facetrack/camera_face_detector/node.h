@@ -1,0 +1,46 @@
+// The camera_face_detector participant: the thin DDS adapter around an ObservationSource.
+//
+// Inputs:  RobotState (sim sources project from the robot pose at the capture time).
+// Outputs: FaceObservation at the camera rate, and PersonState (sim ground truth).
+// Lockstep: frame k is taken when RobotState k (the pose at t_k = k / rate) has arrived.
+#pragma once
+
+#include <memory>
+
+#include "facetrack/camera_face_detector/source.h"
+#include "facetrack/runtime/component.h"
+
+namespace facetrack::camera_face_detector {
+
+struct CameraConfig {
+  std::string source = "sim";
+  double rate = 30.0;            // Hz
+  CameraModel camera;
+  model::RobotGeometry geometry;
+  PersonConfig person;           // sim source
+  double pixel_noise = 0.0;      // px, standard deviation, sim source
+  std::uint64_t seed = 1;
+};
+
+class CameraFaceDetectorNode : public runtime::Component {
+ public:
+  CameraFaceDetectorNode(const runtime::RunContext& ctx, const CameraConfig& config);
+  ~CameraFaceDetectorNode() override;
+
+ private:
+  void run() override;
+  void take_frame(std::uint32_t seq, std::int64_t stamp_ns, std::int64_t run_time_ns,
+                  const model::RobotPose& pose);
+
+  CameraConfig config_;
+  std::unique_ptr<SimProjectionSource> source_;
+  runtime::GuardedQueue<msg::RobotState, 64> states_;
+  runtime::History<msg::RobotState, 64> state_history_;
+  runtime::Writer<msg::FaceObservationPubSubType> observation_writer_;
+  runtime::Writer<msg::PersonStatePubSubType> person_writer_;
+  runtime::CsvRecorder observation_csv_;
+  runtime::CsvRecorder person_csv_;
+  std::unique_ptr<runtime::Reader<msg::RobotStatePubSubType>> state_reader_;
+};
+
+}  // namespace facetrack::camera_face_detector

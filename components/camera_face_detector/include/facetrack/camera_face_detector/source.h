@@ -1,0 +1,74 @@
+// Where face observations come from, and the seams for real cameras and detectors.
+//
+// Inputs:  a capture time (ns) and the robot pose at that time (sim sources only).
+// Outputs: FaceMeasurement: the image state X_i = (x_i, y_i, d_x) in px with the paper's signs
+//          (right and up positive, relative to the principal point) and the pixel box.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <random>
+
+#include "facetrack/camera_face_detector/person.h"
+#include "facetrack/model/geometry.h"
+
+namespace facetrack::camera_face_detector {
+
+struct CameraModel {
+  model::Intrinsics intrinsics;  // f_x, f_y in px, F in m
+  int width = 320;               // px
+  int height = 240;              // px
+  double cx = 160.0;             // px, principal point column
+  double cy = 120.0;             // px, principal point row
+};
+
+struct FaceMeasurement {
+  bool detected = false;
+  Eigen::Vector3d x_i = Eigen::Vector3d::Zero();  // px
+  double left = 0, top = 0, width = 0, height = 0;  // px box, rows down
+  double confidence = 0.0;
+  std::int32_t track_id = -1;
+  std::uint32_t face_count = 0;
+};
+
+// Pixel box to the paper's image state, and back.
+Eigen::Vector3d image_state_from_box(const CameraModel& cam, double left, double top, double width,
+                                     double height);
+
+// Produces one measurement per frame.
+class ObservationSource {
+ public:
+  virtual ~ObservationSource() = default;
+  virtual FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) = 0;
+  // True when the source needs the robot pose (a simulator); a real camera does not.
+  virtual bool needs_pose() const = 0;
+};
+
+// Seams for the real pipeline (camera issue): a frame source yields timestamped images, a detector
+// finds faces in them. They are declared here so the sim source and the real one share a shape.
+struct FaceBox {
+  double left = 0, top = 0, width = 0, height = 0;  // px
+  double confidence = 0.0;
+};
+
+// The ideal camera: projects the simulated person's head through the pinhole model, from the
+// robot pose and tilt at the capture time. Optional Gaussian pixel noise with a fixed seed.
+class SimProjectionSource : public ObservationSource {
+ public:
+  SimProjectionSource(const CameraModel& camera, const model::RobotGeometry& geometry,
+                      const PersonConfig& person, double pixel_noise, std::uint64_t seed);
+  FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) override;
+  bool needs_pose() const override { return true; }
+  PersonSample person(std::int64_t stamp_ns) const;
+
+ private:
+  CameraModel camera_;
+  model::RobotGeometry geometry_;
+  PersonConfig person_;
+  double pixel_noise_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+};
+
+}  // namespace facetrack::camera_face_detector

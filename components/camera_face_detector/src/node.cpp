@@ -1,0 +1,128 @@
+#include "facetrack/camera_face_detector/node.h"
+
+#include <stdexcept>
+
+namespace facetrack::camera_face_detector {
+
+using runtime::TopicKind;
+
+namespace {
+
+model::RobotPose pose_of(const msg::RobotState& s) {
+  model::RobotPose p;
+  p.z = s.z();
+  p.x = s.x();
+  p.theta = s.theta();
+  p.phi = s.phi();
+  return p;
+}
+
+}  // namespace
+
+CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx,
+                                               const CameraConfig& config)
+    : Component("camera_face_detector", ctx),
+      config_(config),
+      states_(wakeup_),
+      observation_writer_(participant_, topics_.face_observation, TopicKind::Pipeline),
+      person_writer_(participant_, topics_.person_state, TopicKind::Pipeline),
+      observation_csv_(ctx.run_dir, "face_observation"),
+      person_csv_(ctx.run_dir, "person_state") {
+  if (config.source != "sim")
+    throw std::runtime_error("camera_face_detector: unknown source '" + config.source + "'");
+  source_ = std::make_unique<SimProjectionSource>(config.camera, config.geometry, config.person,
+                                                  config.pixel_noise, config.seed);
+  state_reader_ = std::make_unique<runtime::Reader<msg::RobotStatePubSubType>>(
+      participant_, topics_.robot_state, TopicKind::Pipeline,
+      [this](const msg::RobotState& s) { states_.push(s); });
+}
+
+CameraFaceDetectorNode::~CameraFaceDetectorNode() {
+  request_stop();
+  join();
+  state_reader_.reset();
+}
+
+void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns,
+                                        std::int64_t run_time_ns, const model::RobotPose& pose) {
+  const PersonSample p = source_->person(run_time_ns);
+  msg::PersonState ps;
+  ps.stamp_ns(stamp_ns);
+  ps.seq(seq);
+  ps.x(p.position.x());
+  ps.y(p.position.y());
+  ps.z(p.position.z());
+  ps.v_x(p.velocity.x());
+  ps.v_y(p.velocity.y());
+  ps.v_z(p.velocity.z());
+  ps.heading(p.heading);
+  person_writer_.write(ps);
+  person_csv_.write(ps);
+
+  const FaceMeasurement m = source_->observe(run_time_ns, pose);
+  msg::FaceObservation o;
+  o.stamp_ns(stamp_ns);
+  o.seq(seq);
+  o.detected(m.detected);
+  o.x_i(m.x_i.x());
+  o.y_i(m.x_i.y());
+  o.d_x(m.x_i.z());
+  o.box().left(m.left);
+  o.box().top(m.top);
+  o.box().width(m.width);
+  o.box().height(m.height);
+  o.confidence(m.confidence);
+  o.track_id(m.track_id);
+  o.face_count(m.face_count);
+  observation_writer_.write(o);
+  observation_csv_.write(o);
+  ++samples_out_;
+}
+
+void CameraFaceDetectorNode::run() {
+  if (ctx_.lockstep()) {
+    std::uint32_t k = 0;
+    auto last_progress = std::chrono::steady_clock::now();
+    while (!stopping() && k < ctx_.frames) {
+      msg::RobotState st;
+      while (states_.pop(st)) {
+        ++samples_in_;
+        state_history_.push(st);
+      }
+      const msg::RobotState* s = state_history_.find(ctx_.stamp_of(k));
+      if (s == nullptr) {
+        check_stall(last_progress);
+        wait_for_input(std::chrono::milliseconds(100));
+        continue;
+      }
+      take_frame(k, ctx_.stamp_of(k), ctx_.stamp_of(k), pose_of(*s));
+      ++k;
+      last_progress = std::chrono::steady_clock::now();
+    }
+    return;
+  }
+  const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.rate));
+  const auto start = std::chrono::steady_clock::now();
+  const std::int64_t start_ns = runtime::system_now_ns();
+  auto next = start;
+  std::uint32_t k = 0;
+  while (!stopping()) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now < next) {
+      wait_for_input(next - now);
+      continue;
+    }
+    next += period;
+    msg::RobotState st;
+    while (states_.pop(st)) {
+      ++samples_in_;
+      state_history_.push(st);
+    }
+    const msg::RobotState* s = state_history_.latest();
+    if (s == nullptr) continue;  // no pose yet: a sim camera cannot render
+    const std::int64_t stamp = runtime::system_now_ns();
+    take_frame(k++, stamp, stamp - start_ns, pose_of(*s));
+  }
+}
+
+}  // namespace facetrack::camera_face_detector

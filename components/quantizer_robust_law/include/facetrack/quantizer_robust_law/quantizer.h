@@ -1,0 +1,63 @@
+// The quantizer's DDS-free core: body velocities to wheel speeds, quantized to the device's grid.
+//
+// Inputs:  u = (v m/s, w rad/s, w_t rad/s), B_i and X_e (px) from the controller.
+// Outputs: (v_l, v_r) m/s and w_t rad/s on the grid, the same as device steps, the ideal values,
+//          δf = X_e^T B_i δu of (15) in px²/s, and V = |X_e|²/2 of (12) in px².
+//
+// Wheel speeds follow the paper: v_l = v - D w / 2, v_r = v + D w / 2 (D the wheel base, m).
+// Clamping happens before quantization, so a clamped value still lands on the grid. The robust
+// law (17)-(18) takes its place after quantize(); for now δf after the law equals δf before it.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace facetrack::quantizer_robust_law {
+
+enum class QuantizationMode {
+  None,   // pass the ideal speeds through (steps are still reported)
+  Round,  // nearest step
+};
+
+struct QuantizerConfig {
+  double wheel_base = 0.40;       // m, D (Table I)
+  QuantizationMode mode = QuantizationMode::Round;
+  double wheel_step = 0.01;       // m/s per device step (Table I's ε_l = ε_r = 1 cm/s)
+  double tilt_step = 0.028;       // rad/s per device step (Table I's ε_t)
+  double wheel_speed_max = 0.5;   // m/s per wheel
+  double tilt_rate_max = 1.0;     // rad/s
+};
+
+// Values match facetrack::msg::QuantizerReason.
+enum class Reason { Ok = 0, ZeroInvalidInput = 1, Clamped = 2 };
+
+struct QuantizerInput {
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d b = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d x_e = Eigen::Vector3d::Zero();
+};
+
+struct QuantizerOutput {
+  double v_left = 0.0, v_right = 0.0, w_t = 0.0;                    // on the grid
+  std::int32_t left_steps = 0, right_steps = 0, tilt_steps = 0;
+  double v_left_ideal = 0.0, v_right_ideal = 0.0, w_t_ideal = 0.0;  // before clamping
+  double delta_f_before = 0.0;
+  double delta_f_after = 0.0;
+  double lyapunov = 0.0;
+  std::uint8_t robust_branches = 0;
+  Reason reason = Reason::Ok;
+};
+
+class Quantizer {
+ public:
+  explicit Quantizer(const QuantizerConfig& config) : config_(config) {}
+  // Allocates nothing; every output is finite.
+  QuantizerOutput step(const QuantizerInput& in) const;
+  const QuantizerConfig& config() const { return config_; }
+
+ private:
+  QuantizerConfig config_;
+};
+
+}  // namespace facetrack::quantizer_robust_law

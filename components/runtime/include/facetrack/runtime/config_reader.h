@@ -1,0 +1,85 @@
+// Validated reading of YAML config, with errors that name the file, the key and the rule.
+//
+// Inputs:  a YAML file, plus optional `--set key.path=value` overrides (the value is YAML).
+// Outputs: typed values via ConfigNode; a ConfigError whose what() is one line,
+//          "<file>:<line>: <key.path>: <rule>", for a missing required key, a wrong type, a value
+//          outside its rule, or (from finish()) a key nobody read.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace facetrack::config {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A rule returns an empty string when the value passes, else the rule's text ("must be > 0").
+using Rule = std::function<std::string(double)>;
+Rule positive();
+Rule non_negative();
+Rule at_least(double lo);
+Rule in_range(double lo, double hi);  // inclusive
+
+struct Source {
+  std::string file;                      // as the user named it
+  std::set<std::string> overridden;      // key paths set with --set
+};
+
+class ConfigNode {
+ public:
+  ConfigNode(YAML::Node node, std::string path, std::shared_ptr<const Source> source);
+
+  // Loads a file and applies "a.b.c=value" overrides. Throws ConfigError.
+  static ConfigNode load(const std::string& file, const std::vector<std::string>& overrides);
+
+  bool has(const std::string& key) const;
+
+  double number(const std::string& key, double fallback, const Rule& rule = {});
+  double required_number(const std::string& key, const Rule& rule = {});
+  long integer(const std::string& key, long fallback, const Rule& rule = {});
+  long required_integer(const std::string& key, const Rule& rule = {});
+  bool boolean(const std::string& key, bool fallback);
+  std::string string(const std::string& key, const std::string& fallback);
+  std::string required_string(const std::string& key);
+  // A string that must be one of `choices`.
+  std::string choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& choices);
+  std::array<double, 3> vector3(const std::string& key, const std::array<double, 3>& fallback,
+                                const Rule& rule = {});
+
+  // A nested map. A missing optional map reads as empty (all defaults).
+  ConfigNode child(const std::string& key, bool required = false);
+
+  // Throws for the first key of this map (recursively, of children taken) that was never read.
+  void finish() const;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& rule) const;
+  const std::string& path() const { return path_; }
+  const Source& source() const { return *source_; }
+
+ private:
+  std::string key_path(const std::string& key) const;
+  std::string where(const YAML::Node& node, const std::string& key_path) const;
+  YAML::Node get(const std::string& key) const;
+  double to_number(const YAML::Node& n, const std::string& key, bool integral) const;
+  void check(const YAML::Node& n, const std::string& key, double value, const Rule& rule) const;
+
+  YAML::Node node_;
+  std::string path_;
+  std::shared_ptr<const Source> source_;
+  std::shared_ptr<std::set<std::string>> read_;  // keys of this map that were read
+  std::shared_ptr<std::vector<ConfigNode>> children_;
+};
+
+}  // namespace facetrack::config

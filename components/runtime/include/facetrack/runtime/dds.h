@@ -1,0 +1,148 @@
+// The DDS side every component shares: one DomainParticipant per component from the deployment's
+// XML profile, typed writers and readers, and the QoS of each kind of topic (docs/topics.md).
+//
+// Components only touch DDS through this header; their cores never see it.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace facetrack::runtime {
+
+struct DdsSettings {
+  int domain = 0;
+  std::string profile_file;              // absolute path of the Fast DDS XML profiles file
+  std::string profile_name = "facetrack";  // participant profile inside it
+  std::string robot;
+  bool lockstep = false;
+};
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Which QoS a topic uses. Pipeline topics are reliable; in lockstep they are also transient-local
+// so a participant that starts late still gets the first sample (the run cannot deadlock on
+// discovery order). In real time they are volatile: a late driver must never act on an old command.
+enum class TopicKind { Pipeline, Status };
+
+class Participant {
+ public:
+  Participant(const DdsSettings& settings, const std::string& component);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic* topic(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    type.register_type(participant_);
+    auto* t = participant_->create_topic(name, type.get_type_name(),
+                                         eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw DdsError("cannot create topic " + name);
+    topics_[name] = t;
+    return t;
+  }
+
+  eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind kind) const;
+  eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind) const;
+
+  eprosima::fastdds::dds::DomainParticipant* get() { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
+  const DdsSettings& settings() const { return settings_; }
+
+ private:
+  DdsSettings settings_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+template <class PubSubType>
+class Writer {
+ public:
+  using Sample = typename PubSubType::type;
+
+  Writer(Participant& p, const std::string& topic_name, TopicKind kind) : participant_(p) {
+    writer_ = p.publisher()->create_datawriter(p.topic<PubSubType>(topic_name), p.writer_qos(kind));
+    if (writer_ == nullptr) throw DdsError("cannot create writer for " + topic_name);
+  }
+  ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  bool write(const Sample& s) { return writer_->write(const_cast<Sample*>(&s)); }
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+
+ private:
+  Participant& participant_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+// Calls `on_sample` on the DDS listener thread for every valid sample. The callback must be quick:
+// components push into a GuardedQueue and return.
+template <class PubSubType>
+class Reader : private eprosima::fastdds::dds::DataReaderListener {
+ public:
+  using Sample = typename PubSubType::type;
+
+  Reader(Participant& p, const std::string& topic_name, TopicKind kind,
+         std::function<void(const Sample&)> on_sample)
+      : participant_(p), on_sample_(std::move(on_sample)) {
+    reader_ = p.subscriber()->create_datareader(p.topic<PubSubType>(topic_name), p.reader_qos(kind),
+                                                this);
+    if (reader_ == nullptr) throw DdsError("cannot create reader for " + topic_name);
+  }
+  ~Reader() {
+    reader_->set_listener(nullptr);
+    participant_.subscriber()->delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  int matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus st;
+    reader_->get_subscription_matched_status(st);
+    return st.current_count;
+  }
+
+ private:
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) on_sample_(sample_);
+    }
+  }
+
+  Participant& participant_;
+  std::function<void(const Sample&)> on_sample_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  Sample sample_{};
+};
+
+}  // namespace facetrack::runtime

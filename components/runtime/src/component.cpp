@@ -1,0 +1,127 @@
+#include "facetrack/runtime/component.h"
+
+#include <stdexcept>
+
+namespace facetrack::runtime {
+
+std::int64_t system_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+Component::Component(const std::string& name, const RunContext& ctx)
+    : name_(name),
+      ctx_(ctx),
+      topics_(topic_names(ctx.dds.robot)),
+      log_(component_logger(name)),
+      participant_(ctx.dds, name),
+      status_writer_(participant_, topics_.component_status, TopicKind::Status),
+      status_csv_(ctx.run_dir, "component_status_" + name) {}
+
+Component::~Component() {
+  request_stop();
+  join();
+}
+
+void Component::start(Wakeup* finished) {
+  finished_signal_ = finished;
+  thread_ = std::thread([this] { thread_main(); });
+}
+
+void Component::request_stop() {
+  stop_.store(true);
+  wakeup_.notify();
+}
+
+void Component::join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+std::string Component::last_error() const {
+  std::lock_guard<std::mutex> lock(error_mutex_);
+  return last_error_;
+}
+
+void Component::thread_main() {
+  // Nothing may escape this thread: an exception here would terminate every component of a
+  // composed process, with the robot possibly still moving.
+  try {
+    set_state(msg::COMPONENT_RUNNING);
+    run();
+    set_state(msg::COMPONENT_DONE);
+  } catch (const std::exception& e) {
+    report_error(e.what());
+    set_state(msg::COMPONENT_FAULT);
+  } catch (...) {
+    report_error("unknown exception");
+    set_state(msg::COMPONENT_FAULT);
+  }
+  try {
+    on_exit();
+  } catch (const std::exception& e) {
+    report_error(std::string("on exit: ") + e.what());
+  } catch (...) {
+    report_error("on exit: unknown exception");
+  }
+  try {
+    publish_status();
+  } catch (...) {
+  }
+  finished_.store(true);
+  if (finished_signal_ != nullptr) finished_signal_->notify();
+}
+
+bool Component::wait_for_input(std::chrono::nanoseconds timeout) {
+  wakeup_.wait(wake_seen_, timeout);
+  publish_status_if_due();
+  return !stopping();
+}
+
+void Component::check_stall(std::chrono::steady_clock::time_point last_progress) const {
+  if (!ctx_.lockstep()) return;
+  const double idle =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - last_progress).count();
+  if (idle > ctx_.stall_timeout)
+    throw std::runtime_error("lockstep stalled: no input for " + std::to_string(ctx_.stall_timeout) +
+                             " s (is every component running on domain " +
+                             std::to_string(ctx_.dds.domain) + "?)");
+}
+
+void Component::set_state(msg::ComponentState s) {
+  state_.store(s);
+  publish_status();
+}
+
+void Component::report_error(const std::string& message) {
+  {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    last_error_ = message;
+  }
+  log_->error("{}", message);
+}
+
+void Component::publish_status_if_due() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_status_ >= std::chrono::seconds(1)) publish_status();
+}
+
+void Component::publish_status() {
+  last_status_ = std::chrono::steady_clock::now();
+  msg::ComponentStatus s;
+  s.stamp_ns(system_now_ns());
+  s.name(name_);
+  s.state(static_cast<msg::ComponentState>(state_.load()));
+  s.samples_in(samples_in_.load());
+  s.samples_out(samples_out_.load());
+  s.samples_dropped(samples_dropped_.load());
+  s.warnings(warnings_.load());
+  {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    s.last_error(last_error_.substr(0, 255));
+  }
+  status_writer_.write(s);
+  status_csv_.write(s);
+}
+
+}  // namespace facetrack::runtime

@@ -1,0 +1,267 @@
+#include "facetrack/runtime/config_reader.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace facetrack::config {
+namespace {
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+std::string scalar_text(const YAML::Node& n) {
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a map";
+  return "nothing";
+}
+
+}  // namespace
+
+Rule positive() {
+  return [](double v) { return v > 0 ? std::string() : "must be > 0"; };
+}
+Rule non_negative() {
+  return [](double v) { return v >= 0 ? std::string() : "must be >= 0"; };
+}
+Rule at_least(double lo) {
+  return [lo](double v) { return v >= lo ? std::string() : "must be >= " + format_number(lo); };
+}
+Rule in_range(double lo, double hi) {
+  return [lo, hi](double v) {
+    return (v >= lo && v <= hi)
+               ? std::string()
+               : "must be in [" + format_number(lo) + ", " + format_number(hi) + "]";
+  };
+}
+
+ConfigNode::ConfigNode(YAML::Node node, std::string path, std::shared_ptr<const Source> source)
+    : node_(std::move(node)),
+      path_(std::move(path)),
+      source_(std::move(source)),
+      read_(std::make_shared<std::set<std::string>>()),
+      children_(std::make_shared<std::vector<ConfigNode>>()) {}
+
+ConfigNode ConfigNode::load(const std::string& file, const std::vector<std::string>& overrides) {
+  auto source = std::make_shared<Source>();
+  source->file = file;
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(file + ": cannot open config file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(file + ":1: the config must be a YAML map");
+
+  for (const std::string& ov : overrides) {
+    const auto eq = ov.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError("--set " + ov + ": expected key.path=value");
+    const std::string key = ov.substr(0, eq);
+    YAML::Node value;
+    try {
+      value = YAML::Load(ov.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw ConfigError("--set " + key + ": value is not valid YAML: " + e.msg);
+    }
+    // Walk the path with fresh handles: yaml-cpp nodes are references, so assigning to a reused
+    // handle would overwrite the node it points at instead of moving down.
+    std::vector<std::string> parts;
+    std::stringstream ss(key);
+    for (std::string part; std::getline(ss, part, '.');) {
+      if (part.empty()) throw ConfigError("--set " + key + ": empty key in path");
+      parts.push_back(part);
+    }
+    std::vector<YAML::Node> chain{root};
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      YAML::Node next = chain.back()[parts[i]];
+      if (next.IsDefined() && !next.IsMap() && !next.IsNull())
+        throw ConfigError("--set " + key + ": " + parts[i] + " is not a map");
+      if (!next.IsDefined() || next.IsNull()) {
+        chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
+        next = chain.back()[parts[i]];
+      }
+      chain.push_back(next);
+    }
+    chain.back()[parts.back()] = value;
+    source->overridden.insert(key);
+  }
+  return ConfigNode(root, "", source);
+}
+
+std::string ConfigNode::key_path(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+std::string ConfigNode::where(const YAML::Node& node, const std::string& kp) const {
+  if (source_->overridden.count(kp)) return "--set " + kp;
+  const YAML::Mark mark = node.Mark();
+  if (mark.line >= 0) return source_->file + ":" + std::to_string(mark.line + 1) + ": " + kp;
+  return source_->file + ": " + kp;
+}
+
+void ConfigNode::fail(const std::string& key, const std::string& rule) const {
+  const std::string kp = key.empty() ? path_ : key_path(key);
+  YAML::Node n = key.empty() ? node_ : get(key);
+  throw ConfigError(where(n && n.IsDefined() ? n : node_, kp) + ": " + rule);
+}
+
+YAML::Node ConfigNode::get(const std::string& key) const {
+  if (!node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  for (auto it = node_.begin(); it != node_.end(); ++it)
+    if (it->first.Scalar() == key) return it->second;
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
+bool ConfigNode::has(const std::string& key) const {
+  YAML::Node n = get(key);
+  return n.IsDefined() && !n.IsNull();
+}
+
+double ConfigNode::to_number(const YAML::Node& n, const std::string& key, bool integral) const {
+  const std::string kind = integral ? "an integer" : "a number";
+  if (!n.IsScalar()) throw ConfigError(where(n, key) + ": must be " + kind + ", got " + scalar_text(n));
+  const std::string& text = n.Scalar();
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(value) ||
+      (integral && value != std::floor(value)))
+    throw ConfigError(where(n, key) + ": must be " + kind + ", got '" + text + "'");
+  return value;
+}
+
+void ConfigNode::check(const YAML::Node& n, const std::string& key, double value,
+                       const Rule& rule) const {
+  if (!rule) return;
+  const std::string broken = rule(value);
+  if (!broken.empty())
+    throw ConfigError(where(n, key) + ": " + broken + ", got " + format_number(value));
+}
+
+double ConfigNode::number(const std::string& key, double fallback, const Rule& rule) {
+  read_->insert(key);
+  YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  const double v = to_number(n, key_path(key), false);
+  check(n, key_path(key), v, rule);
+  return v;
+}
+
+double ConfigNode::required_number(const std::string& key, const Rule& rule) {
+  if (!has(key)) fail(key, "required key is missing");
+  return number(key, 0.0, rule);
+}
+
+long ConfigNode::integer(const std::string& key, long fallback, const Rule& rule) {
+  read_->insert(key);
+  YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  const double v = to_number(n, key_path(key), true);
+  check(n, key_path(key), v, rule);
+  return static_cast<long>(v);
+}
+
+long ConfigNode::required_integer(const std::string& key, const Rule& rule) {
+  if (!has(key)) fail(key, "required key is missing");
+  return integer(key, 0, rule);
+}
+
+bool ConfigNode::boolean(const std::string& key, bool fallback) {
+  read_->insert(key);
+  YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  if (n.IsScalar()) {
+    const std::string& t = n.Scalar();
+    if (t == "true") return true;
+    if (t == "false") return false;
+  }
+  throw ConfigError(where(n, key_path(key)) + ": must be true or false, got " + scalar_text(n));
+}
+
+std::string ConfigNode::string(const std::string& key, const std::string& fallback) {
+  read_->insert(key);
+  YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  if (!n.IsScalar())
+    throw ConfigError(where(n, key_path(key)) + ": must be a string, got " + scalar_text(n));
+  return n.Scalar();
+}
+
+std::string ConfigNode::required_string(const std::string& key) {
+  if (!has(key)) fail(key, "required key is missing");
+  return string(key, "");
+}
+
+std::string ConfigNode::choice(const std::string& key, const std::string& fallback,
+                               const std::vector<std::string>& choices) {
+  const std::string v = string(key, fallback);
+  for (const auto& c : choices)
+    if (c == v) return v;
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+  throw ConfigError(where(get(key), key_path(key)) + ": must be one of " + list + ", got '" + v +
+                    "'");
+}
+
+std::array<double, 3> ConfigNode::vector3(const std::string& key,
+                                          const std::array<double, 3>& fallback,
+                                          const Rule& rule) {
+  read_->insert(key);
+  YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  if (!n.IsSequence() || n.size() != 3)
+    throw ConfigError(where(n, key_path(key)) + ": must be a list of 3 numbers, got " +
+                      (n.IsSequence() ? "a list of " + std::to_string(n.size()) : scalar_text(n)));
+  std::array<double, 3> out{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::string kp = key_path(key) + "[" + std::to_string(i) + "]";
+    out[i] = to_number(n[i], kp, false);
+    check(n[i], kp, out[i], rule);
+  }
+  return out;
+}
+
+ConfigNode ConfigNode::child(const std::string& key, bool required) {
+  read_->insert(key);
+  YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) {
+    if (required) fail(key, "required key is missing");
+    ConfigNode empty(YAML::Node(YAML::NodeType::Map), key_path(key), source_);
+    children_->push_back(empty);
+    return empty;
+  }
+  if (!n.IsMap()) throw ConfigError(where(n, key_path(key)) + ": must be a map, got " + scalar_text(n));
+  ConfigNode c(n, key_path(key), source_);
+  children_->push_back(c);
+  return c;
+}
+
+void ConfigNode::finish() const {
+  if (node_.IsMap()) {
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (!read_->count(key)) {
+        const std::string kp = key_path(key);
+        const std::string at = source_->overridden.count(kp)
+                                   ? "--set " + kp
+                                   : source_->file + ":" + std::to_string(it->first.Mark().line + 1) +
+                                         ": " + kp;
+        throw ConfigError(at + ": unknown key");
+      }
+    }
+  }
+  for (const auto& c : *children_) c.finish();
+}
+
+}  // namespace facetrack::config

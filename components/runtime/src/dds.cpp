@@ -1,0 +1,83 @@
+#include "facetrack/runtime/dds.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include <set>
+
+namespace facetrack::runtime {
+
+using namespace eprosima::fastdds::dds;
+
+namespace {
+
+// The factory is process-wide; each profiles file is loaded into it once.
+void load_profiles_once(const std::string& file) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (loaded.count(file)) return;
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
+      ReturnCode_t::RETCODE_OK)
+    throw DdsError(file + ": cannot load the Fast DDS XML profiles file");
+  loaded.insert(file);
+}
+
+}  // namespace
+
+Participant::Participant(const DdsSettings& settings, const std::string& component)
+    : settings_(settings) {
+  auto* factory = DomainParticipantFactory::get_instance();
+  load_profiles_once(settings.profile_file);
+  DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(settings.profile_name, qos) !=
+      ReturnCode_t::RETCODE_OK)
+    throw DdsError(settings.profile_file + ": no participant profile named '" +
+                   settings.profile_name + "'");
+  qos.name("facetrack." + settings.robot + "." + component);
+  participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domain), qos);
+  if (participant_ == nullptr)
+    throw DdsError("cannot create the DDS participant for " + component + " on domain " +
+                   std::to_string(settings.domain) + " with profile " + settings.profile_file);
+  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr)
+    throw DdsError("cannot create publisher or subscriber for " + component);
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+DataWriterQos Participant::writer_qos(TopicKind kind) const {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  if (kind == TopicKind::Status) {
+    q.history().depth = 1;
+    q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  } else {
+    q.history().depth = 32;
+    q.durability().kind =
+        settings_.lockstep ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
+  }
+  return q;
+}
+
+DataReaderQos Participant::reader_qos(TopicKind kind) const {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  if (kind == TopicKind::Status) {
+    q.history().depth = 8;
+    q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  } else {
+    q.history().depth = 32;
+    q.durability().kind =
+        settings_.lockstep ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
+  }
+  return q;
+}
+
+}  // namespace facetrack::runtime

@@ -1,0 +1,8 @@
+add_library(facetrack_tracking_controller_core src/controller.cpp)
+target_include_directories(facetrack_tracking_controller_core PUBLIC include)
+target_link_libraries(facetrack_tracking_controller_core PUBLIC facetrack_model)
+target_compile_options(facetrack_tracking_controller_core PRIVATE ${FACETRACK_WARNINGS})
+
+add_library(facetrack_tracking_controller src/node.cpp)
+target_link_libraries(facetrack_tracking_controller PUBLIC facetrack_tracking_controller_core facetrack_runtime)
+target_compile_options(facetrack_tracking_controller PRIVATE ${FACETRACK_WARNINGS})

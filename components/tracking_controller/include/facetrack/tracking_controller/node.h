@@ -1,0 +1,47 @@
+// The tracking_controller participant: the thin DDS adapter around TrackingController.
+//
+// Inputs:  FaceObservation, RobotState (φ, θ), and PersonState (only with velocity_source truth).
+// Outputs: TrackingCommand, one per FaceObservation, and one progress line per second of run time.
+//
+// In lockstep the observation of frame k is answered with the RobotState stamped at the same
+// capture time, so the run does not depend on which topic's sample arrives first.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "facetrack/runtime/component.h"
+#include "facetrack/tracking_controller/controller.h"
+
+namespace facetrack::tracking_controller {
+
+class TrackingControllerNode : public runtime::Component {
+ public:
+  TrackingControllerNode(const runtime::RunContext& ctx, const TrackingControllerConfig& config);
+  ~TrackingControllerNode() override;
+
+ private:
+  void run() override;
+  // Answers `obs` with the given state (nullptr: none yet) and person truth.
+  void answer(const msg::FaceObservation& obs, const msg::RobotState* state,
+              const msg::PersonState* person);
+  void log_progress(const msg::FaceObservation& obs, const ControllerOutput& out);
+
+  TrackingController core_;
+  runtime::GuardedQueue<msg::FaceObservation, 64> observations_;
+  runtime::GuardedQueue<msg::RobotState, 64> states_;
+  runtime::GuardedQueue<msg::PersonState, 64> persons_;
+  runtime::History<msg::RobotState, 64> state_history_;
+  runtime::History<msg::PersonState, 64> person_history_;
+  runtime::Writer<msg::TrackingCommandPubSubType> command_writer_;
+  runtime::CsvRecorder command_csv_;
+  runtime::Throttle invalid_throttle_;
+  std::int64_t first_stamp_ns_ = -1;
+  std::int64_t last_progress_second_ = -1;
+  // Readers last: they are destroyed first, so no callback reaches a destroyed queue.
+  std::unique_ptr<runtime::Reader<msg::FaceObservationPubSubType>> observation_reader_;
+  std::unique_ptr<runtime::Reader<msg::RobotStatePubSubType>> state_reader_;
+  std::unique_ptr<runtime::Reader<msg::PersonStatePubSubType>> person_reader_;
+};
+
+}  // namespace facetrack::tracking_controller

@@ -1,0 +1,68 @@
+# facetrack deployment: the simulated robot. One file runs composed (facetrack run), one component
+# per process (facetrack run --only NAME), or launched (facetrack launch). Units are SI unless a
+# comment says px. Table I of the paper gives the defaults marked (Table I).
+
+robot: sim_robot            # names every topic: facetrack/sim_robot/...
+domain: 0                   # DDS domain id, 0..232
+dds:
+  profile: fastdds_loopback.xml   # relative to this file; loopback only
+  participant_profile: facetrack
+clock: lockstep             # lockstep (deterministic, faster than real time) | realtime
+duration: 30.0              # s of run time
+run_root: runs              # run folders go under here (relative to the working directory)
+stall_timeout: 10.0         # s of wall time a lockstep component waits for input before failing
+
+camera:                     # the one camera, shared by the detector and the controller
+  width: 320                # px
+  height: 240               # px
+  fx: 294.0                 # px (Table I)
+  fy: 312.0                 # px (Table I)
+  cx: 160.0                 # px, principal point column
+  cy: 120.0                 # px, principal point row
+  face_width: 0.15          # m, F: the user's face width (Table I)
+
+geometry:
+  wheel_base: 0.40          # m, D (Table I)
+  tilt_axis_height: 1.40    # m above the floor
+  camera_offset: 0.05       # m, δy: tilt axis to optical centre along the camera's up axis
+                            # (not in Table I; measure it on your robot)
+
+components:
+  camera_face_detector:
+    source: sim             # sim: ideal pinhole projection of the simulated person
+    rate: 30.0              # Hz; also the lockstep step
+    pixel_noise: 0.0        # px, standard deviation of Gaussian noise on x_i, y_i, d_x
+    seed: 1
+    person:
+      motion: static        # static | circle (the paper's scenario (19))
+      start: [0.2, 1.6, 1.5]  # m: x (left), y (height), z (ahead) in the world frame
+      speed: 0.1            # m/s, circle only (10 cm/s in (19))
+      turn_per_step: 0.0872664626  # rad per step, circle only (5° in (19))
+      step_period: 1.0      # s per step of (19), circle only
+
+  tracking_controller:
+    desired: [0.0, 0.0, 40.0]   # px, X_f = (x̄_i, ȳ_i, d̄_x) (Table I)
+    rho: [0.1, 0.25, 0.05]      # (ρ_1, ρ_2, ρ_3) (Table I)
+    beta: [4.0, 6.0, 4.0]       # (β_1, β_2, β_3) (Table I); ρβ = (0.4, 1.5, 0.2) 1/s
+    velocity_source: zero       # zero: law (22) | truth: law (11) with the simulator's V_h
+    si_threshold: 30.0          # px; below it the command is zeroed (mode SINGULAR)
+    limits:
+      v_max: 0.5                # m/s
+      w_max: 1.5                # rad/s
+      w_t_max: 1.0              # rad/s
+
+  quantizer_robust_law:
+    mode: none                  # none | round; round with Table I's steps leaves a steady error
+                                # that the robust law (18) is for (--set components.quantizer_robust_law.mode=round)
+    wheel_step: 0.01            # m/s per step (Table I's ε_l = ε_r = 1 cm/s)
+    tilt_step: 0.028            # rad/s per step (Table I's ε_t)
+    wheel_speed_max: 0.5        # m/s per wheel
+    tilt_rate_max: 1.0          # rad/s
+
+  base_tilt_driver:
+    backend: sim                # sim: integrates the kinematics (1)
+    rate: 50.0                  # Hz, RobotState rate in real time
+    command_timeout: 0.3        # s without a WheelCommand before the driver stops the robot
+    sim:
+      pose: [0.0, 0.0, 0.0]     # start z (m), x (m), θ (rad)
+      tilt: 0.0                 # rad, start tilt φ
