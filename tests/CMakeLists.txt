@@ -1,0 +1,37 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(facetrack_test_support STATIC support/test_support.cpp support/spawn.cpp)
+target_include_directories(facetrack_test_support PUBLIC support)
+target_link_libraries(facetrack_test_support PUBLIC GTest::gtest)
+target_compile_definitions(facetrack_test_support PUBLIC
+  FACETRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FACETRACK_BIN="$<TARGET_FILE:facetrack>")
+add_dependencies(facetrack_test_support facetrack)
+target_compile_options(facetrack_test_support PRIVATE ${FACETRACK_WARNINGS})
+
+# facetrack_test(NAME LABEL sources... LIBS libs...): one gtest binary, every TEST its own ctest
+# test with the label.
+function(facetrack_test name label)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE facetrack_test_support GTest::gtest_main ${ARG_LIBS})
+  target_compile_options(${name} PRIVATE ${FACETRACK_WARNINGS})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+facetrack_test(unit_tests unit
+  SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
+          unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
+  LIBS facetrack_tracking_controller_core facetrack_quantizer_core facetrack_base_tilt_driver_core
+       facetrack_camera_core facetrack_config)
+
+facetrack_test(config_errors_test integration
+  SOURCES integration/config_errors_test.cpp)
+
+facetrack_test(nodes_test integration
+  SOURCES integration/nodes_test.cpp
+  LIBS facetrack_tracking_controller facetrack_quantizer_robust_law facetrack_base_tilt_driver)
+
+facetrack_test(system_test integration
+  SOURCES integration/system_test.cpp)

@@ -108,8 +108,9 @@ std::string ConfigNode::where(const YAML::Node& node, const std::string& kp) con
 
 void ConfigNode::fail(const std::string& key, const std::string& rule) const {
   const std::string kp = key.empty() ? path_ : key_path(key);
-  YAML::Node n = key.empty() ? node_ : get(key);
-  throw ConfigError(where(n && n.IsDefined() ? n : node_, kp) + ": " + rule);
+  // A key that is absent has no line of its own: name the file only.
+  const YAML::Node n = key.empty() ? node_ : get(key);
+  throw ConfigError(where(n, kp) + ": " + rule);
 }
 
 YAML::Node ConfigNode::get(const std::string& key) const {

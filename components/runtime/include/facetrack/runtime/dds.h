@@ -6,6 +6,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -14,6 +15,8 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <chrono>
+#include <condition_variable>
 #include <functional>
 #include <map>
 #include <memory>
@@ -80,15 +83,28 @@ class Participant {
 };
 
 template <class PubSubType>
-class Writer {
+class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
   using Sample = typename PubSubType::type;
 
   Writer(Participant& p, const std::string& topic_name, TopicKind kind) : participant_(p) {
-    writer_ = p.publisher()->create_datawriter(p.topic<PubSubType>(topic_name), p.writer_qos(kind));
+    writer_ = p.publisher()->create_datawriter(p.topic<PubSubType>(topic_name), p.writer_qos(kind),
+                                               this);
     if (writer_ == nullptr) throw DdsError("cannot create writer for " + topic_name);
   }
-  ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
+  ~Writer() {
+    // A process that ends right after its last write would otherwise take that sample with it:
+    // give reliable readers a bounded time to acknowledge what is in flight.
+    writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    writer_->set_listener(nullptr);
+    participant_.publisher()->delete_datawriter(writer_);
+  }
+
+  // Blocks until at least `count` readers are matched, or the timeout; true when they are.
+  bool wait_for_readers(int count, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(match_mutex_);
+    return match_cv_.wait_for(lock, timeout, [&] { return matched_ >= count; });
+  }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -100,8 +116,20 @@ class Writer {
   }
 
  private:
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& st) override {
+    {
+      std::lock_guard<std::mutex> lock(match_mutex_);
+      matched_ = st.current_count;
+    }
+    match_cv_.notify_all();
+  }
+
   Participant& participant_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::mutex match_mutex_;
+  std::condition_variable match_cv_;
+  int matched_ = 0;
 };
 
 // Calls `on_sample` on the DDS listener thread for every valid sample. The callback must be quick:

@@ -1,0 +1,141 @@
+// Bad config is refused at start with exit code 2 and one line naming the file, the key and the
+// rule; nothing starts (no run folder, no DDS). Each kind of bad input is a case.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "test_support.h"
+
+namespace ft = facetrack::test;
+
+namespace {
+
+struct BadConfig {
+  const char* name;
+  std::vector<std::pair<std::string, std::string>> edits;  // line replacements in sim.yaml
+  std::string marker;    // the offending line starts with this; "" when the key is absent
+  std::string expected;  // after "<file>:<line>:", or after "<file>:" when marker is ""
+};
+
+// 1-based number of the first line of `text` starting with `marker`.
+int line_of(const std::string& text, const std::string& marker) {
+  std::istringstream in(text);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (line.rfind(marker, 0) == 0) return n;
+  }
+  return -1;
+}
+
+class ConfigRefused : public ::testing::TestWithParam<BadConfig> {};
+
+TEST_P(ConfigRefused, WithOneLineNamingFileKeyAndRule) {
+  const std::string dir = ft::fresh_dir("cfg");
+  const std::string text = ft::sim_config_with(GetParam().edits);
+  const std::string file = ft::write_file(dir, "bad.yaml", text);
+  std::string where = file + ":";
+  if (!GetParam().marker.empty()) {
+    const int line = line_of(text, GetParam().marker);
+    ASSERT_GT(line, 0) << GetParam().marker;
+    where += std::to_string(line) + ":";
+  }
+  const ft::ProcessResult r =
+      ft::run_facetrack({"run", file, "--run-dir", dir + "/run"}, 30);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, "facetrack: " + where + GetParam().expected + "\n");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run")) << "nothing may start on a bad config";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, ConfigRefused,
+    ::testing::Values(
+        BadConfig{"unknown_top_key", {{"duration:", "duration: 30.0\ndurration: 3"}}, "durration:", " durration: unknown key"},
+        BadConfig{"unknown_nested_key", {{"    si_threshold:", "    si_threshhold: 30"}}, "    si_threshhold:", " components.tracking_controller.si_threshhold: unknown key"},
+        BadConfig{"missing_robot", {{"robot:", ""}}, "", " robot: required key is missing"},
+        BadConfig{"missing_component", {{"  quantizer_robust_law:", "  quantizer_unused:"}}, "", " components.quantizer_robust_law: required key is missing"},
+        BadConfig{"wrong_type_number", {{"  fx:", "  fx: fast"}}, "  fx:", " camera.fx: must be a number, got 'fast'"},
+        BadConfig{"wrong_type_integer", {{"domain:", "domain: 1.5"}}, "domain:", " domain: must be an integer, got '1.5'"},
+        BadConfig{"wrong_type_list", {{"    rho:", "    rho: 0.1"}}, "    rho:", " components.tracking_controller.rho: must be a list of 3 numbers, got '0.1'"},
+        BadConfig{"wrong_choice", {{"clock:", "clock: sometimes"}}, "clock:", " clock: must be one of lockstep, realtime, got 'sometimes'"},
+        BadConfig{"focal_length_zero", {{"  fx:", "  fx: 0"}}, "  fx:", " camera.fx: must be > 0, got 0"},
+        BadConfig{"focal_length_negative", {{"  fy:", "  fy: -312"}}, "  fy:", " camera.fy: must be > 0, got -312"},
+        BadConfig{"wheel_base_zero", {{"  wheel_base:", "  wheel_base: 0"}}, "  wheel_base:", " geometry.wheel_base: must be > 0, got 0"},
+        BadConfig{"rho_negative", {{"    rho:", "    rho: [0.1, -0.25, 0.05]"}}, "    rho:", " components.tracking_controller.rho[1]: must be > 0, got -0.25"},
+        BadConfig{"domain_out_of_range", {{"domain:", "domain: 300"}}, "domain:", " domain: must be in [0, 232], got 300"},
+        BadConfig{"timeout_zero", {{"    command_timeout:", "    command_timeout: 0"}}, "    command_timeout:", " components.base_tilt_driver.command_timeout: must be > 0, got 0"},
+        BadConfig{"bad_robot_name", {{"robot:", "robot: my/robot"}}, "robot:", " robot: must be 1 to 32 letters, digits or '_', got 'my/robot'"},
+        BadConfig{"missing_profile_file", {{"  profile:", "  profile: /nonexistent/profile.xml"}}, "  profile:", " dds.profile: file not found: /nonexistent/profile.xml"}),
+    [](const auto& case_info) { return std::string(case_info.param.name); });
+
+TEST(ConfigRefused, SetOverridesAreCheckedAndNamed) {
+  const std::string cfg = ft::config_path("sim.yaml");
+  ft::ProcessResult r = ft::run_facetrack({"run", cfg, "--set", "camera.fx=-1"}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: --set camera.fx: must be > 0, got -1\n");
+  r = ft::run_facetrack({"run", cfg, "--set", "camera.fxx=1"}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: --set camera.fxx: unknown key\n");
+  r = ft::run_facetrack({"run", cfg, "--set", "camera.fx"}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: --set camera.fx: expected key.path=value\n");
+}
+
+TEST(ConfigRefused, MissingOrBrokenFile) {
+  const std::string dir = ft::fresh_dir("cfg");
+  ft::ProcessResult r = ft::run_facetrack({"run", dir + "/absent.yaml"}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + dir + "/absent.yaml: cannot open config file\n");
+  const std::string broken = ft::write_file(dir, "broken.yaml", "robot: [unclosed\n");
+  r = ft::run_facetrack({"run", broken}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output.rfind("facetrack: " + broken + ":", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("not valid YAML"), std::string::npos) << r.output;
+}
+
+struct BadCli {
+  const char* name;
+  std::vector<std::string> args;
+  std::string expected;
+};
+
+class CommandLineRefused : public ::testing::TestWithParam<BadCli> {};
+
+TEST_P(CommandLineRefused, WithOneLineAndExitCode2) {
+  std::vector<std::string> args = GetParam().args;
+  for (auto& a : args)
+    if (a == "CONFIG") a = ft::config_path("sim.yaml");
+  const ft::ProcessResult r = ft::run_facetrack(args, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + GetParam().expected + "\n");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, CommandLineRefused,
+    ::testing::Values(
+        BadCli{"no_command", {}, "missing command (see facetrack --help)"},
+        BadCli{"unknown_command", {"fly"}, "unknown command 'fly' (see facetrack --help)"},
+        BadCli{"no_config", {"run"}, "missing CONFIG (see facetrack run --help)"},
+        BadCli{"unknown_option", {"launch", "CONFIG", "--fast"},
+               "unknown option '--fast' (see facetrack launch --help)"},
+        BadCli{"only_unknown", {"run", "CONFIG", "--only", "camera"},
+               "--only: unknown component 'camera' (camera_face_detector, tracking_controller, "
+               "quantizer_robust_law, base_tilt_driver)"},
+        BadCli{"only_without_value", {"run", "CONFIG", "--only"}, "--only needs a value"},
+        BadCli{"only_on_launch", {"launch", "CONFIG", "--only", "tracking_controller"},
+               "unknown option '--only' (see facetrack launch --help)"},
+        BadCli{"two_configs", {"run", "CONFIG", "other.yaml"},
+               "unexpected argument 'other.yaml' (see facetrack run --help)"}),
+    [](const auto& case_info) { return std::string(case_info.param.name); });
+
+TEST(CommandLine, HelpWorksOnEveryCommand) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--help"}, {"help"}, {"run", "--help"}, {"launch", "--help"}}) {
+    const ft::ProcessResult r = ft::run_facetrack(args, 30);
+    EXPECT_EQ(r.exit_code, 0) << args[0];
+    EXPECT_EQ(r.output.rfind("usage: facetrack", 0), 0u) << r.output;
+  }
+}
+
+}  // namespace

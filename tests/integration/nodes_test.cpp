@@ -1,0 +1,196 @@
+// Single components on DDS, driven by a test participant: the controller drops bad observations
+// and commands zero with a reason; the quantizer turns a non-finite command into zero speeds; the
+// driver's watchdog stops the robot when commands stop.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <vector>
+
+#include "facetrack/base_tilt_driver/node.h"
+#include "facetrack/quantizer_robust_law/node.h"
+#include "facetrack/tracking_controller/node.h"
+#include "test_support.h"
+
+namespace rt = facetrack::runtime;
+namespace msg = facetrack::msg;
+
+namespace {
+
+rt::RunContext context(int domain, rt::ClockMode clock, std::uint32_t frames) {
+  rt::RunContext ctx;
+  ctx.dds.domain = domain;
+  ctx.dds.profile_file = facetrack::test::config_path("fastdds_loopback.xml");
+  ctx.dds.robot = "testbot";
+  ctx.dds.lockstep = clock == rt::ClockMode::Lockstep;
+  ctx.clock = clock;
+  ctx.frames = frames;
+  ctx.stall_timeout = 20.0;
+  return ctx;
+}
+
+// Collects samples from the listener thread; the test waits on the condition, never sleeps.
+template <class T>
+struct Inbox {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<T> samples;
+  void push(const T& s) {
+    {
+      std::lock_guard<std::mutex> l(m);
+      samples.push_back(s);
+    }
+    cv.notify_all();
+  }
+  template <class Pred>
+  bool wait(Pred done, std::chrono::seconds timeout = std::chrono::seconds(30)) {
+    std::unique_lock<std::mutex> l(m);
+    return cv.wait_for(l, timeout, [&] { return done(samples); });
+  }
+};
+
+msg::FaceObservation observation(std::uint32_t seq, std::int64_t stamp, double xi, double yi, double dx) {
+  msg::FaceObservation o;
+  o.seq(seq);
+  o.stamp_ns(stamp);
+  o.detected(true);
+  o.x_i(xi);
+  o.y_i(yi);
+  o.d_x(dx);
+  return o;
+}
+
+msg::RobotState state_at(std::uint32_t seq, std::int64_t stamp) {
+  msg::RobotState s;
+  s.seq(seq);
+  s.stamp_ns(stamp);
+  return s;
+}
+
+TEST(TrackingControllerNode, DropsBadObservationsAndCommandsZeroWithAReason) {
+  const rt::RunContext ctx = context(40, rt::ClockMode::Lockstep, 4);
+  facetrack::tracking_controller::TrackingControllerNode node(ctx, {});
+  node.start();
+
+  rt::Participant test(ctx.dds, "test");
+  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
+  Inbox<msg::TrackingCommand> commands;
+  rt::Reader<msg::TrackingCommandPubSubType> reader(
+      test, topics.tracking_command, rt::TopicKind::Pipeline,
+      [&](const msg::TrackingCommand& c) { commands.push(c); });
+  rt::Writer<msg::FaceObservationPubSubType> obs(test, topics.face_observation, rt::TopicKind::Pipeline);
+  rt::Writer<msg::RobotStatePubSubType> states(test, topics.robot_state, rt::TopicKind::Pipeline);
+
+  const double nan = std::nan("");
+  const std::vector<msg::FaceObservation> sent{observation(0, 0, nan, 0, 40),
+                                               observation(1, 10, 0, 0, -3),
+                                               observation(2, 20, 5, INFINITY, 40),
+                                               observation(3, 30, 10, -5, 30)};
+  for (const auto& o : sent) {
+    states.write(state_at(o.seq(), o.stamp_ns()));
+    obs.write(o);
+  }
+  ASSERT_TRUE(commands.wait([](const auto& s) { return s.size() >= 4; }));
+  node.join();
+  ASSERT_EQ(commands.samples.size(), 4u);
+  for (int i = 0; i < 3; ++i) {
+    const msg::TrackingCommand& c = commands.samples[static_cast<std::size_t>(i)];
+    EXPECT_EQ(c.seq(), static_cast<std::uint32_t>(i));
+    EXPECT_EQ(c.mode(), msg::CONTROLLER_INVALID_INPUT) << i;
+    EXPECT_EQ(c.v(), 0.0);
+    EXPECT_EQ(c.w(), 0.0);
+    EXPECT_EQ(c.w_t(), 0.0);
+    EXPECT_TRUE(std::isfinite(c.x_e()) && std::isfinite(c.si()));
+  }
+  // A good observation after bad ones is answered normally.
+  EXPECT_EQ(commands.samples[3].mode(), msg::CONTROLLER_TRACKING);
+  EXPECT_GT(commands.samples[3].v(), 0.0);
+  EXPECT_FALSE(node.failed());
+}
+
+TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {
+  const rt::RunContext ctx = context(41, rt::ClockMode::Lockstep, 2);
+  facetrack::quantizer_robust_law::QuantizerNode node(ctx, {});
+  node.start();
+  rt::Participant test(ctx.dds, "test");
+  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
+  Inbox<msg::WheelCommand> wheels;
+  rt::Reader<msg::WheelCommandPubSubType> reader(test, topics.wheel_command, rt::TopicKind::Pipeline,
+                                                 [&](const msg::WheelCommand& w) { wheels.push(w); });
+  rt::Writer<msg::TrackingCommandPubSubType> writer(test, topics.tracking_command, rt::TopicKind::Pipeline);
+  msg::TrackingCommand bad;
+  bad.seq(0);
+  bad.v(0.2);
+  bad.b_i()[4] = std::nan("");
+  writer.write(bad);
+  msg::TrackingCommand good;
+  good.seq(1);
+  good.v(0.2);
+  writer.write(good);
+  ASSERT_TRUE(wheels.wait([](const auto& s) { return s.size() >= 2; }));
+  node.join();
+  EXPECT_EQ(wheels.samples[0].reason(), msg::QUANTIZER_ZERO_INVALID_INPUT);
+  EXPECT_EQ(wheels.samples[0].v_left(), 0.0);
+  EXPECT_EQ(wheels.samples[0].v_right(), 0.0);
+  EXPECT_EQ(wheels.samples[0].w_t(), 0.0);
+  EXPECT_EQ(wheels.samples[1].reason(), msg::QUANTIZER_OK);
+  EXPECT_NEAR(wheels.samples[1].v_left(), 0.2, 1e-12);
+}
+
+// Real time: one command, then silence. Within command_timeout the driver stops on its own.
+TEST(BaseTiltDriverNode, WatchdogStopsTheRobotWhenCommandsStop) {
+  const rt::RunContext ctx = context(42, rt::ClockMode::Realtime, 0);
+  facetrack::base_tilt_driver::DriverConfig config;  // command_timeout 0.3 s, 50 Hz
+  facetrack::base_tilt_driver::BaseTiltDriverNode node(ctx, config);
+  rt::Participant test(ctx.dds, "test");
+  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
+  Inbox<msg::RobotState> states;
+  rt::Reader<msg::RobotStatePubSubType> reader(test, topics.robot_state, rt::TopicKind::Pipeline,
+                                               [&](const msg::RobotState& s) { states.push(s); });
+  rt::Writer<msg::WheelCommandPubSubType> writer(test, topics.wheel_command, rt::TopicKind::Pipeline);
+  node.start();
+  ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));
+  ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty(); }));
+  EXPECT_EQ(states.samples.back().status(), msg::DRIVER_IDLE);
+
+  msg::WheelCommand cmd;
+  cmd.seq(7);
+  cmd.stamp_ns(rt::system_now_ns());
+  cmd.v_left(0.1);
+  cmd.v_right(0.1);
+  cmd.w_t(0.05);
+  writer.write(cmd);
+  const auto sent = std::chrono::steady_clock::now();
+  ASSERT_TRUE(states.wait([](const auto& s) {
+    return !s.empty() && s.back().status() == msg::DRIVER_OK && s.back().v() > 0.0;
+  }));
+  ASSERT_TRUE(states.wait([](const auto& s) {
+    return !s.empty() && s.back().status() == msg::DRIVER_WATCHDOG_STOP;
+  }));
+  const double stopped_after =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  const msg::RobotState last = states.samples.back();
+  EXPECT_EQ(last.v(), 0.0);
+  EXPECT_EQ(last.w_t(), 0.0);
+  EXPECT_EQ(last.last_command_seq(), 7u);
+  // Generous upper bound for a loaded CI machine; the lower bound is the contract.
+  EXPECT_GE(stopped_after, 0.3);
+  EXPECT_LT(stopped_after, 2.0);
+
+  // A stale command (older than command_timeout) is ignored: the robot stays stopped.
+  cmd.seq(8);
+  cmd.stamp_ns(rt::system_now_ns() - 1000000000LL);
+  writer.write(cmd);
+  const std::size_t seen = states.samples.size();
+  ASSERT_TRUE(states.wait([&](const auto& s) { return s.size() >= seen + 10; }));
+  for (std::size_t i = seen; i < states.samples.size(); ++i) {
+    EXPECT_EQ(states.samples[i].v(), 0.0);
+    EXPECT_EQ(states.samples[i].last_command_seq(), 7u);
+  }
+  node.request_stop();
+  node.join();
+}
+
+}  // namespace

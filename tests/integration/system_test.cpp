@@ -1,0 +1,166 @@
+// The whole system in simulation, through the facetrack binary: the static person is reached in
+// composed and in launch mode, the errors decay at the rates of (20), composed and launched runs
+// are identical, two robots share a domain without cross-talk, and launch supervises its children.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <cmath>
+#include <filesystem>
+#include <future>
+
+#include "spawn.h"
+#include "test_support.h"
+
+namespace ft = facetrack::test;
+
+namespace {
+
+const char* kTrajectoryFiles[] = {"face_observation", "tracking_command", "wheel_command",
+                                  "robot_state", "person_state"};
+
+// Runs config/sim.yaml (static person, no quantization) with `extra` overrides.
+std::string run_sim(const std::string& command, int domain, const std::string& name,
+                    const std::vector<std::string>& extra = {}) {
+  const std::string dir = ft::fresh_dir(name);
+  std::vector<std::string> args{command, ft::config_path("sim.yaml"), "--run-dir", dir,
+                                "--set", "domain=" + std::to_string(domain)};
+  for (const auto& e : extra) {
+    args.push_back("--set");
+    args.push_back(e);
+  }
+  const ft::ProcessResult r = ft::run_facetrack(args, 180);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("run folder: " + dir), std::string::npos) << r.output;
+  return dir;
+}
+
+void expect_static_person_reached(const std::string& dir) {
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  ASSERT_EQ(cmd.rows, 900u);  // 30 s at 30 Hz
+  // The start is far from the goal, as the acceptance asks.
+  EXPECT_GE(std::abs(cmd["x_e"].front()), 30.0);
+  EXPECT_GE(std::abs(cmd["y_e"].front()), 15.0);
+  EXPECT_GE(std::abs(cmd["d_e"].front()), 10.0);
+  EXPECT_LT(std::abs(cmd["x_e"].back()), 1.0);
+  EXPECT_LT(std::abs(cmd["y_e"].back()), 1.0);
+  EXPECT_LT(std::abs(cmd["d_e"].back()), 1.0);
+  EXPECT_NEAR(cmd["stamp_ns"].back(), 899 * 33333333.0, 1.0);
+  for (double m : cmd["mode"]) ASSERT_EQ(m, 1.0) << "every step is TRACKING";
+  const std::string summary = ft::read_file(dir + "/summary.json");
+  EXPECT_NE(summary.find("\"frames\": 900"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"final_mode\": \"TRACKING\""), std::string::npos) << summary;
+}
+
+TEST(StaticPerson, ReachedWithin30SecondsComposed) {
+  expect_static_person_reached(run_sim("run", 20, "composed"));
+}
+
+TEST(StaticPerson, ReachedWithin30SecondsLaunched) {
+  expect_static_person_reached(run_sim("launch", 21, "launched"));
+}
+
+TEST(Lockstep, ComposedAndLaunchedRunsLogTheSameTrajectory) {
+  const std::string a = run_sim("run", 22, "composed", {"components.camera_face_detector.pixel_noise=0.5"});
+  const std::string b = run_sim("launch", 23, "launched", {"components.camera_face_detector.pixel_noise=0.5"});
+  for (const char* f : kTrajectoryFiles) {
+    const std::string path_a = a + "/" + f + ".csv", path_b = b + "/" + f + ".csv";
+    const std::string text_a = ft::read_file(path_a);
+    EXPECT_GT(text_a.size(), 1000u) << f;
+    EXPECT_EQ(text_a, ft::read_file(path_b)) << f << " differs between composed and launched";
+  }
+}
+
+struct Channel {
+  const char* column;
+  double rate;      // ρβ of (20), 1/s
+  double from, to;  // s: the fit window, while the error is well above numerical noise
+  int domain;
+};
+
+class DecayRate : public ::testing::TestWithParam<Channel> {};
+
+// log|e(t)| is fitted by least squares; its slope must be within 10% of -ρβ.
+TEST_P(DecayRate, MatchesEquation20WithinTenPercent) {
+  const Channel ch = GetParam();
+  const std::string dir = run_sim("run", ch.domain, ch.column,
+                                  {"components.quantizer_robust_law.mode=none"});
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  double n = 0, st = 0, sy = 0, stt = 0, sty = 0;
+  for (std::size_t i = 0; i < cmd.rows; ++i) {
+    const double t = cmd["stamp_ns"][i] * 1e-9;
+    if (t < ch.from || t > ch.to) continue;
+    const double y = std::log(std::abs(cmd[ch.column][i]));
+    n += 1;
+    st += t;
+    sy += y;
+    stt += t * t;
+    sty += t * y;
+  }
+  ASSERT_GT(n, 30);
+  const double slope = (n * sty - st * sy) / (n * stt - st * st);
+  EXPECT_NEAR(-slope, ch.rate, 0.1 * ch.rate) << ch.column << " decays at " << -slope << " 1/s";
+}
+
+INSTANTIATE_TEST_SUITE_P(Errors, DecayRate,
+                         ::testing::Values(Channel{"x_e", 0.4, 0.0, 15.0, 24},
+                                           Channel{"y_e", 1.5, 0.0, 5.0, 25},
+                                           Channel{"d_e", 0.2, 0.0, 25.0, 26}),
+                         [](const auto& case_info) { return std::string(case_info.param.column); });
+
+TEST(TwoRobots, OnOneDomainNeitherSeesTheOther) {
+  // alpha alone, then alpha and beta at once on one domain: alpha's run must not change at all.
+  const std::string alone = run_sim("run", 27, "alpha_alone", {"robot=alpha"});
+  auto alpha = std::async(std::launch::async, [] {
+    return run_sim("run", 28, "alpha_shared", {"robot=alpha"});
+  });
+  auto beta = std::async(std::launch::async, [] {
+    return run_sim("launch", 28, "beta_shared",
+                   {"robot=beta", "components.camera_face_detector.person.start=[-0.3, 1.5, 2.0]"});
+  });
+  const std::string shared = alpha.get();
+  const std::string beta_dir = beta.get();
+  for (const char* f : kTrajectoryFiles)
+    EXPECT_EQ(ft::read_file(alone + "/" + f + ".csv"), ft::read_file(shared + "/" + f + ".csv"))
+        << f << ": alpha's run changed when beta shared its domain";
+  const ft::Csv b = ft::read_csv(beta_dir + "/tracking_command.csv");
+  ASSERT_EQ(b.rows, 900u);
+  EXPECT_GT(std::abs(b["x_e"].front() - ft::read_csv(shared + "/tracking_command.csv")["x_e"].front()), 10.0)
+      << "the two robots must see different people";
+  EXPECT_LT(std::abs(b["x_e"].back()), 1.0);
+}
+
+// launch: a child that dies takes the run down with a non-zero exit, and the others are stopped.
+TEST(Launch, ExitsNonZeroWhenAComponentDies) {
+  const std::string dir = ft::fresh_dir("killed");
+  ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
+                        "domain=29", "--set", "clock=realtime", "--set", "duration=120"});
+  ASSERT_TRUE(launcher.read_until("tracking_controller | ")) << launcher.output();
+  ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
+  const auto victim = ft::find_processes({"--only", "quantizer_robust_law", dir});
+  ASSERT_EQ(victim.size(), 1u);
+  kill(victim[0], SIGKILL);
+  EXPECT_EQ(launcher.finish(), 1) << launcher.output();
+  EXPECT_NE(launcher.output().find("launch: quantizer_robust_law exited with code 137; stopping the others"),
+            std::string::npos)
+      << launcher.output();
+  EXPECT_TRUE(ft::find_processes({"--only", dir}).empty()) << "children left running";
+  // The driver left the robot stopped on its way out.
+  EXPECT_NE(launcher.output().find("base_tilt_driver | "), std::string::npos);
+  EXPECT_NE(launcher.output().find("stopped: zero speeds written to sim"), std::string::npos);
+}
+
+TEST(Launch, StopsEveryComponentOnSigterm) {
+  const std::string dir = ft::fresh_dir("sigterm");
+  ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
+                        "domain=30", "--set", "clock=realtime", "--set", "duration=120"});
+  ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
+  kill(launcher.pid(), SIGTERM);
+  EXPECT_EQ(launcher.finish(), 0) << launcher.output();
+  EXPECT_NE(launcher.output().find("launch: signal 15, stopping every component"), std::string::npos);
+  EXPECT_TRUE(ft::find_processes({"--only", dir}).empty()) << "children left running";
+  EXPECT_NE(launcher.output().find("stopped: zero speeds written to sim"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+}
+
+}  // namespace

@@ -1,0 +1,122 @@
+#include "test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <sys/wait.h>
+
+namespace facetrack::test {
+
+namespace {
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+}  // namespace
+
+ProcessResult run_facetrack(const std::vector<std::string>& args, int timeout_s) {
+  std::string cmd = "timeout -s KILL " + std::to_string(timeout_s) + " " + quote(FACETRACK_BIN);
+  for (const auto& a : args) cmd += " " + quote(a);
+  cmd += " 2>&1";
+  ProcessResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("popen failed");
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string source_dir() { return FACETRACK_SOURCE_DIR; }
+std::string config_path(const std::string& name) { return source_dir() + "/config/" + name; }
+
+std::string fresh_dir(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "test";
+  for (char& c : test)
+    if (c == '/') c = '_';
+  const auto dir = std::filesystem::temp_directory_path() / "facetrack-tests" / test / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::string write_file(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string sim_config_with(const std::vector<std::pair<std::string, std::string>>& replacements) {
+  std::istringstream in(read_file(config_path("sim.yaml")));
+  std::string out, line;
+  std::vector<bool> used(replacements.size(), false);
+  while (std::getline(in, line)) {
+    bool replaced = false;
+    for (std::size_t i = 0; i < replacements.size(); ++i) {
+      if (!used[i] && line.rfind(replacements[i].first, 0) == 0) {
+        if (!replacements[i].second.empty()) out += replacements[i].second + "\n";
+        used[i] = replaced = true;
+        break;
+      }
+    }
+    if (!replaced) out += line + "\n";
+  }
+  for (std::size_t i = 0; i < used.size(); ++i)
+    if (!used[i]) throw std::runtime_error("sim.yaml has no line starting '" + replacements[i].first + "'");
+  // The profile path is relative to the config file; point it at the repository's.
+  const std::string rel = "  profile: fastdds_loopback.xml";
+  const auto at = out.find(rel);
+  if (at != std::string::npos)
+    out.replace(at, rel.size(), "  profile: " + config_path("fastdds_loopback.xml"));
+  return out;
+}
+
+const std::vector<double>& Csv::operator[](const std::string& name) const {
+  auto it = columns.find(name);
+  if (it == columns.end()) throw std::runtime_error("no CSV column " + name);
+  return it->second;
+}
+
+Csv read_csv(const std::string& path) {
+  Csv csv;
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) return csv;
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) csv.header.push_back(h);
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::size_t i = 0;
+    for (std::string v; std::getline(ls, v, ',') && i < csv.header.size(); ++i) {
+      double d = 0.0;
+      try {
+        d = std::stod(v);
+      } catch (...) {
+        d = std::nan("");
+      }
+      csv.columns[csv.header[i]].push_back(d);
+    }
+    ++csv.rows;
+  }
+  return csv;
+}
+
+}  // namespace facetrack::test

@@ -1,0 +1,41 @@
+// Helpers for tests that run the facetrack binary and read its run folder.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace facetrack::test {
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs FACETRACK_BIN with `args`, killed after `timeout_s`.
+ProcessResult run_facetrack(const std::vector<std::string>& args, int timeout_s = 120);
+
+// The repository's folders.
+std::string source_dir();
+std::string config_path(const std::string& name);  // config/<name>
+
+// A fresh empty folder under the test's temp dir.
+std::string fresh_dir(const std::string& name);
+
+// Writes `text` to a file in a fresh folder and returns its path.
+std::string write_file(const std::string& dir, const std::string& name, const std::string& text);
+std::string read_file(const std::string& path);
+
+// sim.yaml with line replacements (whole lines matching `from` at their start are replaced).
+std::string sim_config_with(const std::vector<std::pair<std::string, std::string>>& replacements);
+
+// A CSV file as columns of numbers, by header name.
+struct Csv {
+  std::vector<std::string> header;
+  std::map<std::string, std::vector<double>> columns;
+  std::size_t rows = 0;
+  const std::vector<double>& operator[](const std::string& name) const;
+};
+Csv read_csv(const std::string& path);
+
+}  // namespace facetrack::test
