@@ -120,8 +120,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCli{"unknown_option", {"launch", "CONFIG", "--fast"},
                "unknown option '--fast' (see facetrack launch --help)"},
         BadCli{"only_unknown", {"run", "CONFIG", "--only", "camera"},
-               "--only: unknown component 'camera' (camera_face_detector, tracking_controller, "
-               "quantizer_robust_law, base_tilt_driver)"},
+               "--only: unknown component 'camera' (base_tilt_driver, quantizer_robust_law, "
+               "tracking_controller, camera_face_detector)"},
         BadCli{"only_without_value", {"run", "CONFIG", "--only"}, "--only needs a value"},
         BadCli{"only_on_launch", {"launch", "CONFIG", "--only", "tracking_controller"},
                "unknown option '--only' (see facetrack launch --help)"},

@@ -3,7 +3,10 @@
 #include <cmath>
 #include <filesystem>
 
+#include "facetrack/base_tilt_driver/node.h"
+#include "facetrack/quantizer_robust_law/node.h"
 #include "facetrack/runtime/config_reader.h"
+#include "facetrack/tracking_controller/node.h"
 #include "facetrack/runtime/topics.h"
 
 namespace facetrack::app {
@@ -12,12 +15,6 @@ using config::ConfigNode;
 using config::positive;
 using config::non_negative;
 using config::in_range;
-
-const std::vector<std::string>& component_names() {
-  static const std::vector<std::string> names{"camera_face_detector", "tracking_controller",
-                                              "quantizer_robust_law", "base_tilt_driver"};
-  return names;
-}
 
 namespace {
 
@@ -160,6 +157,34 @@ Deployment load_deployment(const std::string& file, const std::vector<std::strin
   d.driver = load_driver(comps.child("base_tilt_driver", true), geo);
   root.finish();
   return d;
+}
+
+const std::vector<ComponentEntry>& registry() {
+  static const std::vector<ComponentEntry> entries{
+      {"base_tilt_driver",
+       [](const Deployment& d, const runtime::RunContext& ctx) -> std::unique_ptr<runtime::Component> {
+         return std::make_unique<base_tilt_driver::BaseTiltDriverNode>(ctx, d.driver);
+       }},
+      {"quantizer_robust_law",
+       [](const Deployment& d, const runtime::RunContext& ctx) -> std::unique_ptr<runtime::Component> {
+         return std::make_unique<quantizer_robust_law::QuantizerNode>(ctx, d.quantizer);
+       }},
+      {"tracking_controller",
+       [](const Deployment& d, const runtime::RunContext& ctx) -> std::unique_ptr<runtime::Component> {
+         return std::make_unique<tracking_controller::TrackingControllerNode>(ctx, d.controller);
+       }},
+      {"camera_face_detector",
+       [](const Deployment& d, const runtime::RunContext& ctx) -> std::unique_ptr<runtime::Component> {
+         return std::make_unique<camera_face_detector::CameraFaceDetectorNode>(ctx, d.camera);
+       }},
+  };
+  return entries;
+}
+
+std::string component_list() {
+  std::string list;
+  for (const auto& e : registry()) list += (list.empty() ? "" : ", ") + e.name;
+  return list;
 }
 
 runtime::RunContext Deployment::context(const std::string& run_dir) const {

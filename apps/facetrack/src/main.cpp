@@ -89,11 +89,10 @@ Args parse(int argc, char** argv) {
     } else if (arg == "--only" && a.command == "run") {
       a.only = value("--only");
       bool known = false;
-      for (const auto& n : facetrack::app::component_names()) known = known || n == *a.only;
+      for (const auto& e : facetrack::app::registry()) known = known || e.name == *a.only;
       if (!known)
-        throw UsageError{"--only: unknown component '" + *a.only +
-                         "' (camera_face_detector, tracking_controller, quantizer_robust_law, "
-                         "base_tilt_driver)"};
+        throw UsageError{"--only: unknown component '" + *a.only + "' (" +
+                         facetrack::app::component_list() + ")"};
     } else if (arg == "--run-dir") {
       a.run_dir = value("--run-dir");
     } else if (arg == "--set") {

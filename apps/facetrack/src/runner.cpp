@@ -22,10 +22,6 @@
 #include <stdexcept>
 #include <thread>
 
-#include "facetrack/base_tilt_driver/node.h"
-#include "facetrack/camera_face_detector/node.h"
-#include "facetrack/quantizer_robust_law/node.h"
-#include "facetrack/tracking_controller/node.h"
 
 namespace facetrack::app {
 namespace {
@@ -36,19 +32,6 @@ sigset_t stop_signals() {
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
   return set;
-}
-
-std::unique_ptr<runtime::Component> make_component(const std::string& name, const Deployment& d,
-                                                   const runtime::RunContext& ctx) {
-  if (name == "camera_face_detector")
-    return std::make_unique<camera_face_detector::CameraFaceDetectorNode>(ctx, d.camera);
-  if (name == "tracking_controller")
-    return std::make_unique<tracking_controller::TrackingControllerNode>(ctx, d.controller);
-  if (name == "quantizer_robust_law")
-    return std::make_unique<quantizer_robust_law::QuantizerNode>(ctx, d.quantizer);
-  if (name == "base_tilt_driver")
-    return std::make_unique<base_tilt_driver::BaseTiltDriverNode>(ctx, d.driver);
-  throw std::invalid_argument("unknown component '" + name + "'");
 }
 
 std::string mode_text(int mode) {
@@ -89,11 +72,8 @@ int run_components(const Deployment& d, const std::string& run_dir,
   const runtime::RunContext ctx = d.context(run_dir);
   runtime::Wakeup wake;
   std::vector<std::unique_ptr<runtime::Component>> components;
-  // The driver first, so its RobotState is there when the camera starts.
-  const std::vector<std::string> order{"base_tilt_driver", "quantizer_robust_law",
-                                       "tracking_controller", "camera_face_detector"};
-  for (const auto& name : order)
-    if (!only || *only == name) components.push_back(make_component(name, d, ctx));
+  for (const auto& entry : registry())
+    if (!only || *only == entry.name) components.push_back(entry.make(d, ctx));
 
   std::atomic<bool> done{false};
   std::atomic<int> signalled{0};
@@ -161,7 +141,8 @@ int launch(const Deployment& d, const std::string& run_dir, const std::string& s
     int code = 0;
   };
   std::vector<Child> children;
-  for (const auto& name : component_names()) {
+  for (const auto& entry : registry()) {
+    const std::string& name = entry.name;
     int fds[2];
     if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
     std::vector<std::string> args{self_exe, "run", d.file, "--only", name, "--run-dir", run_dir};

@@ -7,6 +7,7 @@
 // config/sim.yaml documents every key with its unit.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,6 @@
 #include "facetrack/tracking_controller/controller.h"
 
 namespace facetrack::app {
-
-// The four components, in pipeline order.
-const std::vector<std::string>& component_names();
 
 struct Deployment {
   std::string file;
@@ -42,5 +40,15 @@ struct Deployment {
 };
 
 Deployment load_deployment(const std::string& file, const std::vector<std::string>& overrides);
+
+// The component registry: every component's name and how to build it from a deployment, in the
+// order a process starts them (the driver first, so its RobotState is there for the camera).
+struct ComponentEntry {
+  std::string name;
+  std::unique_ptr<runtime::Component> (*make)(const Deployment& d, const runtime::RunContext& ctx);
+};
+const std::vector<ComponentEntry>& registry();
+// The registered names joined with ", ", for messages.
+std::string component_list();
 
 }  // namespace facetrack::app
