@@ -23,8 +23,9 @@ endfunction()
 facetrack_test(unit_tests unit
   SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
           unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
+          unit/runtime_test.cpp
   LIBS facetrack_tracking_controller_core facetrack_quantizer_core facetrack_base_tilt_driver_core
-       facetrack_camera_core facetrack_config)
+       facetrack_camera_core facetrack_config facetrack_runtime)
 
 facetrack_test(config_errors_test integration
   SOURCES integration/config_errors_test.cpp)

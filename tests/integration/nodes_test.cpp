@@ -139,6 +139,64 @@ TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {
   EXPECT_NEAR(wheels.samples[1].v_left(), 0.2, 1e-12);
 }
 
+// Lockstep never hangs on one lost sample. With nobody answering, the driver re-sends the state
+// it waits on; the run folder still holds it once.
+TEST(BaseTiltDriverNode, LockstepReSendsTheStateItWaitsOn) {
+  rt::RunContext ctx = context(43, rt::ClockMode::Lockstep, 3);
+  ctx.lockstep_resend = 0.05;
+  ctx.run_dir = facetrack::test::fresh_dir("run");
+  rt::Participant test(ctx.dds, "test");
+  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
+  Inbox<msg::RobotState> states;
+  rt::Reader<msg::RobotStatePubSubType> reader(test, topics.robot_state, rt::TopicKind::Pipeline,
+                                               [&](const msg::RobotState& s) { states.push(s); });
+  {
+    facetrack::base_tilt_driver::BaseTiltDriverNode node(ctx, {});
+    node.start();
+    ASSERT_TRUE(states.wait([](const auto& s) { return s.size() >= 3; }));
+    node.request_stop();
+    node.join();
+  }
+  for (const auto& s : states.samples) {
+    EXPECT_EQ(s.seq(), 0u);
+    EXPECT_EQ(s.stamp_ns(), 0);
+  }
+  EXPECT_EQ(facetrack::test::read_csv(ctx.run_dir + "/robot_state.csv").rows, 1u);
+}
+
+// A command seen twice is answered twice with the same wheel command, and recorded once.
+TEST(QuantizerNode, AnswersARepeatedCommandAgainAndRecordsItOnce) {
+  rt::RunContext ctx = context(44, rt::ClockMode::Lockstep, 2);
+  ctx.run_dir = facetrack::test::fresh_dir("run");
+  rt::Participant test(ctx.dds, "test");
+  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
+  Inbox<msg::WheelCommand> wheels;
+  rt::Reader<msg::WheelCommandPubSubType> reader(test, topics.wheel_command, rt::TopicKind::Pipeline,
+                                                 [&](const msg::WheelCommand& w) { wheels.push(w); });
+  rt::Writer<msg::TrackingCommandPubSubType> writer(test, topics.tracking_command, rt::TopicKind::Pipeline);
+  {
+    facetrack::quantizer_robust_law::QuantizerNode node(ctx, {});
+    node.start();
+    msg::TrackingCommand cmd;
+    cmd.seq(0);
+    cmd.v(0.1);
+    cmd.w(0.2);
+    writer.write(cmd);
+    ASSERT_TRUE(wheels.wait([](const auto& s) { return s.size() >= 1; }));
+    writer.write(cmd);
+    ASSERT_TRUE(wheels.wait([](const auto& s) { return s.size() >= 2; }));
+    cmd.seq(1);
+    writer.write(cmd);
+    ASSERT_TRUE(wheels.wait([](const auto& s) { return s.size() >= 3; }));
+    node.join();
+  }
+  EXPECT_EQ(wheels.samples[0].seq(), 0u);
+  EXPECT_EQ(wheels.samples[1].seq(), 0u);
+  EXPECT_EQ(wheels.samples[1].v_left(), wheels.samples[0].v_left());
+  EXPECT_EQ(wheels.samples[2].seq(), 1u);
+  EXPECT_EQ(facetrack::test::read_csv(ctx.run_dir + "/wheel_command.csv").rows, 2u);
+}
+
 // Real time: one command, then silence. Within command_timeout the driver stops on its own.
 TEST(BaseTiltDriverNode, WatchdogStopsTheRobotWhenCommandsStop) {
   const rt::RunContext ctx = context(42, rt::ClockMode::Realtime, 0);

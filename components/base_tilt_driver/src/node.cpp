@@ -68,6 +68,7 @@ void BaseTiltDriverNode::publish_state(std::uint32_t seq, std::int64_t stamp_ns,
   s.status(static_cast<msg::DriverStatus>(core_.status()));
   state_writer_.write(s);
   state_csv_.write(s);
+  last_state_ = s;
   ++samples_out_;
 }
 
@@ -77,16 +78,25 @@ void BaseTiltDriverNode::run_lockstep() {
   core_.update(now_ns_, hw);
   publish_state(0, now_ns_, hw);
   std::uint32_t expected = 0;
+  const auto resend = std::chrono::duration<double>(ctx_.lockstep_resend);
   auto last_progress = std::chrono::steady_clock::now();
+  auto last_sent = last_progress;
   while (!stopping() && expected < ctx_.frames) {
     msg::WheelCommand cmd;
     if (!commands_.pop(cmd)) {
       check_stall(last_progress);
-      wait_for_input(std::chrono::milliseconds(100));
+      if (std::chrono::steady_clock::now() - last_sent > resend) {
+        state_writer_.write(last_state_);  // ask the pipeline again for frame `expected`
+        last_sent = std::chrono::steady_clock::now();
+        warn_throttled(resend_throttle_, "no WheelCommand for frame {} yet; re-sent RobotState {}",
+                       expected, last_state_.seq());
+      }
+      wait_for_input(std::chrono::milliseconds(50));
       continue;
     }
     ++samples_in_;
-    if (cmd.seq() != expected) {
+    if (cmd.seq() < expected) continue;  // an answer to a re-send, already applied
+    if (cmd.seq() > expected) {
       ++samples_dropped_;
       log_->warn("ignored WheelCommand seq {}: expected seq {}", cmd.seq(), expected);
       continue;
@@ -97,7 +107,7 @@ void BaseTiltDriverNode::run_lockstep() {
     now_ns_ = ctx_.stamp_of(expected);
     core_.update(now_ns_, hw);
     publish_state(expected, now_ns_, hw);
-    last_progress = std::chrono::steady_clock::now();
+    last_progress = last_sent = std::chrono::steady_clock::now();
   }
 }
 
@@ -121,11 +131,9 @@ void BaseTiltDriverNode::run_realtime() {
       const std::int64_t age = now_ns_ - cmd.stamp_ns();
       if (age > timeout_ns || age < -timeout_ns) {
         ++samples_dropped_;
-        ++warnings_;
-        std::uint64_t suppressed = 0;
-        if (stale_throttle_.allow(suppressed))
-          log_->warn("ignored WheelCommand seq {}: {:.3f} s old, beyond command_timeout {:.3f} s",
-                     cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
+        warn_throttled(stale_throttle_,
+                       "ignored WheelCommand seq {}: {:.3f} s old, beyond command_timeout {:.3f} s",
+                       cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
       } else {
         core_.command(now_ns_, {cmd.v_left(), cmd.v_right(), cmd.w_t()});
         last_command_seq_ = cmd.seq();

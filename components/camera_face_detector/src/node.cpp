@@ -58,6 +58,7 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
   ps.heading(p.heading);
   person_writer_.write(ps);
   person_csv_.write(ps);
+  last_person_ = ps;
 
   const FaceMeasurement m = source_->observe(run_time_ns, pose);
   msg::FaceObservation o;
@@ -76,6 +77,7 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
   o.face_count(m.face_count);
   observation_writer_.write(o);
   observation_csv_.write(o);
+  last_observation_ = o;
   ++samples_out_;
 }
 
@@ -87,6 +89,12 @@ void CameraFaceDetectorNode::run() {
       msg::RobotState st;
       while (states_.pop(st)) {
         ++samples_in_;
+        if (k > 0 && st.seq() + 1 == k) {
+          // The driver re-sent the state of the frame already taken: re-send that frame.
+          person_writer_.write(last_person_);
+          observation_writer_.write(last_observation_);
+          continue;
+        }
         state_history_.push(st);
       }
       const msg::RobotState* s = state_history_.find(ctx_.stamp_of(k));

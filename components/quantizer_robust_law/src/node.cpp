@@ -34,6 +34,10 @@ void QuantizerNode::run() {
       continue;
     }
     ++samples_in_;
+    if (answered_any_ && cmd.seq() == last_wheel_.seq()) {
+      wheel_writer_.write(last_wheel_);  // a re-sent command: re-send its answer
+      continue;
+    }
     answer(cmd);
     last_progress = std::chrono::steady_clock::now();
     if (ctx_.lockstep() && cmd.seq() + 1 >= ctx_.frames) return;
@@ -49,13 +53,9 @@ void QuantizerNode::answer(const msg::TrackingCommand& cmd) {
   const QuantizerOutput out = core_.step(in);
   if (out.reason == Reason::ZeroInvalidInput) {
     ++samples_dropped_;
-    ++warnings_;
-    std::uint64_t suppressed = 0;
-    if (invalid_throttle_.allow(suppressed))
-      log_->warn("TrackingCommand seq {} has a non-finite u, B_i or X_e; commanding zero wheel "
-                 "speeds{}",
-                 cmd.seq(),
-                 suppressed ? " (" + std::to_string(suppressed) + " more since last warning)" : "");
+    warn_throttled(invalid_throttle_,
+                   "TrackingCommand seq {} has a non-finite u, B_i or X_e; commanding zero wheel speeds",
+                   cmd.seq());
   }
 
   msg::WheelCommand w;
@@ -77,6 +77,8 @@ void QuantizerNode::answer(const msg::TrackingCommand& cmd) {
   w.reason(static_cast<msg::QuantizerReason>(out.reason));
   wheel_writer_.write(w);
   wheel_csv_.write(w);
+  last_wheel_ = w;
+  answered_any_ = true;
   ++samples_out_;
 }
 

@@ -50,34 +50,28 @@ Participant::~Participant() {
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-DataWriterQos Participant::writer_qos(TopicKind kind) const {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+// Writers and readers of a topic kind get the same reliability, history and durability.
+template <class Qos>
+static Qos topic_qos(Qos q, TopicKind kind, bool lockstep, int status_depth) {
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   if (kind == TopicKind::Status) {
-    q.history().depth = 1;
+    q.history().depth = status_depth;
     q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
   } else {
     q.history().depth = 32;
-    q.durability().kind =
-        settings_.lockstep ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
+    q.durability().kind = lockstep ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
   }
   return q;
 }
 
+DataWriterQos Participant::writer_qos(TopicKind kind) const {
+  return topic_qos(DATAWRITER_QOS_DEFAULT, kind, settings_.lockstep, 1);
+}
+
 DataReaderQos Participant::reader_qos(TopicKind kind) const {
-  DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.history().kind = KEEP_LAST_HISTORY_QOS;
-  if (kind == TopicKind::Status) {
-    q.history().depth = 8;
-    q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-  } else {
-    q.history().depth = 32;
-    q.durability().kind =
-        settings_.lockstep ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
-  }
-  return q;
+  // Readers keep a few status samples: one per writer would drop a change between two takes.
+  return topic_qos(DATAREADER_QOS_DEFAULT, kind, settings_.lockstep, 8);
 }
 
 }  // namespace facetrack::runtime

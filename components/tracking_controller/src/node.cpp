@@ -51,8 +51,12 @@ void TrackingControllerNode::run() {
     msg::PersonState ps;
     while (persons_.pop(ps)) person_history_.push(ps);
     if (!have_pending && observations_.pop(pending)) {
-      have_pending = true;
       ++samples_in_;
+      if (answered_any_ && pending.seq() == last_command_.seq()) {
+        command_writer_.write(last_command_);  // a re-sent frame: re-send its answer
+        continue;
+      }
+      have_pending = true;
     }
     if (!have_pending) {
       check_stall(last_progress);
@@ -96,13 +100,10 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const msg::
   }
   if (out.mode == Mode::InvalidInput) {
     ++samples_dropped_;
-    ++warnings_;
-    std::uint64_t suppressed = 0;
-    if (invalid_throttle_.allow(suppressed))
-      log_->warn("dropped FaceObservation seq {}: x_i={} y_i={} d_x={} (must be finite, d_x > 0); "
-                 "commanding zero{}",
-                 obs.seq(), obs.x_i(), obs.y_i(), obs.d_x(),
-                 suppressed ? " (" + std::to_string(suppressed) + " more since last warning)" : "");
+    warn_throttled(invalid_throttle_,
+                   "dropped FaceObservation seq {}: x_i={} y_i={} d_x={} (must be finite, d_x > 0); "
+                   "commanding zero",
+                   obs.seq(), obs.x_i(), obs.y_i(), obs.d_x());
   }
 
   msg::TrackingCommand cmd;
@@ -121,6 +122,8 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const msg::
   cmd.mode(static_cast<msg::ControllerMode>(out.mode));
   command_writer_.write(cmd);
   command_csv_.write(cmd);
+  last_command_ = cmd;
+  answered_any_ = true;
   ++samples_out_;
   log_progress(obs, out);
 }

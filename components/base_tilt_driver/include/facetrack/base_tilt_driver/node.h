@@ -32,7 +32,9 @@ class BaseTiltDriverNode : public runtime::Component {
   runtime::Writer<msg::RobotStatePubSubType> state_writer_;
   runtime::CsvRecorder state_csv_;
   runtime::Throttle stale_throttle_;
+  runtime::Throttle resend_throttle_;
   std::uint32_t last_command_seq_ = 0;
+  msg::RobotState last_state_{};
   std::int64_t now_ns_ = 0;
   std::unique_ptr<runtime::Reader<msg::WheelCommandPubSubType>> command_reader_;
 };

@@ -40,6 +40,8 @@ class CameraFaceDetectorNode : public runtime::Component {
   runtime::Writer<msg::PersonStatePubSubType> person_writer_;
   runtime::CsvRecorder observation_csv_;
   runtime::CsvRecorder person_csv_;
+  msg::FaceObservation last_observation_{};
+  msg::PersonState last_person_{};
   std::unique_ptr<runtime::Reader<msg::RobotStatePubSubType>> state_reader_;
 };
 

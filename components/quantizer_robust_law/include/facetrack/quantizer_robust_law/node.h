@@ -26,6 +26,8 @@ class QuantizerNode : public runtime::Component {
   runtime::Writer<msg::WheelCommandPubSubType> wheel_writer_;
   runtime::CsvRecorder wheel_csv_;
   runtime::Throttle invalid_throttle_;
+  msg::WheelCommand last_wheel_{};
+  bool answered_any_ = false;
   std::unique_ptr<runtime::Reader<msg::TrackingCommandPubSubType>> command_reader_;
 };
 

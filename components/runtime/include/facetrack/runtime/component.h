@@ -31,6 +31,11 @@ struct RunContext {
   std::int64_t period_ns = 33333333;  // camera period: the lockstep step
   std::uint32_t frames = 900;         // frames in a run (duration / period)
   double stall_timeout = 10.0;        // s of wall time without input before a lockstep run gives up
+  // Lockstep never waits on one lost sample: the driver re-sends the RobotState it waits on after
+  // this long, and every stage answers an input it has already answered by re-sending its output.
+  // Resends are not recorded, so the logged run is unchanged. (Fast DDS 2.9 can lose a reliable
+  // transient-local sample to a late-joining reader: eProsima/Fast-DDS#3822.)
+  double lockstep_resend = 0.25;      // s of wall time
   bool lockstep() const { return clock == ClockMode::Lockstep; }
   std::int64_t stamp_of(std::uint32_t seq) const { return static_cast<std::int64_t>(seq) * period_ns; }
 };
@@ -67,6 +72,19 @@ class Component {
   bool wait_for_input(std::chrono::nanoseconds timeout);
   // Throws when a lockstep run has had no input for stall_timeout.
   void check_stall(std::chrono::steady_clock::time_point last_progress) const;
+
+  // Counts a warning and logs it through `throttle`, saying how many repeats were held back.
+  template <class... Args>
+  void warn_throttled(Throttle& throttle, spdlog::format_string_t<Args...> format, Args&&... args) {
+    ++warnings_;
+    std::uint64_t suppressed = 0;
+    if (!throttle.allow(suppressed)) return;
+    if (suppressed == 0)
+      log_->warn(format, std::forward<Args>(args)...);
+    else
+      log_->warn("{} ({} more since the last warning)",
+                 fmt::format(format, std::forward<Args>(args)...), suppressed);
+  }
 
   void set_state(msg::ComponentState s);
   void report_error(const std::string& message);

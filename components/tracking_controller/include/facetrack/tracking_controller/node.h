@@ -37,6 +37,8 @@ class TrackingControllerNode : public runtime::Component {
   runtime::CsvRecorder command_csv_;
   runtime::Throttle invalid_throttle_;
   std::int64_t first_stamp_ns_ = -1;
+  msg::TrackingCommand last_command_{};
+  bool answered_any_ = false;
   std::int64_t last_progress_second_ = -1;
   // Readers last: they are destroyed first, so no callback reaches a destroyed queue.
   std::unique_ptr<runtime::Reader<msg::FaceObservationPubSubType>> observation_reader_;

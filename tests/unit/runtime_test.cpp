@@ -1,0 +1,89 @@
+// The hand-over primitives: the guarded queue drops its oldest sample when full (a slow loop sees
+// fresh data, a listener never blocks), the history finds a state by capture time, and the
+// throttle lets one warning through per period and counts the rest.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "facetrack/runtime/inbox.h"
+#include "facetrack/runtime/log.h"
+#include "facetrack/runtime/topics.h"
+
+namespace rt = facetrack::runtime;
+
+namespace {
+
+struct Stamped {
+  std::int64_t stamp = 0;
+  std::int64_t stamp_ns() const { return stamp; }
+};
+
+TEST(GuardedQueue, KeepsOrderAndDropsTheOldestWhenFull) {
+  rt::Wakeup wake;
+  rt::GuardedQueue<int, 4> q(wake);
+  for (int i = 0; i < 6; ++i) q.push(i);
+  EXPECT_EQ(q.dropped(), 2u);
+  int v = -1;
+  for (int expected = 2; expected < 6; ++expected) {
+    ASSERT_TRUE(q.pop(v));
+    EXPECT_EQ(v, expected);
+  }
+  EXPECT_FALSE(q.pop(v));
+}
+
+TEST(GuardedQueue, PopLatestSkipsToTheNewest) {
+  rt::Wakeup wake;
+  rt::GuardedQueue<int, 8> q(wake);
+  for (int i = 0; i < 5; ++i) q.push(i);
+  int v = -1;
+  ASSERT_TRUE(q.pop_latest(v));
+  EXPECT_EQ(v, 4);
+  EXPECT_EQ(q.dropped(), 4u);
+  EXPECT_FALSE(q.pop(v));
+}
+
+TEST(Wakeup, APushFromAnotherThreadWakesTheWaiter) {
+  rt::Wakeup wake;
+  rt::GuardedQueue<int, 4> q(wake);
+  std::uint64_t seen = wake.generation();
+  std::thread producer([&] { q.push(42); });
+  // Returns on the notify; the timeout only bounds a broken wake-up.
+  wake.wait(seen, std::chrono::seconds(30));
+  producer.join();
+  int v = 0;
+  EXPECT_TRUE(q.pop(v));
+  EXPECT_EQ(v, 42);
+}
+
+TEST(History, FindsByStampAndForgetsTheOldest) {
+  rt::History<Stamped, 3> h;
+  EXPECT_EQ(h.latest(), nullptr);
+  for (std::int64_t t : {10, 20, 30, 40}) h.push({t});
+  EXPECT_EQ(h.find(10), nullptr);
+  ASSERT_NE(h.find(20), nullptr);
+  EXPECT_EQ(h.find(20)->stamp, 20);
+  EXPECT_EQ(h.latest()->stamp, 40);
+}
+
+TEST(Throttle, OneMessagePerPeriodWithTheCountHeldBack) {
+  rt::Throttle t(std::chrono::hours(1));
+  std::uint64_t suppressed = 99;
+  EXPECT_TRUE(t.allow(suppressed));
+  EXPECT_EQ(suppressed, 0u);
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(t.allow(suppressed));
+  rt::Throttle fast(std::chrono::nanoseconds(0));
+  EXPECT_TRUE(fast.allow(suppressed));
+  EXPECT_TRUE(fast.allow(suppressed));
+}
+
+TEST(Topics, AreNamespacedByRobot) {
+  const rt::TopicNames a = rt::topic_names("alpha"), b = rt::topic_names("beta");
+  EXPECT_EQ(a.face_observation, "facetrack/alpha/face_observation");
+  EXPECT_NE(a.wheel_command, b.wheel_command);
+  EXPECT_TRUE(rt::valid_robot_name("robot_7"));
+  EXPECT_FALSE(rt::valid_robot_name(""));
+  EXPECT_FALSE(rt::valid_robot_name("a/b"));
+  EXPECT_FALSE(rt::valid_robot_name(std::string(33, 'a')));
+}
+
+}  // namespace
