@@ -52,8 +52,9 @@ components:
       w_t_max: 1.0              # rad/s
 
   quantizer_robust_law:
-    mode: none                  # none | round; round with Table I's steps leaves a steady error
-                                # that the robust law (18) is for (--set components.quantizer_robust_law.mode=round)
+    mode: none                  # none | round | robust: robust is rounding plus the robust law (18);
+                                # plain rounding at Table I's steps leaves a steady error
+    robust_condition: each_term # each_term: every term of (17) >= 0 | total: the paper's δf < 0 rule
     wheel_step: 0.01            # m/s per step (Table I's ε_l = ε_r = 1 cm/s)
     tilt_step: 0.028            # rad/s per step (Table I's ε_t)
     wheel_speed_max: 0.5        # m/s per wheel

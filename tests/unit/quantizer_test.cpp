@@ -47,8 +47,9 @@ TEST_P(QuantizerGrid, RoundingLandsOnTheGridWithinHalfAStep) {
     const double vl = std::clamp(out.v_left_ideal, -c.wheel_speed_max, c.wheel_speed_max);
     ASSERT_LE(std::abs(out.v_left - vl), c.wheel_step / 2 + 1e-12);
     ASSERT_LE(std::abs(out.w_t - out.w_t_ideal), c.tilt_step / 2 + 1e-12);
-    // δf of (15) from the realised error.
-    const double dl = out.v_left - out.v_left_ideal, dr = out.v_right - out.v_right_ideal;
+    // δf of (15) from the realised error against the limited ideal.
+    const double dl = out.v_left - vl,
+                 dr = out.v_right - std::clamp(out.v_right_ideal, -c.wheel_speed_max, c.wheel_speed_max);
     const Eigen::Vector3d du((dl + dr) / 2, (dr - dl) / c.wheel_base, out.w_t - out.w_t_ideal);
     ASSERT_NEAR(out.delta_f_before, in.x_e.dot(in.b * du), 1e-9);
     ASSERT_DOUBLE_EQ(out.lyapunov, in.x_e.squaredNorm() / 2);
@@ -56,6 +57,78 @@ TEST_P(QuantizerGrid, RoundingLandsOnTheGridWithinHalfAStep) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, QuantizerGrid, ::testing::Values(31u, 32u));
+
+// The robust law (17)-(18) over 10^5 random cases with a fixed seed: afterwards every term of (17)
+// is ≥ 0 (so δf ≥ 0), every output is on the ε grid, and no output is more than 2ε from u.
+struct RobustCase {
+  const char* name;
+  q::RobustCondition condition;
+};
+
+class RobustLawProperty : public ::testing::TestWithParam<RobustCase> {};
+
+TEST_P(RobustLawProperty, HoldsOverRandomCases) {
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  q::QuantizerConfig c;
+  c.mode = q::QuantizationMode::Robust;
+  c.condition = GetParam().condition;
+  const q::Quantizer quant(c);
+  int fired = 0, each_fired[3] = {0, 0, 0};
+  for (int n = 0; n < 100000; ++n) {
+    q::QuantizerInput in;
+    // u inside the device limits by at least one step, as the controller's limits leave it.
+    in.u << 0.24 * u(rng), 1.2 * u(rng), 0.95 * u(rng);
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) in.b(r, k) = 300.0 * u(rng);
+    in.x_e << 40 * u(rng), 30 * u(rng), 10 * u(rng);
+    const q::QuantizerOutput out = quant.step(in);
+    ASSERT_GE(out.delta_f_after, -1e-9) << n;
+    if (c.condition == q::RobustCondition::EachTerm)
+      for (int j = 0; j < 3; ++j) ASSERT_GE(out.terms[j], -1e-12) << n << " term " << j;
+    ASSERT_DOUBLE_EQ(out.v_left, out.left_steps * c.wheel_step);
+    ASSERT_DOUBLE_EQ(out.v_right, out.right_steps * c.wheel_step);
+    ASSERT_DOUBLE_EQ(out.w_t, out.tilt_steps * c.tilt_step);
+    ASSERT_LE(std::abs(out.v_left - out.v_left_ideal), 2 * c.wheel_step) << n;
+    ASSERT_LE(std::abs(out.v_right - out.v_right_ideal), 2 * c.wheel_step) << n;
+    ASSERT_LE(std::abs(out.w_t - out.w_t_ideal), 2 * c.tilt_step) << n;
+    // δf after the law equals X_e^T B δu for the moved outputs.
+    const double dl = out.v_left - out.v_left_ideal, dr = out.v_right - out.v_right_ideal;
+    const Eigen::Vector3d du((dl + dr) / 2, (dr - dl) / c.wheel_base, out.w_t - out.w_t_ideal);
+    ASSERT_NEAR(out.delta_f_after, in.x_e.dot(in.b * du), 1e-6 * (1 + std::abs(out.delta_f_after)));
+    if (out.robust_branches) ++fired;
+    for (int j = 0; j < 3; ++j) each_fired[j] += (out.robust_branches >> j) & 1;
+    if (out.delta_f_before >= 0 && c.condition == q::RobustCondition::Total)
+      ASSERT_EQ(out.robust_branches, 0) << "the paper's law acts only when δf < 0";
+  }
+  // The sweep must exercise the law, every branch of it.
+  EXPECT_GT(fired, 10000);
+  for (int j = 0; j < 3; ++j) EXPECT_GT(each_fired[j], 1000) << "branch " << j;
+}
+
+INSTANTIATE_TEST_SUITE_P(Conditions, RobustLawProperty,
+                         ::testing::Values(RobustCase{"each_term", q::RobustCondition::EachTerm},
+                                           RobustCase{"total", q::RobustCondition::Total}),
+                         [](const auto& case_info) { return std::string(case_info.param.name); });
+
+TEST(Quantizer, PlainRoundingLeavesNegativeTermsTheRobustLawFixes) {
+  // Tilt error y_e = -2 px (face above): ideal w_t = 0.01 rad/s rounds to 0 with ε = 0.028,
+  // so the face never gets centred. The law moves w_t one step up.
+  q::QuantizerInput in;
+  in.u << 0.0, 0.0, 0.01;
+  in.b << 0, 0, 0, 0, 0, -312, 0, 0, 0;  // ẏ_i = -312 w_t... as B_23 at φ = 0 for y_e
+  in.x_e << 0.0, -2.0, 0.0;
+  q::QuantizerConfig c;
+  c.mode = q::QuantizationMode::Round;
+  const q::QuantizerOutput rounded = q::Quantizer(c).step(in);
+  EXPECT_EQ(rounded.w_t, 0.0);
+  EXPECT_LT(rounded.delta_f_before, 0.0);
+  c.mode = q::QuantizationMode::Robust;
+  const q::QuantizerOutput robust = q::Quantizer(c).step(in);
+  EXPECT_DOUBLE_EQ(robust.w_t, 0.028);
+  EXPECT_EQ(robust.robust_branches, q::kBranchTilt);
+  EXPECT_GE(robust.delta_f_after, 0.0);
+}
 
 TEST(Quantizer, ClampsToTheLimitsAndSaysSo) {
   q::QuantizerConfig c;

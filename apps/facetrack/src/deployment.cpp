@@ -90,9 +90,13 @@ tracking_controller::TrackingControllerConfig load_controller(
 quantizer_robust_law::QuantizerConfig load_quantizer(ConfigNode n, const Geometry& g) {
   quantizer_robust_law::QuantizerConfig c;
   c.wheel_base = g.wheel_base;
-  const std::string mode = n.choice("mode", "round", {"none", "round"});
-  c.mode = mode == "none" ? quantizer_robust_law::QuantizationMode::None
-                          : quantizer_robust_law::QuantizationMode::Round;
+  const std::string mode = n.choice("mode", "robust", {"none", "round", "robust"});
+  c.mode = mode == "none"    ? quantizer_robust_law::QuantizationMode::None
+           : mode == "round" ? quantizer_robust_law::QuantizationMode::Round
+                             : quantizer_robust_law::QuantizationMode::Robust;
+  const std::string cond = n.choice("robust_condition", "each_term", {"each_term", "total"});
+  c.condition = cond == "total" ? quantizer_robust_law::RobustCondition::Total
+                                : quantizer_robust_law::RobustCondition::EachTerm;
   c.wheel_step = n.number("wheel_step", c.wheel_step, positive());
   c.tilt_step = n.number("tilt_step", c.tilt_step, positive());
   c.wheel_speed_max = n.number("wheel_speed_max", c.wheel_speed_max, positive());

@@ -49,11 +49,46 @@ QuantizerOutput Quantizer::step(const QuantizerInput& in) const {
   out.tilt_steps = t.steps;
   out.reason = clamped ? Reason::Clamped : Reason::Ok;
 
-  // δu in (v, w, w_t) from the wheel errors, then δf of (15).
-  const double dl = out.v_left - out.v_left_ideal, dr = out.v_right - out.v_right_ideal;
-  const Eigen::Vector3d du((dl + dr) / 2.0, (dr - dl) / d, out.w_t - out.w_t_ideal);
-  out.delta_f_before = in.x_e.dot(in.b * du);
-  out.delta_f_after = out.delta_f_before;
+  // The errors are taken against the limited ideal: clamping is the controller's business, the
+  // law only answers for rounding.
+  const double limit_w = config_.wheel_speed_max, limit_t = config_.tilt_rate_max;
+  const Eigen::Vector3d ideal(std::clamp(out.v_left_ideal, -limit_w, limit_w),
+                              std::clamp(out.v_right_ideal, -limit_w, limit_w),
+                              std::clamp(out.w_t_ideal, -limit_t, limit_t));
+  // (17): the coefficient of each channel's error in δf.
+  const Eigen::Vector3d gamma = in.b.transpose() * in.x_e;
+  const Eigen::Vector3d coeff(gamma.x() / 2.0 - gamma.y() / d, gamma.x() / 2.0 + gamma.y() / d,
+                              gamma.z());
+  // Evaluated into a Vector3d: an Eigen expression here would outlive its temporary.
+  auto errors = [&]() -> Eigen::Vector3d {
+    return Eigen::Vector3d(out.v_left, out.v_right, out.w_t) - ideal;
+  };
+  out.terms = coeff.cwiseProduct(errors());
+  out.delta_f_before = out.terms.sum();
+
+  const bool act = config_.condition == RobustCondition::EachTerm
+                       ? (out.terms.array() < 0.0).any()
+                       : out.delta_f_before < 0.0;
+  if (config_.mode == QuantizationMode::Robust && act) {
+    double* value[3] = {&out.v_left, &out.v_right, &out.w_t};
+    std::int32_t* steps[3] = {&out.left_steps, &out.right_steps, &out.tilt_steps};
+    const double step[3] = {config_.wheel_step, config_.wheel_step, config_.tilt_step};
+    const double limit[3] = {limit_w, limit_w, limit_t};
+    const std::uint8_t bit[3] = {kBranchLeft, kBranchRight, kBranchTilt};
+    const Eigen::Vector3d err = errors();
+    for (int j = 0; j < 3; ++j) {
+      if (!(out.terms[j] < 0.0)) continue;
+      // (18): one step against the error's sign, so the error changes sign.
+      const std::int32_t move = err[j] > 0.0 ? -1 : 1;
+      const double moved = (*steps[j] + move) * step[j];
+      if (std::abs(moved) > limit[j] + 1e-12) continue;  // no step left beyond the device limit
+      *steps[j] += move;
+      *value[j] = moved;
+      out.robust_branches |= bit[j];
+    }
+    out.terms = coeff.cwiseProduct(errors());
+  }
+  out.delta_f_after = out.terms.sum();
   out.lyapunov = in.x_e.squaredNorm() / 2.0;
   return out;
 }
