@@ -13,6 +13,7 @@
 
 #include "facetrack/quantizer_robust_law/quantizer.h"
 #include "facetrack/tracking_controller/controller.h"
+#include "facetrack/tracking_controller/estimator.h"
 
 // Every heap allocation in the process is counted, so a step that allocates shows it.
 static std::atomic<std::uint64_t> g_allocations{0};
@@ -42,8 +43,8 @@ std::array<tc::ControllerInput, kCases> controller_inputs() {
   for (auto& c : in) {
     c.detected = true;
     c.x_i << 80 * u(rng), 60 * u(rng), 40 + 15 * u(rng);
-    c.phi = 0.4 * u(rng);
-    c.theta = M_PI * u(rng);
+    c.pose.phi = 0.4 * u(rng);
+    c.pose.theta = M_PI * u(rng);
     c.v_head << 0.1 * u(rng), 0.0, 0.1 * u(rng);
   }
   return in;
@@ -59,7 +60,7 @@ void BM_Baseline_Lu3Solve(benchmark::State& state) {
   std::array<Eigen::Matrix3d, kCases> b{};
   tc::TrackingControllerConfig cfg;
   for (std::size_t i = 0; i < kCases; ++i)
-    b[i] = facetrack::model::image_model(inputs[i].x_i, inputs[i].phi, 0.0, Eigen::Vector3d::Zero(), cfg.model).b;
+    b[i] = facetrack::model::image_model(inputs[i].x_i, inputs[i].pose.phi, 0.0, Eigen::Vector3d::Zero(), cfg.model).b;
   const Eigen::Vector3d rhs(1.0, 2.0, 3.0);
   std::size_t i = 0;
   const std::uint64_t before = g_allocations.load();
@@ -75,11 +76,13 @@ BENCHMARK(BM_Baseline_Lu3Solve);
 void BM_ControllerStep(benchmark::State& state) {
   tc::TrackingControllerConfig cfg;
   cfg.velocity_source = tc::VelocitySource::Truth;  // full law (11): A_i and C_i too
-  const tc::TrackingController ctl(cfg);
-  const auto inputs = controller_inputs();
+  tc::TrackingController ctl(cfg);
+  auto inputs = controller_inputs();
   std::size_t i = 0;
+  std::int64_t stamp = 0;
   const std::uint64_t before = g_allocations.load();
   for (auto _ : state) {
+    inputs[i].stamp_ns = stamp += 33333333;
     tc::ControllerOutput out = ctl.step(inputs[i]);
     benchmark::DoNotOptimize(out);
     i = (i + 1) % kCases;
@@ -108,6 +111,46 @@ void BM_QuantizerStep(benchmark::State& state) {
   report_allocations(state, before);
 }
 BENCHMARK(BM_QuantizerStep);
+
+// The robust law (18) on top of rounding, on cases where it acts.
+void BM_QuantizerRobustStep(benchmark::State& state) {
+  q::QuantizerConfig cfg;
+  cfg.mode = q::QuantizationMode::Robust;
+  const q::Quantizer quant(cfg);
+  std::mt19937_64 rng(44);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::array<q::QuantizerInput, kCases> inputs{};
+  for (auto& in : inputs) {
+    in.u << 0.3 * u(rng), 0.8 * u(rng), 0.5 * u(rng);
+    in.b = Eigen::Matrix3d::Random() * 300.0;
+    in.x_e = Eigen::Vector3d::Random() * 30.0;
+  }
+  std::size_t i = 0;
+  const std::uint64_t before = g_allocations.load();
+  for (auto _ : state) {
+    q::QuantizerOutput out = quant.step(inputs[i]);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) % kCases;
+  }
+  report_allocations(state, before);
+}
+BENCHMARK(BM_QuantizerRobustStep);
+
+// One Kalman update of the head-velocity estimator (back-projection, predict, update).
+void BM_EstimatorStep(benchmark::State& state) {
+  tc::HeadVelocityEstimator est({}, {}, {});
+  const auto inputs = controller_inputs();
+  std::size_t i = 0;
+  double t = 0.0;
+  const std::uint64_t before = g_allocations.load();
+  for (auto _ : state) {
+    est.update(t += 1.0 / 30.0, inputs[i].x_i, inputs[i].pose);
+    benchmark::DoNotOptimize(est);
+    i = (i + 1) % kCases;
+  }
+  report_allocations(state, before);
+}
+BENCHMARK(BM_EstimatorStep);
 
 // The counter's control: a step that allocates once must read allocs_per_step = 1.
 void BM_Control_OneAllocationPerStep(benchmark::State& state) {

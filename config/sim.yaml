@@ -39,17 +39,40 @@ components:
       speed: 0.1            # m/s, circle only (10 cm/s in (19))
       turn_per_step: 0.0872664626  # rad per step, circle only (5° in (19))
       step_period: 1.0      # s per step of (19), circle only
+    delay: 0.0              # s from capture to delivery (lockstep, rounded to whole frames)
+    occlusion_start: -1.0   # s; the face is hidden from here for occlusion_duration (< 0: never)
+    occlusion_duration: 0.0 # s
 
   tracking_controller:
     desired: [0.0, 0.0, 40.0]   # px, X_f = (x̄_i, ȳ_i, d̄_x) (Table I)
     rho: [0.1, 0.25, 0.05]      # (ρ_1, ρ_2, ρ_3) (Table I)
     beta: [4.0, 6.0, 4.0]       # (β_1, β_2, β_3) (Table I); ρβ = (0.4, 1.5, 0.2) 1/s
-    velocity_source: zero       # zero: law (22) | truth: law (11) with the simulator's V_h
-    si_threshold: 30.0          # px; below it the command is zeroed (mode SINGULAR)
+    velocity_source: zero       # zero: law (22) | estimate: law (11) with the online V_h
+                                # estimate | truth: law (11) with the simulator's V_h
+    si_threshold: 30.0          # px; below it the PID fallback takes over
+    si_hysteresis: 20.0         # px; back to law (11) above si_threshold + si_hysteresis
+    interpolate_capture_time: true  # model evaluated with the pose at the frame's capture time
     limits:
-      v_max: 0.5                # m/s
+      v_max: 0.45               # m/s; at most quantizer wheel_speed_max - wheel_step
       w_max: 1.5                # rad/s
-      w_t_max: 1.0              # rad/s
+      w_t_max: 0.9              # rad/s; at most quantizer tilt_rate_max - tilt_step
+      tilt_min: -0.6            # rad
+      tilt_max: 1.2             # rad
+      accel: [1.0, 3.0, 3.0]    # m/s², rad/s², rad/s²: no command changes faster
+    pid:                        # gains for (x_e -> w, y_e -> w_t, d_e -> v)
+      kp: [0.00136, 0.00481, 0.00556]  # rad/s/px, rad/s/px, m/s/px: (20)'s rates at φ = 0
+      ki: [0.0, 0.0, 0.0]       # per px·s
+      kd: [0.0, 0.0, 0.0]       # per px/s
+      integral_limit: 100.0     # px·s
+    lost_face:
+      hold_time: 1.0            # s coasting on the model after the face is lost (HOLD)
+      search_time: 8.0          # s turning toward where it was last seen (SEARCH), then STOPPED
+      search_w: 0.3             # rad/s
+      search_w_t: 0.1           # rad/s
+    estimator:                  # constant-velocity Kalman filter on the head's world position
+      process_noise: 0.002      # m²/s³: a walker at near-constant velocity
+      pixel_noise: 0.5          # px, measurement noise of x_i, y_i, d_x
+      max_gap: 1.0              # s without a face before the filter restarts
 
   quantizer_robust_law:
     mode: none                  # none | round | robust: robust is rounding plus the robust law (18);

@@ -1,6 +1,7 @@
-// The controller core: law (11)/(22) gives the exponential decay of (7), and no command ever
-// leaves it non-finite or outside the limits, however close the state is to the singular
-// surface (9).
+// The controller core: law (11)/(22) gives the exponential decay of (7); saturation keeps
+// centring ahead of approach; the PID fallback takes over near the singular surface (9) with
+// hysteresis; a lost face is coasted, searched for, then given up; and no command is ever
+// non-finite, outside the limits, or changed faster than the acceleration limit.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,14 +14,39 @@ namespace fm = facetrack::model;
 
 namespace {
 
+constexpr std::int64_t kPeriodNs = 33333333;
+
 tc::TrackingControllerConfig table1() { return {}; }
 
-tc::ControllerInput seen(double xi, double yi, double dx, double phi = 0.0) {
+// No acceleration limit: the law's own command comes out on the first step.
+tc::TrackingControllerConfig unrated() {
+  tc::TrackingControllerConfig c;
+  c.limits.accel = Eigen::Vector3d::Constant(1e9);
+  return c;
+}
+
+tc::ControllerInput seen(double xi, double yi, double dx, double phi = 0.0, std::int64_t stamp = 0) {
   tc::ControllerInput in;
+  in.stamp_ns = stamp;
   in.detected = true;
   in.x_i << xi, yi, dx;
-  in.phi = phi;
+  in.pose.phi = phi;
   return in;
+}
+
+tc::ControllerInput unseen(std::int64_t stamp) {
+  tc::ControllerInput in;
+  in.stamp_ns = stamp;
+  return in;
+}
+
+void expect_inside_limits(const Eigen::Vector3d& u, const tc::Limits& l) {
+  ASSERT_TRUE(u.allFinite());
+  EXPECT_LE(std::abs(u.x()), l.v_max + 1e-12);
+  EXPECT_LE(std::abs(u.y()), l.w_max + 1e-12);
+  EXPECT_LE(std::abs(u.z()), l.w_t_max + 1e-12);
+  EXPECT_LE(std::abs(u.x() - l.wheel_base * u.y() / 2), l.wheel_speed_max + 1e-12);
+  EXPECT_LE(std::abs(u.x() + l.wheel_base * u.y() / 2), l.wheel_speed_max + 1e-12);
 }
 
 TEST(TrackingController, DefaultsAreTableI) {
@@ -32,45 +58,65 @@ TEST(TrackingController, DefaultsAreTableI) {
   EXPECT_TRUE(c.rho.cwiseProduct(c.beta).isApprox(Eigen::Vector3d(0.4, 1.5, 0.2)));
 }
 
-// Law (11) makes the model's error rate exactly -diag(ρβ) X_e, (7).
+// Law (11) makes the model's error rate exactly -diag(ρβ) X_e, (7), when nothing saturates.
 TEST(TrackingController, LawGivesTheDecayOfEquation7) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  tc::TrackingControllerConfig c = table1();
-  c.limits = {100.0, 100.0, 100.0};
+  tc::TrackingControllerConfig c = unrated();
+  c.limits = {100.0, 100.0, 100.0, 100.0, 0.4, -1.5, 1.5, Eigen::Vector3d::Constant(1e9)};
   c.velocity_source = tc::VelocitySource::Truth;
-  const tc::TrackingController ctl(c);
   for (int n = 0; n < 1000; ++n) {
+    tc::TrackingController ctl(c);
     tc::ControllerInput in = seen(60 * u(rng), 50 * u(rng), 40 + 15 * u(rng), 0.4 * u(rng));
-    in.theta = M_PI * u(rng);
+    in.pose.theta = M_PI * u(rng);
     in.v_head << 0.2 * u(rng), 0.05 * u(rng), 0.2 * u(rng);
     const tc::ControllerOutput out = ctl.step(in);
     ASSERT_EQ(out.mode, tc::Mode::Tracking);
-    const fm::ImageModel m = fm::image_model(in.x_i, in.phi, in.theta, in.v_head, c.model);
-    const Eigen::Vector3d x_dot = m.a_diag.cwiseProduct(in.x_i) + m.b * out.u + m.c;
-    const Eigen::Vector3d x_e_dot = -x_dot;  // X_f is fixed
+    const fm::ImageModel m = fm::image_model(in.x_i, in.pose.phi, in.pose.theta, in.v_head, c.model);
+    const Eigen::Vector3d x_e_dot = -(m.a_diag.cwiseProduct(in.x_i) + m.b * out.u + m.c);
     const Eigen::Vector3d expected = -c.rho.cwiseProduct(c.beta).cwiseProduct(out.x_e);
     ASSERT_LT((x_e_dot - expected).norm(), 1e-9 * std::max(1.0, expected.norm())) << n;
   }
 }
 
 TEST(TrackingController, AtTheDesiredStateTheCommandIsZero) {
-  const tc::TrackingController ctl(table1());
+  tc::TrackingController ctl(unrated());
   const tc::ControllerOutput out = ctl.step(seen(0, 0, 40));
   EXPECT_EQ(out.mode, tc::Mode::Tracking);
   EXPECT_LT(out.u.norm(), 1e-12);
 }
 
 TEST(TrackingController, SignsMoveTowardTheFace) {
-  const tc::TrackingController ctl(table1());
-  // A small face (far away) straight ahead: drive forward.
-  EXPECT_GT(ctl.step(seen(0, 0, 30)).u.x(), 0.0);
-  // A big face (too close): back off.
-  EXPECT_LT(ctl.step(seen(0, 0, 50)).u.x(), 0.0);
-  // Face right of centre (x_i > 0): turn right, w < 0.
-  EXPECT_LT(ctl.step(seen(30, 0, 40)).u.y(), 0.0);
-  // Face above centre (y_i > 0): tilt up, w_t > 0.
-  EXPECT_GT(ctl.step(seen(0, 30, 40)).u.z(), 0.0);
+  auto first = [](const tc::ControllerInput& in) { return tc::TrackingController(unrated()).step(in).u; };
+  EXPECT_GT(first(seen(0, 0, 30)).x(), 0.0);   // small face (far): drive forward
+  EXPECT_LT(first(seen(0, 0, 50)).x(), 0.0);   // big face (too close): back off
+  EXPECT_LT(first(seen(30, 0, 40)).y(), 0.0);  // face right of centre: turn right (w < 0)
+  EXPECT_GT(first(seen(0, 30, 40)).z(), 0.0);  // face above centre: tilt up
+}
+
+// Saturated, the command keeps the centring rates the law asks for and gives up approach first.
+TEST(TrackingController, SaturationFavoursCentringOverApproach) {
+  tc::TrackingControllerConfig c = unrated();
+  c.limits.v_max = 0.05;  // far too slow for the approach below
+  tc::TrackingController ctl(c);
+  const tc::ControllerInput in = seen(-30, 20, 20);  // far away and off-centre
+  const tc::ControllerOutput out = ctl.step(in);
+  ASSERT_EQ(out.mode, tc::Mode::Tracking);
+  expect_inside_limits(out.u, c.limits);
+  EXPECT_NEAR(std::abs(out.u.x()), 0.05, 1e-12);  // approach saturated
+  const Eigen::Vector3d rates = -(out.b * out.u);  // X_e rates with V_h = 0
+  const Eigen::Vector3d wanted = -c.rho.cwiseProduct(c.beta).cwiseProduct(out.x_e);
+  EXPECT_NEAR(rates.x(), wanted.x(), 1e-9);        // centring untouched
+  EXPECT_NEAR(rates.y(), wanted.y(), 1e-9);
+  EXPECT_LT(std::abs(rates.z()), std::abs(wanted.z()));  // approach slowed
+  EXPECT_GT(rates.z() * wanted.z(), 0.0);                // but still the right way
+}
+
+TEST(TrackingController, TiltStopsAtItsLimit) {
+  tc::TrackingController ctl(unrated());
+  const tc::Limits l = table1().limits;
+  const tc::ControllerOutput out = ctl.step(seen(0, 60, 40, l.tilt_max));  // face above, tilt at max
+  EXPECT_LE(out.u.z(), 1e-12);
 }
 
 struct BadInput {
@@ -82,7 +128,7 @@ struct BadInput {
 class ControllerBadInput : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(ControllerBadInput, IsRefusedWithZeroCommandAndAReason) {
-  const tc::TrackingController ctl(table1());
+  tc::TrackingController ctl(table1());
   const tc::ControllerOutput out = ctl.step(GetParam().in);
   EXPECT_EQ(out.mode, GetParam().mode);
   EXPECT_EQ(out.u, Eigen::Vector3d::Zero());
@@ -105,41 +151,141 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
 // Sweep states from on the singular surface (9) to well off it: every command finite and inside
-// the limits; below the threshold, zero and SINGULAR.
+// the limits; below the threshold, the PID fallback, which needs no B_i⁻¹.
 class NearSingularSurface : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(NearSingularSurface, CommandsStayFiniteAndInsideTheLimits) {
   std::mt19937_64 rng(GetParam());
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  tc::TrackingControllerConfig c = table1();
-  const tc::TrackingController ctl(c);
+  const tc::TrackingControllerConfig c = unrated();
   const fm::ImageModelParams& p = c.model;
   const double s = p.intrinsics.fy * p.camera_offset / (p.intrinsics.fx * p.intrinsics.face_width);
-  int singular = 0, tracking = 0;
+  int fallback = 0, tracking = 0;
   for (int n = 0; n < 20000; ++n) {
+    tc::TrackingController ctl(c);
     tc::ControllerInput in = seen(160 * u(rng), 120 * u(rng), 40 + 39 * u(rng));
     const double h = in.x_i.y() + s * in.x_i.z();
-    // φ on the surface plus a small offset, so SI runs from 0 up past the threshold.
-    in.phi = std::atan(p.intrinsics.fy / h) + 0.05 * u(rng) * std::pow(10.0, -4.0 * std::abs(u(rng)));
+    in.pose.phi = std::atan(p.intrinsics.fy / h) + 0.05 * u(rng) * std::pow(10.0, -4.0 * std::abs(u(rng)));
     const tc::ControllerOutput out = ctl.step(in);
-    ASSERT_TRUE(out.u.allFinite()) << n;
-    ASSERT_LE(std::abs(out.u.x()), c.limits.v_max);
-    ASSERT_LE(std::abs(out.u.y()), c.limits.w_max);
-    ASSERT_LE(std::abs(out.u.z()), c.limits.w_t_max);
-    const double si = fm::singularity_index(in.x_i, in.phi, p);
+    expect_inside_limits(out.u, c.limits);
+    const double si = fm::singularity_index(in.x_i, in.pose.phi, p);
     if (si < c.si_threshold) {
-      ASSERT_EQ(out.mode, tc::Mode::Singular) << "SI " << si;
-      ASSERT_EQ(out.u, Eigen::Vector3d::Zero());
-      ++singular;
+      ASSERT_EQ(out.mode, tc::Mode::PidFallback) << "SI " << si;
+      ++fallback;
     } else if (out.mode == tc::Mode::Tracking) {
       ++tracking;
     }
   }
-  // The sweep must really cover both sides of the threshold.
-  EXPECT_GT(singular, 1000);
+  EXPECT_GT(fallback, 1000);  // the sweep covers both sides of the threshold
   EXPECT_GT(tracking, 1000);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, NearSingularSurface, ::testing::Values(21u, 22u));
+
+// SI falls through the threshold and rises back: PID_FALLBACK below it, TRACKING only above
+// threshold + hysteresis, and no step changes a command by more than accel · dt.
+TEST(TrackingController, FallbackSwitchesWithHysteresisAndWithoutJumps) {
+  const tc::TrackingControllerConfig c = table1();
+  tc::TrackingController ctl(c);
+  const fm::ImageModelParams& p = c.model;
+  const double s = p.intrinsics.fy * p.camera_offset / (p.intrinsics.fx * p.intrinsics.face_width);
+  const Eigen::Vector3d x_i(10.0, 5.0, 35.0);
+  const double h = x_i.y() + s * x_i.z();
+  // φ at which SI equals a given value: SI = f_y - h tan φ.
+  auto phi_for = [&](double si) { return std::atan((p.intrinsics.fy - si) / h); };
+  const double thr = c.si_threshold, hys = c.si_hysteresis;
+  const double profile[] = {thr + 100, thr + 10, thr - 10, thr - 5, thr + 5, thr + hys - 1, thr + hys + 5, thr + 100};
+  const tc::Mode expected[] = {tc::Mode::Tracking,    tc::Mode::Tracking,    tc::Mode::PidFallback,
+                               tc::Mode::PidFallback, tc::Mode::PidFallback, tc::Mode::PidFallback,
+                               tc::Mode::Tracking,    tc::Mode::Tracking};
+  Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+  std::int64_t t = 0;
+  for (int k = 0; k < 8; ++k) {
+    for (int rep = 0; rep < 30; ++rep) {
+      const tc::ControllerOutput out = ctl.step(seen(x_i.x(), x_i.y(), x_i.z(), phi_for(profile[k]), t += kPeriodNs));
+      ASSERT_EQ(out.mode, expected[k]) << "segment " << k;
+      const Eigen::Vector3d step = (out.u - prev).cwiseAbs();
+      for (int j = 0; j < 3; ++j) ASSERT_LE(step[j], c.limits.accel[j] * kPeriodNs * 1e-9 + 1e-12) << k;
+      expect_inside_limits(out.u, c.limits);
+      prev = out.u;
+    }
+  }
+}
+
+// Lost face: HOLD while the gap is short, then SEARCH toward the side it was last seen, then
+// STOPPED with zero speeds; a face coming back is tracked again without a jump.
+TEST(TrackingController, LostFaceIsCoastedSearchedThenGivenUp) {
+  const tc::TrackingControllerConfig c = table1();
+  tc::TrackingController ctl(c);
+  std::int64_t t = 0, prev_t = 0;
+  Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+  // At most accel · dt, with dt the real time since the previous step.
+  auto check_step = [&](const tc::ControllerOutput& out) {
+    const double dt = static_cast<double>(t - prev_t) * 1e-9;
+    for (int j = 0; j < 3; ++j) ASSERT_LE(std::abs(out.u[j] - prev[j]), c.limits.accel[j] * dt + 1e-12);
+    prev = out.u;
+    prev_t = t;
+  };
+  prev_t = -kPeriodNs;  // the first step uses the nominal period
+  for (int k = 0; k < 30; ++k) {
+    const tc::ControllerOutput out = ctl.step(seen(25, 0, 40, 0.0, t));  // right of centre
+    check_step(out);
+    t += kPeriodNs;
+  }
+  t -= kPeriodNs;
+  const int hold_frames = static_cast<int>(c.lost.hold_time * 30);
+  const int search_frames = static_cast<int>(c.lost.search_time * 30);
+  for (int k = 0; k < hold_frames - 1; ++k) {
+    const tc::ControllerOutput out = ctl.step(unseen(t += kPeriodNs));
+    ASSERT_EQ(out.mode, tc::Mode::Hold) << k;
+    check_step(out);
+  }
+  t += 2 * kPeriodNs;
+  tc::ControllerOutput out;
+  for (int k = 0; k < search_frames - 3; ++k) {
+    out = ctl.step(unseen(t += kPeriodNs));
+    ASSERT_EQ(out.mode, tc::Mode::Search) << k;
+    check_step(out);
+  }
+  EXPECT_LT(out.u.y(), 0.0) << "the face was last seen on the right: turn right";
+  EXPECT_EQ(out.u.x(), 0.0);
+  t += 3 * kPeriodNs;
+  for (int k = 0; k < 60; ++k) {
+    out = ctl.step(unseen(t += kPeriodNs));
+    ASSERT_EQ(out.mode, tc::Mode::Stopped);
+    check_step(out);
+  }
+  EXPECT_EQ(out.u, Eigen::Vector3d::Zero());
+  out = ctl.step(seen(5, 0, 40, 0.0, t += kPeriodNs));
+  EXPECT_EQ(out.mode, tc::Mode::Tracking);
+  check_step(out);
+}
+
+// The head-velocity estimator on a head walking at constant velocity past a robot that moves.
+TEST(HeadVelocityEstimator, ConvergesToTheTrueVelocity) {
+  const fm::Intrinsics k;
+  const fm::RobotGeometry g;
+  tc::HeadVelocityEstimator est({}, k, g);
+  const Eigen::Vector3d v_true(0.08, 0.0, -0.05);
+  Eigen::Vector3d head(0.2, 1.6, 1.8);
+  fm::RobotPose pose;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  double first_std = 0.0;
+  for (int n = 0; n <= 300; ++n) {  // 10 s at 30 Hz
+    const double t = n / 30.0;
+    Eigen::Vector3d x_i = fm::image_state(fm::camera_point(head, pose, g), k);
+    x_i += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    est.update(t, x_i, pose);
+    if (n == 2) first_std = est.velocity_std().norm();
+    head += v_true / 30.0;
+    pose = fm::integrate(pose, 0.05, 0.1, 0.02, 1.0 / 30.0);
+  }
+  const Eigen::Vector3d err = est.velocity() - v_true, std = est.velocity_std();
+  EXPECT_LT(err.norm(), 0.03) << est.velocity().transpose() << " std " << std.transpose();
+  for (int j = 0; j < 3; ++j) EXPECT_LT(std::abs(err[j]), 3 * std[j]) << "axis " << j << ": the 1σ it reports is honest";
+  EXPECT_LT(est.velocity_std().norm(), first_std);
+  EXPECT_TRUE(est.velocity_std().allFinite());
+}
 
 }  // namespace

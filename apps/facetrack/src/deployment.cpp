@@ -64,26 +64,67 @@ camera_face_detector::CameraConfig load_camera(ConfigNode n,
   c.person.speed = p.number("speed", c.person.speed, non_negative());
   c.person.turn_per_step = p.number("turn_per_step", c.person.turn_per_step, in_range(-M_PI, M_PI));
   c.person.step_period = p.number("step_period", c.person.step_period, positive());
+  const double delay = n.number("delay", 0.0, in_range(0.0, 2.0));
+  c.delay_frames = static_cast<std::uint32_t>(std::llround(delay * c.rate));
+  c.occlusion_start = n.number("occlusion_start", c.occlusion_start);
+  c.occlusion_duration = n.number("occlusion_duration", c.occlusion_duration, non_negative());
   return c;
 }
 
 tracking_controller::TrackingControllerConfig load_controller(
-    ConfigNode n, const camera_face_detector::CameraModel& model, const Geometry& g) {
+    ConfigNode n, const camera_face_detector::CameraModel& model, const Geometry& g,
+    const quantizer_robust_law::QuantizerConfig& quantizer, double camera_rate, bool& interpolate) {
   tracking_controller::TrackingControllerConfig c;
   c.model.intrinsics = model.intrinsics;
   c.model.camera_offset = g.robot.camera_offset;
+  c.geometry = g.robot;
+  c.period = 1.0 / camera_rate;
   c.desired = vec(n.vector3("desired", arr(c.desired)));
   if (!(c.desired.z() > 0.0)) n.fail("desired", "the desired face width d_x (third value) must be > 0");
   c.rho = vec(n.vector3("rho", arr(c.rho), positive()));
   c.beta = vec(n.vector3("beta", arr(c.beta), positive()));
-  const std::string vs = n.choice("velocity_source", "zero", {"zero", "truth"});
-  c.velocity_source = vs == "truth" ? tracking_controller::VelocitySource::Truth
-                                    : tracking_controller::VelocitySource::Zero;
+  const std::string vs = n.choice("velocity_source", "zero", {"zero", "estimate", "truth"});
+  c.velocity_source = vs == "truth"      ? tracking_controller::VelocitySource::Truth
+                      : vs == "estimate" ? tracking_controller::VelocitySource::Estimate
+                                         : tracking_controller::VelocitySource::Zero;
   c.si_threshold = n.number("si_threshold", c.si_threshold, non_negative());
+  c.si_hysteresis = n.number("si_hysteresis", c.si_hysteresis, non_negative());
+  interpolate = n.boolean("interpolate_capture_time", true);
+
   ConfigNode l = n.child("limits");
   c.limits.v_max = l.number("v_max", c.limits.v_max, positive());
   c.limits.w_max = l.number("w_max", c.limits.w_max, positive());
-  c.limits.w_t_max = l.number("w_t_max", c.limits.w_t_max, positive());
+  c.limits.w_t_max = l.number("w_t_max", 0.9, positive());
+  c.limits.tilt_min = l.number("tilt_min", c.limits.tilt_min, in_range(-M_PI / 2, 0.0));
+  c.limits.tilt_max = l.number("tilt_max", c.limits.tilt_max, in_range(0.0, M_PI / 2));
+  c.limits.accel = vec(l.vector3("accel", arr(c.limits.accel), positive()));
+  c.limits.wheel_base = g.wheel_base;
+  // One quantization step of headroom below the device limits, so the robust law (18) can always
+  // move a saturated command by a step.
+  c.limits.wheel_speed_max = quantizer.wheel_speed_max - quantizer.wheel_step;
+  if (c.limits.v_max > c.limits.wheel_speed_max)
+    l.fail("v_max", "must be <= quantizer_robust_law.wheel_speed_max - wheel_step (" +
+                        std::to_string(c.limits.wheel_speed_max) + ")");
+  if (c.limits.w_t_max > quantizer.tilt_rate_max - quantizer.tilt_step)
+    l.fail("w_t_max", "must be <= quantizer_robust_law.tilt_rate_max - tilt_step (" +
+                          std::to_string(quantizer.tilt_rate_max - quantizer.tilt_step) + ")");
+
+  ConfigNode p = n.child("pid");
+  c.pid.kp = vec(p.vector3("kp", arr(c.pid.kp), non_negative()));
+  c.pid.ki = vec(p.vector3("ki", arr(c.pid.ki), non_negative()));
+  c.pid.kd = vec(p.vector3("kd", arr(c.pid.kd), non_negative()));
+  c.pid.integral_limit = p.number("integral_limit", c.pid.integral_limit, positive());
+
+  ConfigNode lf = n.child("lost_face");
+  c.lost.hold_time = lf.number("hold_time", c.lost.hold_time, non_negative());
+  c.lost.search_time = lf.number("search_time", c.lost.search_time, non_negative());
+  c.lost.search_w = lf.number("search_w", c.lost.search_w, non_negative());
+  c.lost.search_w_t = lf.number("search_w_t", c.lost.search_w_t, non_negative());
+
+  ConfigNode e = n.child("estimator");
+  c.estimator.process_noise = e.number("process_noise", c.estimator.process_noise, positive());
+  c.estimator.pixel_noise = e.number("pixel_noise", c.estimator.pixel_noise, positive());
+  c.estimator.max_gap = e.number("max_gap", c.estimator.max_gap, positive());
   return c;
 }
 
@@ -156,8 +197,9 @@ Deployment load_deployment(const std::string& file, const std::vector<std::strin
 
   ConfigNode comps = root.child("components", true);
   d.camera = load_camera(comps.child("camera_face_detector", true), cam, geo);
-  d.controller = load_controller(comps.child("tracking_controller", true), cam, geo);
+  ConfigNode controller = comps.child("tracking_controller", true);
   d.quantizer = load_quantizer(comps.child("quantizer_robust_law", true), geo);
+  d.controller = load_controller(controller, cam, geo, d.quantizer, d.camera.rate, d.interpolate_capture_time);
   d.driver = load_driver(comps.child("base_tilt_driver", true), geo);
   root.finish();
   return d;
@@ -175,7 +217,8 @@ const std::vector<ComponentEntry>& registry() {
        }},
       {"tracking_controller",
        [](const Deployment& d, const runtime::RunContext& ctx) -> std::unique_ptr<runtime::Component> {
-         return std::make_unique<tracking_controller::TrackingControllerNode>(ctx, d.controller);
+         return std::make_unique<tracking_controller::TrackingControllerNode>(ctx, d.controller,
+                                                                             d.interpolate_capture_time);
        }},
       {"camera_face_detector",
        [](const Deployment& d, const runtime::RunContext& ctx) -> std::unique_ptr<runtime::Component> {

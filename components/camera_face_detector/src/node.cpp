@@ -60,7 +60,11 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
   person_csv_.write(ps);
   last_person_ = ps;
 
-  const FaceMeasurement m = source_->observe(run_time_ns, pose);
+  FaceMeasurement m = source_->observe(run_time_ns, pose);
+  const double t = static_cast<double>(run_time_ns) * 1e-9;
+  if (config_.occlusion_start >= 0.0 && t >= config_.occlusion_start &&
+      t < config_.occlusion_start + config_.occlusion_duration)
+    m = FaceMeasurement{};
   msg::FaceObservation o;
   o.stamp_ns(stamp_ns);
   o.seq(seq);
@@ -97,13 +101,16 @@ void CameraFaceDetectorNode::run() {
         }
         state_history_.push(st);
       }
-      const msg::RobotState* s = state_history_.find(ctx_.stamp_of(k));
-      if (s == nullptr) {
+      // Frame k is delivered at t_k; it was captured delay_frames earlier (never before t = 0).
+      if (state_history_.find(ctx_.stamp_of(k)) == nullptr) {
         check_stall(last_progress);
         wait_for_input(std::chrono::milliseconds(100));
         continue;
       }
-      take_frame(k, ctx_.stamp_of(k), ctx_.stamp_of(k), pose_of(*s));
+      const std::uint32_t captured = k >= config_.delay_frames ? k - config_.delay_frames : 0;
+      const msg::RobotState* s = state_history_.find(ctx_.stamp_of(captured));
+      if (s == nullptr) throw std::runtime_error("camera delay longer than the pose history");
+      take_frame(k, ctx_.stamp_of(captured), ctx_.stamp_of(captured), pose_of(*s));
       ++k;
       last_progress = std::chrono::steady_clock::now();
     }

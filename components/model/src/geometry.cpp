@@ -25,6 +25,20 @@ Eigen::Vector3d image_state(const Eigen::Vector3d& x_c, const Intrinsics& k) {
   return {-k.fx * x_c.x() / x_c.z(), k.fy * x_c.y() / x_c.z(), k.fx * k.face_width / x_c.z()};
 }
 
+Eigen::Vector3d camera_point_from_image(const Eigen::Vector3d& x_i, const Intrinsics& k) {
+  const double z = k.fx * k.face_width / x_i.z();
+  return {-x_i.x() * z / k.fx, x_i.y() * z / k.fy, z};
+}
+
+Eigen::Vector3d world_point(const Eigen::Vector3d& x_c, const RobotPose& pose,
+                            const RobotGeometry& geometry) {
+  const Eigen::Vector3d tilt_axis(pose.x, geometry.tilt_axis_height, pose.z);
+  // R is a rotation, so its inverse is its transpose.
+  return rotation(pose.phi, pose.theta).transpose() *
+             (x_c + Eigen::Vector3d(0.0, geometry.camera_offset, 0.0)) +
+         tilt_axis;
+}
+
 RobotPose integrate(const RobotPose& pose, double v, double w, double w_t, double dt) {
   RobotPose next = pose;
   const double dtheta = w * dt;

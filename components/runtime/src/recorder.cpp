@@ -41,14 +41,17 @@ void CsvRecorder::write(const msg::FaceObservation& s) {
 
 void CsvRecorder::write(const msg::TrackingCommand& s) {
   if (file_ == nullptr) return;
-  header("stamp_ns,seq,v,w,w_t,x_e,y_e,d_e,b11,b12,b13,b21,b22,b23,b31,b32,b33,si,mode\n");
+  header("stamp_ns,seq,v,w,w_t,x_e,y_e,d_e,b11,b12,b13,b21,b22,b23,b31,b32,b33,si,mode,"
+         "v_head_x,v_head_y,v_head_z,v_head_std_x,v_head_std_y,v_head_std_z\n");
   const auto& b = s.b_i();
+  const auto& vh = s.v_head();
+  const auto& vs = s.v_head_std();
   std::fprintf(file_,
                "%" PRId64 ",%u," G "," G "," G "," G "," G "," G "," G "," G "," G "," G "," G
-               "," G "," G "," G "," G "," G ",%d\n",
+               "," G "," G "," G "," G "," G ",%d," G "," G "," G "," G "," G "," G "\n",
                static_cast<std::int64_t>(s.stamp_ns()), s.seq(), s.v(), s.w(), s.w_t(), s.x_e(),
                s.y_e(), s.d_e(), b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], s.si(),
-               static_cast<int>(s.mode()));
+               static_cast<int>(s.mode()), vh[0], vh[1], vh[2], vs[0], vs[1], vs[2]);
 }
 
 void CsvRecorder::write(const msg::WheelCommand& s) {

@@ -23,43 +23,120 @@ const char* mode_name(Mode m) {
 }
 
 TrackingController::TrackingController(const TrackingControllerConfig& config)
-    : config_(config), rates_(config.rho.cwiseProduct(config.beta)) {}
+    : config_(config),
+      rates_(config.rho.cwiseProduct(config.beta)),
+      estimator_(config.estimator, config.model.intrinsics, config.geometry) {}
 
-ControllerOutput TrackingController::step(const ControllerInput& in) const {
-  ControllerOutput out;
-  if (!in.detected) {
-    out.mode = Mode::NoFace;
-    return out;
-  }
-  const bool finite = in.x_i.allFinite() && std::isfinite(in.phi) && std::isfinite(in.theta) &&
-                      in.v_head.allFinite();
-  if (!finite || in.x_i.z() <= 0.0) {
-    out.mode = Mode::InvalidInput;
-    return out;
-  }
-
-  out.x_e = config_.desired - in.x_i;
-  const model::ImageModel m = model::image_model(in.x_i, in.phi, in.theta, in.v_head, config_.model);
+bool TrackingController::law(const Eigen::Vector3d& x_i, const model::RobotPose& pose,
+                             const Eigen::Vector3d& v_head, double dt, ControllerOutput& out) const {
+  const model::ImageModel m = model::image_model(x_i, pose.phi, pose.theta, v_head, config_.model);
   out.b = m.b;
-  out.si = model::singularity_index(in.x_i, in.phi, config_.model);
-  if (!(out.si >= config_.si_threshold)) {
-    out.mode = Mode::Singular;
-    return out;
+  // K X_e - A_i X_f - C_i with K = diag(ρβ + A): the error rates the law asks for.
+  const Eigen::Vector3d x_e = config_.desired - x_i;
+  const Eigen::Vector3d rhs =
+      (rates_ + m.a_diag).cwiseProduct(x_e) - m.a_diag.cwiseProduct(config_.desired) - m.c;
+  const Eigen::PartialPivLU<Eigen::Matrix3d> lu(m.b);
+  const Eigen::Vector3d u_centre = lu.solve(Eigen::Vector3d(rhs.x(), rhs.y(), 0.0));
+  const Eigen::Vector3d u_approach = lu.solve(Eigen::Vector3d(0.0, 0.0, rhs.z()));
+  if (!u_centre.allFinite() || !u_approach.allFinite()) return false;
+  out.u = limit_prioritised(u_centre, u_approach, pose.phi, dt, config_.limits);
+  return true;
+}
+
+Eigen::Vector3d TrackingController::pid(const Eigen::Vector3d& x_e, double dt) {
+  const PidGains& g = config_.pid;
+  const double lim = g.integral_limit;
+  pid_integral_ = (pid_integral_ + x_e * dt).cwiseMax(-lim).cwiseMin(lim);
+  const Eigen::Vector3d deriv = (x_e - pid_prev_error_) / dt;
+  pid_prev_error_ = x_e;
+  const Eigen::Vector3d e =
+      g.kp.cwiseProduct(x_e) + g.ki.cwiseProduct(pid_integral_) + g.kd.cwiseProduct(deriv);
+  return {e.z(), e.x(), -e.y()};  // (v from d_e, w from x_e, w_t against y_e)
+}
+
+ControllerOutput TrackingController::step(const ControllerInput& in) {
+  double dt = config_.period;
+  if (stepped_) dt = std::clamp(static_cast<double>(in.stamp_ns - last_stamp_ns_) * 1e-9, 1e-4, 0.5);
+  last_stamp_ns_ = in.stamp_ns;
+  stepped_ = true;
+  const double t = static_cast<double>(in.stamp_ns) * 1e-9;
+  const model::RobotPose& pose = in.pose;
+
+  ControllerOutput out;
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  const bool pose_ok = std::isfinite(pose.phi) && std::isfinite(pose.theta) && std::isfinite(pose.z) &&
+                       std::isfinite(pose.x);
+  const bool finite = in.x_i.allFinite() && in.v_head.allFinite() && pose_ok;
+
+  if (in.detected && (!finite || in.x_i.z() <= 0.0)) {
+    out.mode = Mode::InvalidInput;  // dropped: nothing of it reaches the estimator or the law
+  } else if (in.detected) {
+    seen_ = true;
+    last_seen_ns_ = in.stamp_ns;
+    last_x_i_ = in.x_i;
+    estimator_.update(t, in.x_i, pose);
+    switch (config_.velocity_source) {
+      case VelocitySource::Zero: break;
+      case VelocitySource::Estimate:
+        out.v_head = estimator_.velocity();
+        out.v_head_std = estimator_.velocity_std().cwiseMin(1e6);
+        break;
+      case VelocitySource::Truth: out.v_head = in.v_head; break;
+    }
+    out.x_e = config_.desired - in.x_i;
+    out.si = model::singularity_index(in.x_i, pose.phi, config_.model);
+    // Hysteresis: leave the fallback only well clear of the surface.
+    const double leave = config_.si_threshold + (pid_active_ ? config_.si_hysteresis : 0.0);
+    bool use_pid = !(out.si >= leave);
+    if (!use_pid && law(in.x_i, pose, out.v_head, dt, out)) {
+      target = out.u;
+      out.mode = Mode::Tracking;
+    } else {
+      use_pid = true;
+    }
+    if (use_pid) {
+      if (!pid_active_) {
+        pid_integral_.setZero();
+        pid_prev_error_ = out.x_e;
+      }
+      out.b = model::image_model(in.x_i, pose.phi, pose.theta, out.v_head, config_.model).b;
+      target = limit_scaled(pid(out.x_e, dt), pose.phi, dt, config_.limits);
+      out.mode = Mode::PidFallback;
+    }
+    pid_active_ = use_pid;
+  } else if (!seen_) {
+    out.mode = Mode::NoFace;
+  } else {
+    const double lost = static_cast<double>(in.stamp_ns - last_seen_ns_) * 1e-9;
+    const LostFace& lf = config_.lost;
+    if (lost <= lf.hold_time) {
+      // Coast: carry the last image state forward with the model (3) and the command in force.
+      const Eigen::Vector3d v_head =
+          config_.velocity_source == VelocitySource::Zero ? Eigen::Vector3d::Zero() : estimator_.velocity();
+      const model::ImageModel m = model::image_model(last_x_i_, pose.phi, pose.theta, v_head, config_.model);
+      const Eigen::Vector3d predicted = last_x_i_ + dt * (m.a_diag.cwiseProduct(last_x_i_) + m.b * u_prev_ + m.c);
+      if (predicted.allFinite() && predicted.z() > 0.0) last_x_i_ = predicted;
+      out.x_e = config_.desired - last_x_i_;
+      out.si = model::singularity_index(last_x_i_, pose.phi, config_.model);
+      out.v_head = v_head;
+      if (out.si >= config_.si_threshold && law(last_x_i_, pose, v_head, dt, out)) target = out.u;
+      out.mode = Mode::Hold;
+    } else if (lost <= lf.hold_time + lf.search_time) {
+      // Toward where the face was last seen: right of centre means turn right (w < 0).
+      const double side = last_x_i_.x() > 0.0 ? -1.0 : 1.0;
+      const double up = last_x_i_.y() > 0.0 ? 1.0 : -1.0;
+      target = limit_scaled({0.0, side * lf.search_w, up * lf.search_w_t}, pose.phi, dt, config_.limits);
+      out.mode = Mode::Search;
+    } else {
+      out.mode = Mode::Stopped;
+    }
   }
 
-  // K X_e - A_i X_f - C_i with K = diag(ρβ + A).
-  const Eigen::Vector3d rhs = (rates_ + m.a_diag).cwiseProduct(out.x_e) -
-                              m.a_diag.cwiseProduct(config_.desired) - m.c;
-  const Eigen::PartialPivLU<Eigen::Matrix3d> lu(m.b);
-  const Eigen::Vector3d u = lu.solve(rhs);
-  if (!u.allFinite()) {
-    out.mode = Mode::Singular;
-    return out;
-  }
-  const Limits& l = config_.limits;
-  out.u << std::clamp(u.x(), -l.v_max, l.v_max), std::clamp(u.y(), -l.w_max, l.w_max),
-      std::clamp(u.z(), -l.w_t_max, l.w_t_max);
-  out.mode = Mode::Tracking;
+  out.u = limit_rate(u_prev_, target, dt, config_.limits);
+  // The rate limit starts from a command inside the limits, and targets are inside them, so the
+  // result is too; the tilt-angle bound moves with φ, so apply it once more.
+  out.u = limit_scaled(out.u, pose_ok ? pose.phi : 0.0, dt, config_.limits);
+  u_prev_ = out.u;
   return out;
 }
 

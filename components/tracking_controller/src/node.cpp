@@ -12,9 +12,11 @@ static_assert(static_cast<int>(Mode::Singular) == msg::CONTROLLER_SINGULAR);
 using runtime::TopicKind;
 
 TrackingControllerNode::TrackingControllerNode(const runtime::RunContext& ctx,
-                                               const TrackingControllerConfig& config)
+                                               const TrackingControllerConfig& config,
+                                               bool interpolate)
     : Component("tracking_controller", ctx),
       core_(config),
+      interpolate_(interpolate),
       observations_(wakeup_),
       states_(wakeup_),
       persons_(wakeup_),
@@ -66,7 +68,8 @@ void TrackingControllerNode::run() {
     const msg::RobotState* state = nullptr;
     const msg::PersonState* person = nullptr;
     if (ctx_.lockstep()) {
-      state = state_history_.find(pending.stamp_ns());
+      const std::uint32_t seq = pending.seq();
+      state = state_history_.find_if([seq](const msg::RobotState& s) { return s.seq() == seq; });
       person = truth ? person_history_.find(pending.stamp_ns()) : nullptr;
       if (state == nullptr || (truth && person == nullptr)) {
         check_stall(last_progress);
@@ -77,24 +80,52 @@ void TrackingControllerNode::run() {
       state = state_history_.latest();
       person = truth ? person_history_.latest() : nullptr;
     }
-    answer(pending, state, person);
+    model::RobotPose pose;
+    const bool have_pose = state != nullptr;
+    if (have_pose) {
+      pose = {state->z(), state->x(), state->theta(), state->phi()};
+      if (interpolate_) pose_at(pending.stamp_ns(), pose);
+    }
+    answer(pending, have_pose ? &pose : nullptr, person);
     have_pending = false;
     last_progress = std::chrono::steady_clock::now();
     if (ctx_.lockstep() && pending.seq() + 1 >= ctx_.frames) return;
   }
 }
 
-void TrackingControllerNode::answer(const msg::FaceObservation& obs, const msg::RobotState* state,
+bool TrackingControllerNode::pose_at(std::int64_t stamp_ns, model::RobotPose& pose) const {
+  auto as_pose = [](const msg::RobotState& s) {
+    return model::RobotPose{s.z(), s.x(), s.theta(), s.phi()};
+  };
+  const msg::RobotState* before =
+      state_history_.find_if([stamp_ns](const msg::RobotState& s) { return s.stamp_ns() <= stamp_ns; });
+  if (before == nullptr) return false;
+  const msg::RobotState* after = state_history_.find_oldest_if(
+      [stamp_ns](const msg::RobotState& s) { return s.stamp_ns() > stamp_ns; });
+  // Exact, or nothing newer: no arithmetic, so lockstep runs stay bit-equal.
+  if (before->stamp_ns() == stamp_ns || after == nullptr) {
+    pose = as_pose(*before);
+    return true;
+  }
+  const double a = static_cast<double>(stamp_ns - before->stamp_ns()) /
+                   static_cast<double>(after->stamp_ns() - before->stamp_ns());
+  const model::RobotPose p0 = as_pose(*before), p1 = as_pose(*after);
+  pose = {p0.z + a * (p1.z - p0.z), p0.x + a * (p1.x - p0.x), p0.theta + a * (p1.theta - p0.theta),
+          p0.phi + a * (p1.phi - p0.phi)};
+  return true;
+}
+
+void TrackingControllerNode::answer(const msg::FaceObservation& obs, const model::RobotPose* pose,
                                     const msg::PersonState* person) {
   ControllerOutput out;
-  if (state == nullptr) {
+  if (pose == nullptr) {
     out.mode = Mode::Starting;  // no tilt angle yet: never guess one
   } else {
     ControllerInput in;
+    in.stamp_ns = obs.stamp_ns();
     in.detected = obs.detected();
     in.x_i << obs.x_i(), obs.y_i(), obs.d_x();
-    in.phi = state->phi();
-    in.theta = state->theta();
+    in.pose = *pose;
     if (person != nullptr) in.v_head << person->v_x(), person->v_y(), person->v_z();
     out = core_.step(in);
   }
@@ -120,6 +151,10 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const msg::
     for (int c = 0; c < 3; ++c) cmd.b_i()[static_cast<std::size_t>(3 * r + c)] = out.b(r, c);
   cmd.si(out.si);
   cmd.mode(static_cast<msg::ControllerMode>(out.mode));
+  for (std::size_t j = 0; j < 3; ++j) {
+    cmd.v_head()[j] = out.v_head[static_cast<Eigen::Index>(j)];
+    cmd.v_head_std()[j] = out.v_head_std[static_cast<Eigen::Index>(j)];
+  }
   command_writer_.write(cmd);
   command_csv_.write(cmd);
   last_command_ = cmd;

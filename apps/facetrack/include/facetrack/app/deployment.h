@@ -33,6 +33,7 @@ struct Deployment {
 
   camera_face_detector::CameraConfig camera;
   tracking_controller::TrackingControllerConfig controller;
+  bool interpolate_capture_time = true;
   quantizer_robust_law::QuantizerConfig quantizer;
   base_tilt_driver::DriverConfig driver;
 

@@ -20,6 +20,11 @@ struct CameraConfig {
   PersonConfig person;           // sim source
   double pixel_noise = 0.0;      // px, standard deviation, sim source
   std::uint64_t seed = 1;
+  // Sim source, lockstep: frames reach the controller this many camera periods after capture
+  // (a delay in s rounded to whole frames), stamped with their capture time.
+  std::uint32_t delay_frames = 0;
+  double occlusion_start = -1.0;   // s; the face is hidden from here (negative: never)
+  double occlusion_duration = 0.0; // s
 };
 
 class CameraFaceDetectorNode : public runtime::Component {
@@ -35,7 +40,7 @@ class CameraFaceDetectorNode : public runtime::Component {
   CameraConfig config_;
   std::unique_ptr<SimProjectionSource> source_;
   runtime::GuardedQueue<msg::RobotState, 64> states_;
-  runtime::History<msg::RobotState, 64> state_history_;
+  runtime::History<msg::RobotState, 128> state_history_;
   runtime::Writer<msg::FaceObservationPubSubType> observation_writer_;
   runtime::Writer<msg::PersonStatePubSubType> person_writer_;
   runtime::CsvRecorder observation_csv_;

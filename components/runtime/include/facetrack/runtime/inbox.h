@@ -111,6 +111,24 @@ class History {
     return nullptr;
   }
   const T* latest() const { return size_ == 0 ? nullptr : &items_[(next_ + N - 1) % N]; }
+  // The oldest sample satisfying `pred`, or nullptr.
+  template <class Pred>
+  const T* find_oldest_if(Pred pred) const {
+    for (std::size_t i = size_; i-- > 0;) {
+      const T& s = items_[(next_ + N - 1 - i) % N];
+      if (pred(s)) return &s;
+    }
+    return nullptr;
+  }
+  // The newest sample satisfying `pred`, or nullptr.
+  template <class Pred>
+  const T* find_if(Pred pred) const {
+    for (std::size_t i = 0; i < size_; ++i) {
+      const T& s = items_[(next_ + N - 1 - i) % N];
+      if (pred(s)) return &s;
+    }
+    return nullptr;
+  }
 
  private:
   std::array<T, N> items_{};

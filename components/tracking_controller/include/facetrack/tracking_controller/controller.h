@@ -1,20 +1,31 @@
 // The visual tracking controller's DDS-free core.
 //
 // Inputs:  one face measurement X_i = (x_i, y_i, d_x) in px (paper's signs: right and up are
-//          positive), the tilt φ and heading θ in rad (from RobotState), and the head velocity V_h
-//          in m/s in world coordinates (zero for law (22)).
+//          positive) with its capture time (ns), the robot pose and tilt at that capture time
+//          (odometry z, x in m; θ, φ in rad), and the simulator's true head velocity (m/s, world)
+//          when velocity_source is truth.
 // Outputs: u = (v m/s, w rad/s, w_t rad/s), X_e = X_f - X_i in px (4), B_i of (3), SI in px (10),
-//          and the mode that says which law produced u, or why u is zero.
+//          the V_h used (m/s) with its 1σ, and the mode that says which law produced u.
 //
 // Law (11): u = B_i^-1 (K X_e - A_i X_f - C_i) with K = diag(ρ_j β_j + A_j), which makes each
-// error decay as exp(-ρ_j β_j t), equation (20). With V_h = 0, A_i = C_i = 0 and (11) is (22).
-// Below si_threshold the matrix is close to singular (9) and u is zeroed; the PID fallback will
-// take that place. Every u leaving step() is finite and inside the configured limits.
+// error decay as exp(-ρ_j β_j t) (20). V_h comes from config: zero gives law (22); estimate feeds
+// HeadVelocityEstimator's V_h into A_i and C_i; truth uses the simulator's.
+//
+// Modes: TRACKING (law (11)); PID_FALLBACK below si_threshold, back to TRACKING above
+// si_threshold + si_hysteresis; HOLD for hold_time after the face is lost, coasting on the model
+// (3) with the last command and V_h; SEARCH for search_time, turning and tilting toward where the
+// face was last seen; STOPPED after that, until a face comes back. NO_FACE before the first face,
+// INVALID_INPUT for a non-finite or impossible measurement (dropped). Every command is inside
+// Limits, and changes by at most accel · dt per step, so no switch jumps.
 #pragma once
 
 #include <Eigen/Core>
 
+#include <cstdint>
+
 #include "facetrack/model/image_model.h"
+#include "facetrack/tracking_controller/estimator.h"
+#include "facetrack/tracking_controller/limits.h"
 
 namespace facetrack::tracking_controller {
 
@@ -34,32 +45,49 @@ enum class Mode {
 const char* mode_name(Mode m);
 
 enum class VelocitySource {
-  Zero,   // law (22): V_h taken as zero, as in the paper's experiment (21)
-  Truth,  // law (11) fed the simulator's true V_h (comparison only; sim runs)
+  Zero,      // law (22): V_h taken as zero, as in the paper's experiment (21)
+  Estimate,  // law (11) with the online estimate
+  Truth,     // law (11) with the simulator's true V_h (comparison only; sim runs)
 };
 
-struct Limits {
-  double v_max = 0.5;    // m/s, forward speed
-  double w_max = 1.5;    // rad/s, yaw rate
-  double w_t_max = 1.0;  // rad/s, tilt rate
+// PID on X_e near the singular surface, where B_i cannot be inverted safely. Signs: w follows
+// x_e, w_t opposes y_e, v follows d_e; gains are for (x_e → w, y_e → w_t, d_e → v).
+struct PidGains {
+  Eigen::Vector3d kp{0.4 / 294.0, 1.5 / 312.0, 0.2 / 36.0};  // the decay rates of (20) at φ = 0
+  Eigen::Vector3d ki{0.0, 0.0, 0.0};
+  Eigen::Vector3d kd{0.0, 0.0, 0.0};
+  double integral_limit = 100.0;  // px·s, anti-windup
+};
+
+struct LostFace {
+  double hold_time = 1.0;     // s of coasting after the face is lost
+  double search_time = 8.0;   // s of searching after that
+  double search_w = 0.3;      // rad/s, turning toward the side the face was last seen
+  double search_w_t = 0.1;    // rad/s, tilting toward where it was last seen
 };
 
 struct TrackingControllerConfig {
   model::ImageModelParams model;                   // f_x, f_y (px), F (m), δy (m)
+  model::RobotGeometry geometry;                   // for the estimator's world positions
   Eigen::Vector3d desired{0.0, 0.0, 40.0};         // px, X_f (Table I)
   Eigen::Vector3d rho{0.1, 0.25, 0.05};            // (ρ_1, ρ_2, ρ_3), Table I
   Eigen::Vector3d beta{4.0, 6.0, 4.0};             // (β_1, β_2, β_3), Table I
   VelocitySource velocity_source = VelocitySource::Zero;
   double si_threshold = 30.0;                      // px
+  double si_hysteresis = 20.0;                     // px
+  double period = 1.0 / 30.0;                      // s, the camera period (first step's dt)
   Limits limits;
+  PidGains pid;
+  LostFace lost;
+  EstimatorConfig estimator;
 };
 
 struct ControllerInput {
+  std::int64_t stamp_ns = 0;                         // capture time
   bool detected = false;
   Eigen::Vector3d x_i = Eigen::Vector3d::Zero();     // px
-  double phi = 0.0;                                  // rad
-  double theta = 0.0;                                // rad
-  Eigen::Vector3d v_head = Eigen::Vector3d::Zero();  // m/s, world
+  model::RobotPose pose;                             // odometry and tilt at capture time
+  Eigen::Vector3d v_head = Eigen::Vector3d::Zero();  // m/s, world: truth (velocity_source truth)
 };
 
 struct ControllerOutput {
@@ -68,18 +96,35 @@ struct ControllerOutput {
   Eigen::Matrix3d b = Eigen::Matrix3d::Zero();
   double si = 0.0;
   Mode mode = Mode::Starting;
+  Eigen::Vector3d v_head = Eigen::Vector3d::Zero();      // m/s, the V_h used
+  Eigen::Vector3d v_head_std = Eigen::Vector3d::Zero();  // m/s, 1σ (estimate only)
 };
 
 class TrackingController {
  public:
   explicit TrackingController(const TrackingControllerConfig& config);
   // One control step. Allocates nothing.
-  ControllerOutput step(const ControllerInput& in) const;
+  ControllerOutput step(const ControllerInput& in);
   const TrackingControllerConfig& config() const { return config_; }
 
  private:
+  // Law (11) on X_i, centring ahead of approach under saturation; false when B_i is not invertible.
+  bool law(const Eigen::Vector3d& x_i, const model::RobotPose& pose, const Eigen::Vector3d& v_head,
+           double dt, ControllerOutput& out) const;
+  Eigen::Vector3d pid(const Eigen::Vector3d& x_e, double dt);
+
   TrackingControllerConfig config_;
   Eigen::Vector3d rates_;  // ρ_j β_j, 1/s
+  HeadVelocityEstimator estimator_;
+  Eigen::Vector3d u_prev_ = Eigen::Vector3d::Zero();
+  std::int64_t last_stamp_ns_ = 0;
+  bool stepped_ = false;
+  bool pid_active_ = false;
+  Eigen::Vector3d pid_integral_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d pid_prev_error_ = Eigen::Vector3d::Zero();
+  bool seen_ = false;
+  std::int64_t last_seen_ns_ = 0;
+  Eigen::Vector3d last_x_i_ = Eigen::Vector3d::Zero();  // measured, then predicted while holding
 };
 
 }  // namespace facetrack::tracking_controller

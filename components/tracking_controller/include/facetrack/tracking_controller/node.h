@@ -3,8 +3,10 @@
 // Inputs:  FaceObservation, RobotState (φ, θ), and PersonState (only with velocity_source truth).
 // Outputs: TrackingCommand, one per FaceObservation, and one progress line per second of run time.
 //
-// In lockstep the observation of frame k is answered with the RobotState stamped at the same
-// capture time, so the run does not depend on which topic's sample arrives first.
+// In lockstep frame k is answered once RobotState k (the state when the frame is delivered) has
+// arrived, so the run does not depend on which topic's sample arrives first. The pose used is the
+// one at the frame's capture time, interpolated from the RobotState history: with a camera delay
+// the latest pose is not the one the image was taken from.
 #pragma once
 
 #include <memory>
@@ -17,21 +19,28 @@ namespace facetrack::tracking_controller {
 
 class TrackingControllerNode : public runtime::Component {
  public:
-  TrackingControllerNode(const runtime::RunContext& ctx, const TrackingControllerConfig& config);
+  // interpolate: evaluate the model with the pose at the frame's capture time (from the
+  // RobotState history), instead of the latest pose.
+  TrackingControllerNode(const runtime::RunContext& ctx, const TrackingControllerConfig& config,
+                         bool interpolate = true);
   ~TrackingControllerNode() override;
 
  private:
   void run() override;
   // Answers `obs` with the given state (nullptr: none yet) and person truth.
-  void answer(const msg::FaceObservation& obs, const msg::RobotState* state,
+  void answer(const msg::FaceObservation& obs, const model::RobotPose* pose,
               const msg::PersonState* person);
+  // The pose at `stamp_ns`, interpolated between the two states around it; false when the history
+  // does not reach back that far.
+  bool pose_at(std::int64_t stamp_ns, model::RobotPose& pose) const;
   void log_progress(const msg::FaceObservation& obs, const ControllerOutput& out);
 
   TrackingController core_;
+  bool interpolate_;
   runtime::GuardedQueue<msg::FaceObservation, 64> observations_;
   runtime::GuardedQueue<msg::RobotState, 64> states_;
   runtime::GuardedQueue<msg::PersonState, 64> persons_;
-  runtime::History<msg::RobotState, 64> state_history_;
+  runtime::History<msg::RobotState, 128> state_history_;
   runtime::History<msg::PersonState, 64> person_history_;
   runtime::Writer<msg::TrackingCommandPubSubType> command_writer_;
   runtime::CsvRecorder command_csv_;
