@@ -36,3 +36,6 @@ facetrack_test(nodes_test integration
 
 facetrack_test(system_test integration
   SOURCES integration/system_test.cpp)
+
+facetrack_test(scenarios_test slow
+  SOURCES integration/scenarios_test.cpp)

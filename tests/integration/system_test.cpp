@@ -22,17 +22,7 @@ const char* kTrajectoryFiles[] = {"face_observation", "tracking_command", "wheel
 // Runs config/sim.yaml (static person, no quantization) with `extra` overrides.
 std::string run_sim(const std::string& command, int domain, const std::string& name,
                     const std::vector<std::string>& extra = {}) {
-  const std::string dir = ft::fresh_dir(name);
-  std::vector<std::string> args{command, ft::config_path("sim.yaml"), "--run-dir", dir,
-                                "--set", "domain=" + std::to_string(domain)};
-  for (const auto& e : extra) {
-    args.push_back("--set");
-    args.push_back(e);
-  }
-  const ft::ProcessResult r = ft::run_facetrack(args, 180);
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("run folder: " + dir), std::string::npos) << r.output;
-  return dir;
+  return ft::run_config(command, ft::config_path("sim.yaml"), domain, name, extra);
 }
 
 void expect_static_person_reached(const std::string& dir) {
@@ -86,19 +76,7 @@ TEST_P(DecayRate, MatchesEquation20WithinTenPercent) {
   const std::string dir = run_sim("run", ch.domain, ch.column,
                                   {"components.quantizer_robust_law.mode=none"});
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
-  double n = 0, st = 0, sy = 0, stt = 0, sty = 0;
-  for (std::size_t i = 0; i < cmd.rows; ++i) {
-    const double t = cmd["stamp_ns"][i] * 1e-9;
-    if (t < ch.from || t > ch.to) continue;
-    const double y = std::log(std::abs(cmd[ch.column][i]));
-    n += 1;
-    st += t;
-    sy += y;
-    stt += t * t;
-    sty += t * y;
-  }
-  ASSERT_GT(n, 30);
-  const double slope = (n * sty - st * sy) / (n * stt - st * st);
+  const double slope = ft::log_slope(cmd, ch.column, ch.from, ch.to);
   EXPECT_NEAR(-slope, ch.rate, 0.1 * ch.rate) << ch.column << " decays at " << -slope << " 1/s";
 }
 

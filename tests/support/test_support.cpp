@@ -119,4 +119,47 @@ Csv read_csv(const std::string& path) {
   return csv;
 }
 
+std::string run_config(const std::string& command, const std::string& config, int domain,
+                       const std::string& name, const std::vector<std::string>& extra) {
+  const std::string dir = fresh_dir(name);
+  std::vector<std::string> args{command, config, "--run-dir", dir, "--set",
+                                "domain=" + std::to_string(domain)};
+  for (const auto& e : extra) {
+    args.push_back("--set");
+    args.push_back(e);
+  }
+  const ProcessResult r = run_facetrack(args, 300);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("run folder: " + dir), std::string::npos) << r.output;
+  return dir;
+}
+
+double log_slope(const Csv& cmd, const std::string& column, double from, double to) {
+  double n = 0, st = 0, sy = 0, stt = 0, sty = 0;
+  for (std::size_t i = 0; i < cmd.rows; ++i) {
+    const double t = cmd["stamp_ns"][i] * 1e-9;
+    if (t < from || t > to) continue;
+    const double y = std::log(std::abs(cmd[column][i]));
+    n += 1;
+    st += t;
+    sy += y;
+    stt += t * t;
+    sty += t * y;
+  }
+  if (n < 3) return std::nan("");
+  return (n * sty - st * sy) / (n * stt - st * st);
+}
+
+double rms(const Csv& cmd, const std::string& column, double from, double to) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < cmd.rows; ++i) {
+    const double t = cmd["stamp_ns"][i] * 1e-9;
+    if (t < from || t > to) continue;
+    sum += cmd[column][i] * cmd[column][i];
+    ++n;
+  }
+  return n == 0 ? std::nan("") : std::sqrt(sum / static_cast<double>(n));
+}
+
 }  // namespace facetrack::test

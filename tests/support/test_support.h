@@ -38,4 +38,16 @@ struct Csv {
 };
 Csv read_csv(const std::string& path);
 
+// Runs `command` (run or launch) on `config` into a fresh run folder named `name`, on `domain`,
+// with extra --set overrides; expects exit 0 and returns the run folder.
+std::string run_config(const std::string& command, const std::string& config, int domain,
+                       const std::string& name, const std::vector<std::string>& extra = {});
+
+// The least-squares slope of log|column| against time (s) over [from, to], from a
+// tracking_command.csv; -slope is the decay rate.
+double log_slope(const Csv& cmd, const std::string& column, double from, double to);
+
+// Root mean square of a column over rows with time in [from, to].
+double rms(const Csv& cmd, const std::string& column, double from, double to);
+
 }  // namespace facetrack::test

@@ -57,9 +57,17 @@ camera_face_detector::CameraConfig load_camera(ConfigNode n,
   c.pixel_noise = n.number("pixel_noise", c.pixel_noise, non_negative());
   c.seed = static_cast<std::uint64_t>(n.integer("seed", 1, non_negative()));
   ConfigNode p = n.child("person");
-  const std::string motion = p.choice("motion", "static", {"static", "circle"});
-  c.person.motion = motion == "circle" ? camera_face_detector::PersonMotion::Circle
-                                       : camera_face_detector::PersonMotion::Static;
+  const std::string motion = p.choice("motion", "static", {"static", "circle", "waypoints"});
+  c.person.motion = motion == "circle"      ? camera_face_detector::PersonMotion::Circle
+                    : motion == "waypoints" ? camera_face_detector::PersonMotion::Waypoints
+                                            : camera_face_detector::PersonMotion::Static;
+  for (const auto& row : p.rows("waypoints", 4)) {
+    if (!c.person.waypoints.empty() && !(row[0] > c.person.waypoints.back().t))
+      p.fail("waypoints", "times must increase");
+    c.person.waypoints.push_back({row[0], row[1], row[2], row[3]});
+  }
+  if (c.person.motion == camera_face_detector::PersonMotion::Waypoints && c.person.waypoints.empty())
+    p.fail("waypoints", "motion waypoints needs at least one waypoint [t, x, y, z]");
   c.person.start = vec(p.vector3("start", arr(c.person.start)));
   c.person.speed = p.number("speed", c.person.speed, non_negative());
   c.person.turn_per_step = p.number("turn_per_step", c.person.turn_per_step, in_range(-M_PI, M_PI));
@@ -177,7 +185,7 @@ Deployment load_deployment(const std::string& file, const std::vector<std::strin
 
   ConfigNode dds = root.child("dds", true);
   const std::string profile = dds.required_string("profile");
-  const std::filesystem::path base = std::filesystem::path(file).parent_path();
+  const std::filesystem::path base = std::filesystem::path(dds.file_of("profile")).parent_path();
   std::filesystem::path profile_path = std::filesystem::path(profile).is_absolute()
                                            ? std::filesystem::path(profile)
                                            : base / profile;

@@ -7,6 +7,25 @@ namespace facetrack::camera_face_detector {
 PersonSample person_at(const PersonConfig& config, double t) {
   PersonSample s;
   s.position = config.start;
+  if (config.motion == PersonMotion::Waypoints && !config.waypoints.empty()) {
+    const auto& w = config.waypoints;
+    auto at = [](const Waypoint& p) { return Eigen::Vector3d(p.x, p.y, p.z); };
+    if (t <= w.front().t) {
+      s.position = at(w.front());
+      return s;
+    }
+    for (std::size_t i = 1; i < w.size(); ++i) {
+      if (t < w[i].t) {
+        const Eigen::Vector3d a = at(w[i - 1]), b = at(w[i]);
+        s.velocity = (b - a) / (w[i].t - w[i - 1].t);
+        s.position = a + s.velocity * (t - w[i - 1].t);
+        s.heading = std::atan2(s.velocity.x(), s.velocity.z());
+        return s;
+      }
+    }
+    s.position = at(w.back());
+    return s;
+  }
   if (config.motion == PersonMotion::Static || t <= 0.0) {
     if (config.motion == PersonMotion::Circle) s.velocity << 0.0, 0.0, config.speed;
     return s;

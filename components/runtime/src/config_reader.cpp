@@ -1,6 +1,7 @@
 #include "facetrack/runtime/config_reader.h"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 namespace facetrack::config {
@@ -18,6 +19,58 @@ std::string scalar_text(const YAML::Node& n) {
   if (n.IsSequence()) return "a list";
   if (n.IsMap()) return "a map";
   return "nothing";
+}
+
+// Records which file every key path comes from.
+void record_files(const YAML::Node& node, const std::string& prefix, const std::string& file,
+                  std::map<std::string, std::string>& file_of) {
+  if (!node.IsMap()) return;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string kp = prefix.empty() ? it->first.Scalar() : prefix + "." + it->first.Scalar();
+    file_of[kp] = file;
+    record_files(it->second, kp, file, file_of);
+  }
+}
+
+// `over` merged into `base`, maps key by key; anything else replaces.
+void merge(YAML::Node base, const YAML::Node& over) {
+  for (auto it = over.begin(); it != over.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    YAML::Node b = base[key];
+    if (b.IsDefined() && b.IsMap() && it->second.IsMap())
+      merge(b, it->second);
+    else
+      base[key] = it->second;
+  }
+}
+
+YAML::Node load_file(const std::string& file, std::map<std::string, std::string>& file_of, int depth) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(file + ": cannot open config file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(file + ":1: the config must be a YAML map");
+  const YAML::Node ext = root["extends"];
+  if (!ext.IsDefined()) {
+    record_files(root, "", file, file_of);
+    return root;
+  }
+  const std::string at = file + ":" + std::to_string(ext.Mark().line + 1) + ": extends";
+  if (!ext.IsScalar()) throw ConfigError(at + ": must be a file name");
+  if (depth > 8) throw ConfigError(at + ": more than 8 files deep (a cycle?)");
+  std::filesystem::path base_path = ext.Scalar();
+  if (base_path.is_relative()) base_path = std::filesystem::path(file).parent_path() / base_path;
+  if (!std::filesystem::is_regular_file(base_path))
+    throw ConfigError(at + ": file not found: " + base_path.string());
+  YAML::Node base = load_file(base_path.string(), file_of, depth + 1);
+  root.remove("extends");
+  record_files(root, "", file, file_of);
+  merge(base, root);
+  return base;
 }
 
 }  // namespace
@@ -49,15 +102,7 @@ ConfigNode::ConfigNode(YAML::Node node, std::string path, std::shared_ptr<const 
 ConfigNode ConfigNode::load(const std::string& file, const std::vector<std::string>& overrides) {
   auto source = std::make_shared<Source>();
   source->file = file;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(file + ": cannot open config file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
-  if (!root.IsMap()) throw ConfigError(file + ":1: the config must be a YAML map");
+  YAML::Node root = load_file(file, source->file_of, 0);
 
   for (const std::string& ov : overrides) {
     const auto eq = ov.find('=');
@@ -99,11 +144,20 @@ std::string ConfigNode::key_path(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
 
+std::string ConfigNode::file_of(const std::string& key) const {
+  const std::string kp = key_path(key);
+  if (source_->overridden.count(kp)) return source_->file;
+  auto it = source_->file_of.find(kp);
+  return it == source_->file_of.end() ? source_->file : it->second;
+}
+
 std::string ConfigNode::where(const YAML::Node& node, const std::string& kp) const {
   if (source_->overridden.count(kp)) return "--set " + kp;
+  auto it = source_->file_of.find(kp);
+  const std::string& file = it == source_->file_of.end() ? source_->file : it->second;
   const YAML::Mark mark = node.Mark();
-  if (mark.line >= 0) return source_->file + ":" + std::to_string(mark.line + 1) + ": " + kp;
-  return source_->file + ": " + kp;
+  if (mark.line >= 0) return file + ":" + std::to_string(mark.line + 1) + ": " + kp;
+  return file + ": " + kp;
 }
 
 void ConfigNode::fail(const std::string& key, const std::string& rule) const {
@@ -233,6 +287,24 @@ std::array<double, 3> ConfigNode::vector3(const std::string& key,
   return out;
 }
 
+std::vector<std::vector<double>> ConfigNode::rows(const std::string& key, std::size_t columns) {
+  read_->insert(key);
+  YAML::Node n = get(key);
+  std::vector<std::vector<double>> out;
+  if (!n.IsDefined() || n.IsNull()) return out;
+  const std::string rule = "must be a list of rows of " + std::to_string(columns) + " numbers";
+  if (!n.IsSequence()) throw ConfigError(where(n, key_path(key)) + ": " + rule + ", got " + scalar_text(n));
+  for (std::size_t r = 0; r < n.size(); ++r) {
+    const std::string kp = key_path(key) + "[" + std::to_string(r) + "]";
+    if (!n[r].IsSequence() || n[r].size() != columns)
+      throw ConfigError(where(n[r], kp) + ": " + rule);
+    std::vector<double> row;
+    for (std::size_t c = 0; c < columns; ++c) row.push_back(to_number(n[r][c], kp, false));
+    out.push_back(row);
+  }
+  return out;
+}
+
 ConfigNode ConfigNode::child(const std::string& key, bool required) {
   read_->insert(key);
   YAML::Node n = get(key);
@@ -254,10 +326,11 @@ void ConfigNode::finish() const {
       const std::string key = it->first.Scalar();
       if (!read_->count(key)) {
         const std::string kp = key_path(key);
+        auto f = source_->file_of.find(kp);
+        const std::string& file = f == source_->file_of.end() ? source_->file : f->second;
         const std::string at = source_->overridden.count(kp)
                                    ? "--set " + kp
-                                   : source_->file + ":" + std::to_string(it->first.Mark().line + 1) +
-                                         ": " + kp;
+                                   : file + ":" + std::to_string(it->first.Mark().line + 1) + ": " + kp;
         throw ConfigError(at + ": unknown key");
       }
     }

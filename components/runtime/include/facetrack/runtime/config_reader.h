@@ -1,6 +1,8 @@
 // Validated reading of YAML config, with errors that name the file, the key and the rule.
 //
 // Inputs:  a YAML file, plus optional `--set key.path=value` overrides (the value is YAML).
+// A file may start with `extends: other.yaml` (relative to itself): it is that file with this
+// one's keys merged over it, maps key by key.
 // Outputs: typed values via ConfigNode; a ConfigError whose what() is one line,
 //          "<file>:<line>: <key.path>: <rule>", for a missing required key, a wrong type, a value
 //          outside its rule, or (from finish()) a key nobody read.
@@ -10,6 +12,7 @@
 
 #include <array>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -34,6 +37,7 @@ Rule in_range(double lo, double hi);  // inclusive
 struct Source {
   std::string file;                      // as the user named it
   std::set<std::string> overridden;      // key paths set with --set
+  std::map<std::string, std::string> file_of;  // key path -> the file (of an extends chain) it is from
 };
 
 class ConfigNode {
@@ -57,6 +61,8 @@ class ConfigNode {
                      const std::vector<std::string>& choices);
   std::array<double, 3> vector3(const std::string& key, const std::array<double, 3>& fallback,
                                 const Rule& rule = {});
+  // A list of rows of `columns` numbers each, e.g. [[0, 1, 2, 3], [4, 5, 6, 7]].
+  std::vector<std::vector<double>> rows(const std::string& key, std::size_t columns);
 
   // A nested map. A missing optional map reads as empty (all defaults).
   ConfigNode child(const std::string& key, bool required = false);
@@ -66,6 +72,8 @@ class ConfigNode {
 
   [[noreturn]] void fail(const std::string& key, const std::string& rule) const;
   const std::string& path() const { return path_; }
+  // The file a key of this map was read from (the top file when it came from --set).
+  std::string file_of(const std::string& key) const;
   const Source& source() const { return *source_; }
 
  private:

@@ -1,0 +1,176 @@
+// The paper's claims, and its future work, as scenario runs of config/scenarios/*.yaml through the
+// facetrack binary: Fig. 4 (walking person, law (11) with true V_h), Fig. 5 (static person,
+// Table I quantization, robust law), the estimated V_h against law (22), a lost face, and a
+// camera delay. docs/results.md reports the same runs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_support.h"
+
+namespace ft = facetrack::test;
+
+namespace {
+
+const double kRates[3] = {0.4, 1.5, 0.2};  // ρβ of (20), 1/s
+const char* kErrors[3] = {"x_e", "y_e", "d_e"};
+
+std::string scenario(const std::string& name) { return ft::config_path("scenarios/" + name + ".yaml"); }
+
+// Fig. 4: with the true V_h the errors decay as (20) while the person walks, and SI stays high.
+TEST(Fig4, ErrorsFollowEquation20AndSiStaysAboveItsThreshold) {
+  const std::string dir = ft::run_config("run", scenario("fig4"), 50, "fig4");
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  ASSERT_EQ(cmd.rows, 2160u);
+  const double windows[3][2] = {{0.0, 15.0}, {0.0, 5.0}, {0.0, 25.0}};
+  for (int j = 0; j < 3; ++j) {
+    const double rate = -ft::log_slope(cmd, kErrors[j], windows[j][0], windows[j][1]);
+    EXPECT_NEAR(rate, kRates[j], 0.1 * kRates[j]) << kErrors[j];
+    RecordProperty(std::string("rate_") + kErrors[j], std::to_string(rate));
+  }
+  for (std::size_t i = 0; i < cmd.rows; ++i) {
+    ASSERT_GT(cmd["si"][i], 30.0) << "row " << i;
+    ASSERT_EQ(cmd["mode"][i], 1.0) << "row " << i;
+  }
+}
+
+// Fig. 5: each error is inside its tolerance no later than 10% after (20) predicts, and stays.
+TEST(Fig5, ConvergesNoLaterThanEquation20PredictsAndStays) {
+  const std::string dir = ft::run_config("run", scenario("fig5"), 51, "fig5");
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  const double tolerance[3] = {1.0, 1.0, 0.5};  // px
+  for (int j = 0; j < 3; ++j) {
+    const std::vector<double>& e = cmd[kErrors[j]];
+    const double predicted = std::log(std::abs(e.front()) / tolerance[j]) / kRates[j];
+    double last_outside = 0.0;
+    for (std::size_t i = 0; i < cmd.rows; ++i)
+      if (std::abs(e[i]) >= tolerance[j]) last_outside = cmd["stamp_ns"][i] * 1e-9;
+    EXPECT_LE(last_outside, 1.1 * predicted) << kErrors[j] << ": (20) predicts " << predicted << " s";
+    RecordProperty(std::string("settled_") + kErrors[j], std::to_string(last_outside));
+  }
+}
+
+// (17) term by term from what was logged: after the law, every term is ≥ 0 on every step.
+TEST(Fig5, EveryTermOfEquation17IsNonNegativeOnEveryStep) {
+  const std::string dir = ft::run_config("run", scenario("fig5"), 52, "fig5_terms");
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  const ft::Csv wheel = ft::read_csv(dir + "/wheel_command.csv");
+  ASSERT_EQ(cmd.rows, wheel.rows);
+  const double d = 0.40;
+  int fired = 0;
+  for (std::size_t i = 0; i < cmd.rows; ++i) {
+    const double b[9] = {cmd["b11"][i], cmd["b12"][i], cmd["b13"][i], cmd["b21"][i], cmd["b22"][i],
+                         cmd["b23"][i], cmd["b31"][i], cmd["b32"][i], cmd["b33"][i]};
+    const double xe[3] = {cmd["x_e"][i], cmd["y_e"][i], cmd["d_e"][i]};
+    double g[3];
+    for (int k = 0; k < 3; ++k) g[k] = b[k] * xe[0] + b[3 + k] * xe[1] + b[6 + k] * xe[2];
+    const double term_l = (g[0] / 2 - g[1] / d) * (wheel["v_left"][i] - wheel["v_left_ideal"][i]);
+    const double term_r = (g[0] / 2 + g[1] / d) * (wheel["v_right"][i] - wheel["v_right_ideal"][i]);
+    const double term_t = g[2] * (wheel["w_t"][i] - wheel["w_t_ideal"][i]);
+    ASSERT_GE(term_l, -1e-9) << "row " << i;
+    ASSERT_GE(term_r, -1e-9) << "row " << i;
+    ASSERT_GE(term_t, -1e-9) << "row " << i;
+    ASSERT_GE(wheel["delta_f_after"][i], -1e-9);
+    if (wheel["robust_branches"][i] != 0) ++fired;
+  }
+  EXPECT_GT(fired, 100) << "the law must actually act in this scenario";
+}
+
+// The same set-up with plain rounding: the tilt error is left where rounding zeroes the command.
+TEST(Fig5Rounding, LeavesTheSteadyErrorTheRobustLawRemoves) {
+  const std::string dir = ft::run_config("run", scenario("fig5_rounding"), 53, "fig5_rounding");
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  const double y_final = std::abs(cmd["y_e"].back());
+  // Rounding zeroes w_t below ε_t / 2 = 0.014 rad/s, i.e. for |y_e| < 0.014 · f_y / ρ_2β_2 ≈ 2.9 px.
+  EXPECT_GT(y_final, 1.0);
+  EXPECT_LT(y_final, 3.0);
+  RecordProperty("final_abs_y_e", std::to_string(y_final));
+  RecordProperty("final_abs_d_e", std::to_string(std::abs(cmd["d_e"].back())));
+}
+
+// Walking person: law (11) with the estimated V_h against (22) with V_h = 0 (and the truth).
+TEST(Walking, EstimatedVelocityAtLeastHalvesTheErrorOfLaw22) {
+  auto rms_of = [](const std::string& source, int domain) {
+    const std::string dir = ft::run_config("run", scenario("walking"), domain, "walking_" + source,
+                                           {"components.tracking_controller.velocity_source=" + source});
+    const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+    return std::make_pair(ft::rms(cmd, "x_e", 10.0, 72.0), ft::rms(cmd, "d_e", 10.0, 72.0));
+  };
+  const auto zero = rms_of("zero", 54), estimate = rms_of("estimate", 55), truth = rms_of("truth", 56);
+  EXPECT_LE(estimate.first, 0.5 * zero.first);
+  EXPECT_LE(estimate.second, 0.5 * zero.second);
+  EXPECT_LT(truth.first, estimate.first) << "the truth is the bound the estimate approaches";
+  RecordProperty("rms_x_e_zero_estimate_truth", std::to_string(zero.first) + " " +
+                                                    std::to_string(estimate.first) + " " + std::to_string(truth.first));
+  RecordProperty("rms_d_e_zero_estimate_truth", std::to_string(zero.second) + " " +
+                                                    std::to_string(estimate.second) + " " + std::to_string(truth.second));
+}
+
+// No command changes by more than accel · T between frames.
+void expect_no_jumps(const ft::Csv& cmd) {
+  const double accel[3] = {1.0, 3.0, 3.0}, period = 1.0 / 30.0;
+  const char* u[3] = {"v", "w", "w_t"};
+  for (int j = 0; j < 3; ++j)
+    for (std::size_t i = 1; i < cmd.rows; ++i)
+      ASSERT_LE(std::abs(cmd[u[j]][i] - cmd[u[j]][i - 1]), accel[j] * period + 1e-9) << u[j] << " row " << i;
+}
+
+TEST(LostFace, ShortGapIsCoastedAndReacquiredWithoutAJump) {
+  const std::string dir = ft::run_config("run", scenario("lost_face"), 57, "lost_short");
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  for (std::size_t i = 0; i < cmd.rows; ++i) {
+    const double t = cmd["stamp_ns"][i] * 1e-9;
+    const bool hidden = t >= 3.0 - 1e-9 && t < 3.5 - 1e-9;
+    ASSERT_EQ(cmd["mode"][i], hidden ? 3.0 : 1.0) << "t = " << t << " (3 = HOLD, 1 = TRACKING)";
+  }
+  expect_no_jumps(cmd);
+  EXPECT_LT(std::abs(cmd["x_e"].back()), 1.0);
+  EXPECT_LT(std::abs(cmd["d_e"].back()), 1.0);
+}
+
+TEST(LostFace, LongGapSearchesThenStopsWithZeroSpeeds) {
+  const std::string dir = ft::run_config("run", scenario("lost_face"), 58, "lost_long",
+                                         {"components.camera_face_detector.occlusion_duration=30"});
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  bool searched = false;
+  for (std::size_t i = 0; i < cmd.rows; ++i) {
+    const double t = cmd["stamp_ns"][i] * 1e-9;
+    if (cmd["mode"][i] == 4.0) searched = true;
+    if (t > 3.0 + 1.0 + 8.0 + 0.05) ASSERT_EQ(cmd["mode"][i], 5.0) << "t = " << t << " (5 = STOPPED)";
+  }
+  EXPECT_TRUE(searched);
+  expect_no_jumps(cmd);
+  EXPECT_EQ(cmd["v"].back(), 0.0);
+  EXPECT_EQ(cmd["w"].back(), 0.0);
+  EXPECT_EQ(cmd["w_t"].back(), 0.0);
+  const ft::Csv state = ft::read_csv(dir + "/robot_state.csv");
+  EXPECT_EQ(state["v"].back(), 0.0);
+  EXPECT_EQ(state["w"].back(), 0.0);
+  EXPECT_EQ(state["w_t"].back(), 0.0);
+}
+
+// 100 ms from capture to delivery: the static person is still reached without oscillation.
+double worst_overshoot(const ft::Csv& cmd) {
+  double worst = 0.0;
+  for (int j = 0; j < 3; ++j) {
+    const std::vector<double>& e = cmd[kErrors[j]];
+    for (double v : e) worst = std::max(worst, -v / e.front());  // past zero, as a fraction of e(0)
+  }
+  return worst;
+}
+
+TEST(Latency, StaticPersonConvergesWithOvershootUnderTenPercent) {
+  const std::string with = ft::run_config("run", scenario("latency"), 59, "latency_interp");
+  const std::string without = ft::run_config("run", scenario("latency"), 60, "latency_latest",
+                                             {"components.tracking_controller.interpolate_capture_time=false"});
+  const ft::Csv a = ft::read_csv(with + "/tracking_command.csv");
+  const ft::Csv b = ft::read_csv(without + "/tracking_command.csv");
+  EXPECT_LT(worst_overshoot(a), 0.10);
+  for (const char* e : kErrors) EXPECT_LT(std::abs(a[e].back()), 1.0) << e;
+  RecordProperty("overshoot_interpolated", std::to_string(worst_overshoot(a)));
+  RecordProperty("overshoot_latest_pose", std::to_string(worst_overshoot(b)));
+  // The frames really arrive late: frame k is stamped with capture time t_(k-3).
+  EXPECT_EQ(a["stamp_ns"][10], 7 * 33333333.0);
+}
+
+}  // namespace
