@@ -149,6 +149,32 @@ TEST(LostFace, LongGapSearchesThenStopsWithZeroSpeeds) {
   EXPECT_EQ(state["w_t"].back(), 0.0);
 }
 
+// The tilt is driven toward the singular surface (9) and back: the PID fallback takes over and
+// hands back, every command stays finite and inside the limits, and no switch jumps.
+TEST(Singularity, FallbackTakesOverAndHandsBackWithinTheLimits) {
+  const std::string dir = ft::run_config("run", scenario("singularity"), 61, "singularity");
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  bool to_pid = false, back = false;
+  for (std::size_t i = 1; i < cmd.rows; ++i) {
+    if (cmd["mode"][i - 1] == 1.0 && cmd["mode"][i] == 2.0) to_pid = true;
+    if (to_pid && cmd["mode"][i - 1] == 2.0 && cmd["mode"][i] == 1.0) back = true;
+    if (cmd["mode"][i] == 2.0) ASSERT_LT(cmd["si"][i], 150.0 + 40.0) << "row " << i;
+    if (cmd["mode"][i] == 1.0 && cmd["mode"][i - 1] == 2.0) ASSERT_GE(cmd["si"][i], 190.0) << "row " << i;
+    const double v = cmd["v"][i], w = cmd["w"][i], wt = cmd["w_t"][i];
+    ASSERT_TRUE(std::isfinite(v) && std::isfinite(w) && std::isfinite(wt));
+    ASSERT_LE(std::abs(v), 0.45 + 1e-9);
+    ASSERT_LE(std::abs(w), 1.5 + 1e-9);
+    ASSERT_LE(std::abs(wt), 0.9 + 1e-9);
+    ASSERT_LE(std::abs(v) + 0.2 * std::abs(w), 0.49 + 1e-9) << "a wheel over its limit, row " << i;
+  }
+  EXPECT_TRUE(to_pid) << "SI never fell under the threshold";
+  EXPECT_TRUE(back) << "the fallback never handed back";
+  EXPECT_EQ(cmd["mode"].back(), 1.0);
+  expect_no_jumps(cmd);
+  const ft::Csv state = ft::read_csv(dir + "/robot_state.csv");
+  for (double phi : state["phi"]) ASSERT_LE(phi, 1.2 + 1e-9) << "the tilt passed its limit";
+}
+
 // 100 ms from capture to delivery: the static person is still reached without oscillation.
 double worst_overshoot(const ft::Csv& cmd) {
   double worst = 0.0;

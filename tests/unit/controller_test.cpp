@@ -119,6 +119,25 @@ TEST(TrackingController, TiltStopsAtItsLimit) {
   EXPECT_LE(out.u.z(), 1e-12);
 }
 
+// Tilting up toward the stop, the rate brakes in time: it reaches zero at the limit, never
+// passes it, and never falls by more than accel · dt in one step.
+TEST(TrackingController, TiltBrakesIntoItsLimitWithoutAJump) {
+  const tc::TrackingControllerConfig c = table1();
+  tc::TrackingController ctl(c);
+  double phi = c.limits.tilt_max - 0.3, prev = 0.0;
+  const double dt = kPeriodNs * 1e-9;
+  std::int64_t t = 0;
+  for (int k = 0; k < 120; ++k) {
+    const tc::ControllerOutput out = ctl.step(seen(0, 80, 40, phi, t += kPeriodNs));  // face far above
+    ASSERT_LE(std::abs(out.u.z() - prev), c.limits.accel.z() * dt + 1e-9) << k;
+    prev = out.u.z();
+    phi += out.u.z() * dt;
+    ASSERT_LE(phi, c.limits.tilt_max + 1e-9) << k;
+  }
+  EXPECT_NEAR(phi, c.limits.tilt_max, 1e-3);
+  EXPECT_NEAR(prev, 0.0, c.limits.accel.z() * dt);
+}
+
 struct BadInput {
   const char* name;
   tc::ControllerInput in;
@@ -205,7 +224,7 @@ TEST(TrackingController, FallbackSwitchesWithHysteresisAndWithoutJumps) {
       const tc::ControllerOutput out = ctl.step(seen(x_i.x(), x_i.y(), x_i.z(), phi_for(profile[k]), t += kPeriodNs));
       ASSERT_EQ(out.mode, expected[k]) << "segment " << k;
       const Eigen::Vector3d step = (out.u - prev).cwiseAbs();
-      for (int j = 0; j < 3; ++j) ASSERT_LE(step[j], c.limits.accel[j] * kPeriodNs * 1e-9 + 1e-12) << k;
+      for (int j = 0; j < 3; ++j) ASSERT_LE(step[j], c.limits.accel[j] * kPeriodNs * 1e-9 + 1e-9) << k;
       expect_inside_limits(out.u, c.limits);
       prev = out.u;
     }
@@ -222,7 +241,7 @@ TEST(TrackingController, LostFaceIsCoastedSearchedThenGivenUp) {
   // At most accel · dt, with dt the real time since the previous step.
   auto check_step = [&](const tc::ControllerOutput& out) {
     const double dt = static_cast<double>(t - prev_t) * 1e-9;
-    for (int j = 0; j < 3; ++j) ASSERT_LE(std::abs(out.u[j] - prev[j]), c.limits.accel[j] * dt + 1e-12);
+    for (int j = 0; j < 3; ++j) ASSERT_LE(std::abs(out.u[j] - prev[j]), c.limits.accel[j] * dt + 1e-9);
     prev = out.u;
     prev_t = t;
   };

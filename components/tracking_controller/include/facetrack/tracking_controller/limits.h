@@ -7,7 +7,8 @@
 // u = u_c + u_a, with B_i u_c giving only the x/y error rates and B_i u_a only the d rate. The
 // approach part is cut first, u = u_c + α u_a with the largest feasible α in [0, 1], and only when
 // u_c alone is infeasible is u_c scaled. A single scale factor would slow centring for the sake of
-// distance. The acceleration limit moves u toward its target along a straight line, at most
+// distance. The tilt is a separate actuator: its rate and angle limits clamp w_t alone, so a tilt
+// at its stop never holds the base still. The acceleration limit moves u toward its target along a straight line, at most
 // a_j dt per channel, so a switch between laws never jumps.
 #pragma once
 
@@ -26,7 +27,8 @@ struct Limits {
   Eigen::Vector3d accel{1.0, 3.0, 3.0};  // (m/s², rad/s², rad/s²)
 };
 
-// The largest s in [0, 1] with u0 + s d inside every limit at tilt φ, given u0 inside them.
+// The largest s in [0, 1] with the base part (v, w) of u0 + s d inside the base limits, given u0
+// inside them.
 double feasible_fraction(const Eigen::Vector3d& u0, const Eigen::Vector3d& d, double phi, double dt,
                          const Limits& limits);
 
@@ -34,7 +36,7 @@ double feasible_fraction(const Eigen::Vector3d& u0, const Eigen::Vector3d& d, do
 Eigen::Vector3d limit_prioritised(const Eigen::Vector3d& u_centre, const Eigen::Vector3d& u_approach,
                                   double phi, double dt, const Limits& limits);
 
-// A command scaled as a whole into the limits (for PID and search commands).
+// The base part scaled into the base limits and the tilt clamped (for PID and search commands).
 Eigen::Vector3d limit_scaled(const Eigen::Vector3d& u, double phi, double dt, const Limits& limits);
 
 // At most accel_j dt change per channel, along the line from previous to target.
