@@ -1,4 +1,4 @@
-add_library(facetrack_app src/deployment.cpp src/runner.cpp)
+add_library(facetrack_app src/deployment.cpp src/runner.cpp src/report.cpp)
 target_include_directories(facetrack_app PUBLIC include)
 target_link_libraries(facetrack_app PUBLIC
   facetrack_camera_face_detector facetrack_tracking_controller

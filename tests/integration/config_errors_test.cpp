@@ -66,6 +66,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadConfig{"domain_out_of_range", {{"domain:", "domain: 300"}}, "domain:", " domain: must be in [0, 232], got 300"},
         BadConfig{"timeout_zero", {{"    command_timeout:", "    command_timeout: 0"}}, "    command_timeout:", " components.base_tilt_driver.command_timeout: must be > 0, got 0"},
         BadConfig{"bad_robot_name", {{"robot:", "robot: my/robot"}}, "robot:", " robot: must be 1 to 32 letters, digits or '_', got 'my/robot'"},
+        BadConfig{"epsilon_zero", {{"    wheel_step:", "    wheel_step: 0"}}, "    wheel_step:", " components.quantizer_robust_law.wheel_step: must be > 0, got 0"},
+        BadConfig{"epsilon_negative", {{"    tilt_step:", "    tilt_step: -0.028"}}, "    tilt_step:", " components.quantizer_robust_law.tilt_step: must be > 0, got -0.028"},
+        BadConfig{"limit_zero", {{"      w_max:", "      w_max: 0"}}, "      w_max:", " components.tracking_controller.limits.w_max: must be > 0, got 0"},
+        BadConfig{"accel_negative", {{"      accel:", "      accel: [1.0, -3.0, 3.0]"}}, "      accel:", " components.tracking_controller.limits.accel[1]: must be > 0, got -3"},
+        BadConfig{"si_threshold_negative", {{"    si_threshold:", "    si_threshold: -1"}}, "    si_threshold:", " components.tracking_controller.si_threshold: must be >= 0, got -1"},
+        BadConfig{"hysteresis_negative", {{"    si_hysteresis:", "    si_hysteresis: -5"}}, "    si_hysteresis:", " components.tracking_controller.si_hysteresis: must be >= 0, got -5"},
+        BadConfig{"v_max_over_wheels", {{"      v_max:", "      v_max: 0.5"}}, "      v_max:", " components.tracking_controller.limits.v_max: must be <= quantizer_robust_law.wheel_speed_max - wheel_step (0.490000)"},
+        BadConfig{"robust_mode_unknown", {{"    mode: none", "    mode: magic"}}, "    mode:", " components.quantizer_robust_law.mode: must be one of none, round, robust, got 'magic'"},
+        BadConfig{"waypoints_not_rows", {{"      motion: static", "      motion: waypoints\n      waypoints: [1, 2]"}}, "      waypoints:", " components.camera_face_detector.person.waypoints[0]: must be a list of rows of 4 numbers"},
+        BadConfig{"waypoints_missing", {{"      motion: static", "      motion: waypoints"}}, "", " components.camera_face_detector.person.waypoints: motion waypoints needs at least one waypoint [t, x, y, z]"},
         BadConfig{"missing_profile_file", {{"  profile:", "  profile: /nonexistent/profile.xml"}}, "  profile:", " dds.profile: file not found: /nonexistent/profile.xml"}),
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
@@ -80,6 +90,29 @@ TEST(ConfigRefused, SetOverridesAreCheckedAndNamed) {
   r = ft::run_facetrack({"run", cfg, "--set", "camera.fx"}, 30);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.output, "facetrack: --set camera.fx: expected key.path=value\n");
+}
+
+// A scenario file that extends another: errors name the file the key is in.
+TEST(ConfigRefused, ExtendsNamesTheFileOfTheKey) {
+  const std::string dir = ft::fresh_dir("cfg");
+  const std::string base = ft::write_file(dir, "base.yaml", ft::sim_config_with({{"  fy:", "  fy: -1"}}));
+  const std::string child = ft::write_file(dir, "child.yaml", "extends: base.yaml\nduration: 5\nbogus: 1\n");
+  ft::ProcessResult r = ft::run_facetrack({"run", child}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + base + ":19: camera.fy: must be > 0, got -1\n");
+  const std::string good_base = ft::write_file(dir, "good.yaml", ft::sim_config_with({}));
+  const std::string child2 = ft::write_file(dir, "child2.yaml", "extends: good.yaml\nduration: 5\nbogus: 1\n");
+  r = ft::run_facetrack({"run", child2}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + child2 + ":3: bogus: unknown key\n");
+  const std::string orphan = ft::write_file(dir, "orphan.yaml", "extends: nowhere.yaml\n");
+  r = ft::run_facetrack({"run", orphan}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + orphan + ":1: extends: file not found: " + dir + "/nowhere.yaml\n");
+  const std::string loop = ft::write_file(dir, "loop.yaml", "extends: loop.yaml\n");
+  r = ft::run_facetrack({"run", loop}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("more than 8 files deep (a cycle?)"), std::string::npos) << r.output;
 }
 
 TEST(ConfigRefused, MissingOrBrokenFile) {
@@ -129,9 +162,26 @@ INSTANTIATE_TEST_SUITE_P(
                "unexpected argument 'other.yaml' (see facetrack run --help)"}),
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
+TEST(Report, RefusesWhatIsNotARunFolder) {
+  const std::string dir = ft::fresh_dir("report");
+  ft::ProcessResult r = ft::run_facetrack({"report", dir + "/absent"}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + dir + "/absent: not a folder\n");
+  r = ft::run_facetrack({"report", dir}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + dir + "/summary.json: cannot read (is this a facetrack run folder?)\n");
+  ft::write_file(dir, "summary.json", "{\"rho_beta\": [0.4, 1.5, 0.2], \"si_threshold_px\": 30}\n");
+  r = ft::run_facetrack({"report", dir}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + dir + "/tracking_command.csv: missing\n");
+  r = ft::run_facetrack({"report"}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: missing RUN_DIR (see facetrack report --help)\n");
+}
+
 TEST(CommandLine, HelpWorksOnEveryCommand) {
   for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"--help"}, {"help"}, {"run", "--help"}, {"launch", "--help"}}) {
+       {std::vector<std::string>{"--help"}, {"help"}, {"run", "--help"}, {"launch", "--help"}, {"report", "--help"}}) {
     const ft::ProcessResult r = ft::run_facetrack(args, 30);
     EXPECT_EQ(r.exit_code, 0) << args[0];
     EXPECT_EQ(r.output.rfind("usage: facetrack", 0), 0u) << r.output;

@@ -34,6 +34,19 @@ TEST(Fig4, ErrorsFollowEquation20AndSiStaysAboveItsThreshold) {
   }
 }
 
+// The report draws every plot of a run as a PNG.
+TEST(Report, DrawsEveryPlotOfARun) {
+  const std::string dir = ft::run_config("run", scenario("fig5"), 62, "report_run", {"duration=3"});
+  const std::string out = dir + "/plots";
+  const ft::ProcessResult r = ft::run_facetrack({"report", dir, "--out", out}, 60);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* name : {"trajectories", "errors", "commands", "si", "lyapunov"}) {
+    const std::string png = ft::read_file(out + "/" + name + ".png");
+    ASSERT_GT(png.size(), 5000u) << name;
+    EXPECT_EQ(png.substr(1, 3), "PNG") << name;
+  }
+}
+
 // Fig. 5: each error is inside its tolerance no later than 10% after (20) predicts, and stays.
 TEST(Fig5, ConvergesNoLaterThanEquation20PredictsAndStays) {
   const std::string dir = ft::run_config("run", scenario("fig5"), 51, "fig5");

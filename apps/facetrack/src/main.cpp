@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "facetrack/app/deployment.h"
+#include "facetrack/app/report.h"
 #include "facetrack/app/runner.h"
 #include "facetrack/runtime/config_reader.h"
 
@@ -25,6 +26,7 @@ const char* kUsage =
     "commands:\n"
     "  run CONFIG       run the components of CONFIG (all in this process, or --only one)\n"
     "  launch CONFIG    run each component of CONFIG in its own process\n"
+    "  report RUN_DIR   draw a run folder's plots (PNG, with gnuplot)\n"
     "  help             show this text\n"
     "\n"
     "Run 'facetrack <command> --help' for a command's options.\n";
@@ -41,6 +43,16 @@ const char* kRunUsage =
     "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
     "  --set KEY=VALUE     override a config value, e.g. --set domain=7 or\n"
     "                      --set components.quantizer_robust_law.mode=none (VALUE is YAML)\n"
+    "  -h, --help          show this text\n";
+
+const char* kReportUsage =
+    "usage: facetrack report RUN_DIR [--out DIR]\n"
+    "\n"
+    "Draws the run folder's trajectories, errors with the decay of (20), commands, SI, and V and\n"
+    "δf as PNG files (with gnuplot), into RUN_DIR or --out DIR.\n"
+    "\n"
+    "options:\n"
+    "  --out DIR           write the plots here\n"
     "  -h, --help          show this text\n";
 
 const char* kLaunchUsage =
@@ -64,6 +76,7 @@ struct Args {
   std::string config;
   std::optional<std::string> only;
   std::string run_dir;
+  std::string out_dir;
   std::vector<std::string> overrides;
   bool help = false;
 };
@@ -76,7 +89,7 @@ Args parse(int argc, char** argv) {
     a.command = "help";
     return a;
   }
-  if (a.command != "run" && a.command != "launch")
+  if (a.command != "run" && a.command != "launch" && a.command != "report")
     throw UsageError{"unknown command '" + a.command + "' (see facetrack --help)"};
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -93,9 +106,11 @@ Args parse(int argc, char** argv) {
       if (!known)
         throw UsageError{"--only: unknown component '" + *a.only + "' (" +
                          facetrack::app::component_list() + ")"};
-    } else if (arg == "--run-dir") {
+    } else if (arg == "--out" && a.command == "report") {
+      a.out_dir = value("--out");
+    } else if (arg == "--run-dir" && a.command != "report") {
       a.run_dir = value("--run-dir");
-    } else if (arg == "--set") {
+    } else if (arg == "--set" && a.command != "report") {
       a.overrides.push_back(value("--set"));
     } else if (!arg.empty() && arg[0] == '-') {
       throw UsageError{"unknown option '" + arg + "' (see facetrack " + a.command + " --help)"};
@@ -106,7 +121,8 @@ Args parse(int argc, char** argv) {
     }
   }
   if (!a.help && a.config.empty())
-    throw UsageError{"missing CONFIG (see facetrack " + a.command + " --help)"};
+    throw UsageError{std::string("missing ") + (a.command == "report" ? "RUN_DIR" : "CONFIG") +
+                     " (see facetrack " + a.command + " --help)"};
   return a;
 }
 
@@ -133,7 +149,18 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (args.help) {
-    std::cout << (args.command == "run" ? kRunUsage : kLaunchUsage);
+    std::cout << (args.command == "run" ? kRunUsage : args.command == "report" ? kReportUsage : kLaunchUsage);
+    return 0;
+  }
+  if (args.command == "report") {
+    try {
+      facetrack::app::write_report(args.config, args.out_dir);
+    } catch (const facetrack::app::ReportError& e) {
+      std::cerr << "facetrack: " << e.what() << "\n";
+      return 2;
+    }
+    std::cout << "report: " << (args.out_dir.empty() ? args.config : args.out_dir)
+              << "/{trajectories,errors,commands,si,lyapunov}.png\n";
     return 0;
   }
 

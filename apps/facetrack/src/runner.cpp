@@ -284,6 +284,10 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
       << "  \"final_abs_d_e_px\": " << s.d_e << ",\n"
       << "  \"min_si_px\": " << s.min_si << ",\n"
       << "  \"final_mode\": \"" << s.final_mode << "\",\n"
+      << "  \"rho_beta\": [" << d.controller.rho.x() * d.controller.beta.x() << ", "
+      << d.controller.rho.y() * d.controller.beta.y() << ", "
+      << d.controller.rho.z() * d.controller.beta.z() << "],\n"
+      << "  \"si_threshold_px\": " << d.controller.si_threshold << ",\n"
       << "  \"sim_time_s\": " << s.sim_time << ",\n"
       << "  \"wall_time_s\": " << s.wall_time << "\n"
       << "}\n";

@@ -328,9 +328,11 @@ void ConfigNode::finish() const {
         const std::string kp = key_path(key);
         auto f = source_->file_of.find(kp);
         const std::string& file = f == source_->file_of.end() ? source_->file : f->second;
+        // A key merged in by extends is a new node without a line; its value keeps the line.
+        const int line = it->first.Mark().line >= 0 ? it->first.Mark().line : it->second.Mark().line;
         const std::string at = source_->overridden.count(kp)
                                    ? "--set " + kp
-                                   : file + ":" + std::to_string(it->first.Mark().line + 1) + ": " + kp;
+                                   : file + ":" + std::to_string(line + 1) + ": " + kp;
         throw ConfigError(at + ": unknown key");
       }
     }
