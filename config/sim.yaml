@@ -78,6 +78,8 @@ components:
     mode: none                  # none | round | robust: robust is rounding plus the robust law (18);
                                 # plain rounding at Table I's steps leaves a steady error
     robust_condition: each_term # each_term: every term of (17) >= 0 | total: the paper's δf < 0 rule
+    deadband: 0.0               # px; the robust law rests while every |error| is within it
+                                # (0: never rests, and keeps a ±ε limit cycle at rest)
     wheel_step: 0.01            # m/s per step (Table I's ε_l = ε_r = 1 cm/s)
     tilt_step: 0.028            # rad/s per step (Table I's ε_t)
     wheel_speed_max: 0.5        # m/s per wheel

@@ -149,7 +149,9 @@ TEST(LostFace, LongGapSearchesThenStopsWithZeroSpeeds) {
   for (std::size_t i = 0; i < cmd.rows; ++i) {
     const double t = cmd["stamp_ns"][i] * 1e-9;
     if (cmd["mode"][i] == 4.0) searched = true;
-    if (t > 3.0 + 1.0 + 8.0 + 0.05) ASSERT_EQ(cmd["mode"][i], 5.0) << "t = " << t << " (5 = STOPPED)";
+    if (t > 3.0 + 1.0 + 8.0 + 0.05) {
+      ASSERT_EQ(cmd["mode"][i], 5.0) << "t = " << t << " (5 = STOPPED)";
+    }
   }
   EXPECT_TRUE(searched);
   expect_no_jumps(cmd);
@@ -171,8 +173,12 @@ TEST(Singularity, FallbackTakesOverAndHandsBackWithinTheLimits) {
   for (std::size_t i = 1; i < cmd.rows; ++i) {
     if (cmd["mode"][i - 1] == 1.0 && cmd["mode"][i] == 2.0) to_pid = true;
     if (to_pid && cmd["mode"][i - 1] == 2.0 && cmd["mode"][i] == 1.0) back = true;
-    if (cmd["mode"][i] == 2.0) ASSERT_LT(cmd["si"][i], 150.0 + 40.0) << "row " << i;
-    if (cmd["mode"][i] == 1.0 && cmd["mode"][i - 1] == 2.0) ASSERT_GE(cmd["si"][i], 190.0) << "row " << i;
+    if (cmd["mode"][i] == 2.0) {
+      ASSERT_LT(cmd["si"][i], 150.0 + 40.0) << "row " << i;
+    }
+    if (cmd["mode"][i] == 1.0 && cmd["mode"][i - 1] == 2.0) {
+      ASSERT_GE(cmd["si"][i], 190.0) << "row " << i;
+    }
     const double v = cmd["v"][i], w = cmd["w"][i], wt = cmd["w_t"][i];
     ASSERT_TRUE(std::isfinite(v) && std::isfinite(w) && std::isfinite(wt));
     ASSERT_LE(std::abs(v), 0.45 + 1e-9);

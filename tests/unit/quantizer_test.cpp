@@ -84,8 +84,9 @@ TEST_P(RobustLawProperty, HoldsOverRandomCases) {
     in.x_e << 40 * u(rng), 30 * u(rng), 10 * u(rng);
     const q::QuantizerOutput out = quant.step(in);
     ASSERT_GE(out.delta_f_after, -1e-9) << n;
-    if (c.condition == q::RobustCondition::EachTerm)
+    if (c.condition == q::RobustCondition::EachTerm) {
       for (int j = 0; j < 3; ++j) ASSERT_GE(out.terms[j], -1e-12) << n << " term " << j;
+    }
     ASSERT_DOUBLE_EQ(out.v_left, out.left_steps * c.wheel_step);
     ASSERT_DOUBLE_EQ(out.v_right, out.right_steps * c.wheel_step);
     ASSERT_DOUBLE_EQ(out.w_t, out.tilt_steps * c.tilt_step);
@@ -98,8 +99,9 @@ TEST_P(RobustLawProperty, HoldsOverRandomCases) {
     ASSERT_NEAR(out.delta_f_after, in.x_e.dot(in.b * du), 1e-6 * (1 + std::abs(out.delta_f_after)));
     if (out.robust_branches) ++fired;
     for (int j = 0; j < 3; ++j) each_fired[j] += (out.robust_branches >> j) & 1;
-    if (out.delta_f_before >= 0 && c.condition == q::RobustCondition::Total)
+    if (out.delta_f_before >= 0 && c.condition == q::RobustCondition::Total) {
       ASSERT_EQ(out.robust_branches, 0) << "the paper's law acts only when δf < 0";
+    }
   }
   // The sweep must exercise the law, every branch of it.
   EXPECT_GT(fired, 10000);
@@ -128,6 +130,22 @@ TEST(Quantizer, PlainRoundingLeavesNegativeTermsTheRobustLawFixes) {
   EXPECT_DOUBLE_EQ(robust.w_t, 0.028);
   EXPECT_EQ(robust.robust_branches, q::kBranchTilt);
   EXPECT_GE(robust.delta_f_after, 0.0);
+}
+
+TEST(Quantizer, RobustLawRestsInsideItsDeadband) {
+  q::QuantizerInput in;
+  in.u << 0.0, 0.0, 0.001;
+  in.b << 0, 0, 0, 0, 0, -312, 0, 0, 0;
+  in.x_e << 0.0, -0.2, 0.0;
+  q::QuantizerConfig c;
+  c.mode = q::QuantizationMode::Robust;
+  EXPECT_NE(q::Quantizer(c).step(in).robust_branches, 0);  // no deadband: the law acts
+  c.deadband = 0.3;
+  const q::QuantizerOutput rest = q::Quantizer(c).step(in);
+  EXPECT_EQ(rest.robust_branches, 0);
+  EXPECT_EQ(rest.w_t, 0.0);
+  in.x_e.y() = -0.5;  // outside the deadband: it acts again
+  EXPECT_NE(q::Quantizer(c).step(in).robust_branches, 0);
 }
 
 TEST(Quantizer, ClampsToTheLimitsAndSaysSo) {

@@ -146,6 +146,7 @@ quantizer_robust_law::QuantizerConfig load_quantizer(ConfigNode n, const Geometr
   const std::string cond = n.choice("robust_condition", "each_term", {"each_term", "total"});
   c.condition = cond == "total" ? quantizer_robust_law::RobustCondition::Total
                                 : quantizer_robust_law::RobustCondition::EachTerm;
+  c.deadband = n.number("deadband", c.deadband, non_negative());
   c.wheel_step = n.number("wheel_step", c.wheel_step, positive());
   c.tilt_step = n.number("tilt_step", c.tilt_step, positive());
   c.wheel_speed_max = n.number("wheel_speed_max", c.wheel_speed_max, positive());

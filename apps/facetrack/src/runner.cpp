@@ -248,7 +248,7 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
     std::size_t i = 0;
     for (std::string name; std::getline(ss, name, ',');) col[name] = i++;
   }
-  std::int64_t last_stamp = 0, first_stamp = -1;
+
   s.min_si = INFINITY;
   int mode = 0;
   while (std::getline(in, line)) {
@@ -257,8 +257,6 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
     for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
     if (f.size() < col.size()) continue;
     ++s.frames;
-    last_stamp = std::stoll(f[col["stamp_ns"]]);
-    if (first_stamp < 0) first_stamp = last_stamp;
     s.x_e = std::abs(std::stod(f[col["x_e"]]));
     s.y_e = std::abs(std::stod(f[col["y_e"]]));
     s.d_e = std::abs(std::stod(f[col["d_e"]]));
@@ -268,7 +266,8 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
   }
   if (!std::isfinite(s.min_si)) s.min_si = 0.0;
   const double period = 1.0 / d.camera.rate;
-  s.sim_time = s.frames == 0 ? 0.0 : static_cast<double>(last_stamp - first_stamp) * 1e-9 + period;
+  // Frames times the period: stamps are capture times, which a camera delay shifts.
+  s.sim_time = static_cast<double>(s.frames) * period;
   s.final_mode = s.frames == 0 ? "NONE" : mode_text(mode);
 
   std::ofstream out(run_dir + "/summary.json");

@@ -69,7 +69,8 @@ QuantizerOutput Quantizer::step(const QuantizerInput& in) const {
   const bool act = config_.condition == RobustCondition::EachTerm
                        ? (out.terms.array() < 0.0).any()
                        : out.delta_f_before < 0.0;
-  if (config_.mode == QuantizationMode::Robust && act) {
+  const bool resting = config_.deadband > 0.0 && in.x_e.cwiseAbs().maxCoeff() <= config_.deadband;
+  if (config_.mode == QuantizationMode::Robust && act && !resting) {
     double* value[3] = {&out.v_left, &out.v_right, &out.w_t};
     std::int32_t* steps[3] = {&out.left_steps, &out.right_steps, &out.tilt_steps};
     const double step[3] = {config_.wheel_step, config_.wheel_step, config_.tilt_step};

@@ -43,6 +43,10 @@ struct QuantizerConfig {
   double wheel_base = 0.40;       // m, D (Table I)
   QuantizationMode mode = QuantizationMode::Round;
   RobustCondition condition = RobustCondition::EachTerm;
+  // px: the law rests while every |error| is at most this. 0 (the paper) keeps every term of (17)
+  // ≥ 0 on every step, at the price of a ±ε limit cycle at rest; a small deadband stops the
+  // actuators buzzing at rest and leaves the error within it.
+  double deadband = 0.0;
   double wheel_step = 0.01;       // m/s per device step (Table I's ε_l = ε_r = 1 cm/s)
   double tilt_step = 0.028;       // rad/s per device step (Table I's ε_t)
   double wheel_speed_max = 0.5;   // m/s per wheel
