@@ -22,7 +22,9 @@ TEST(Fig4, ErrorsFollowEquation20AndSiStaysAboveItsThreshold) {
   const std::string dir = ft::run_config("run", scenario("fig4"), 50, "fig4");
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   ASSERT_EQ(cmd.rows, 2160u);
-  const double windows[3][2] = {{0.0, 15.0}, {0.0, 5.0}, {0.0, 25.0}};
+  // Fit while each error is well above the floor that holding commands for a frame leaves when
+  // the person moves (x_e: 39 to 0.8 px over 0-10 s).
+  const double windows[3][2] = {{0.0, 10.0}, {0.0, 5.0}, {0.0, 25.0}};
   for (int j = 0; j < 3; ++j) {
     const double rate = -ft::log_slope(cmd, kErrors[j], windows[j][0], windows[j][1]);
     EXPECT_NEAR(rate, kRates[j], 0.1 * kRates[j]) << kErrors[j];
