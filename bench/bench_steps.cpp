@@ -91,9 +91,8 @@ void BM_ControllerStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ControllerStep);
 
-void BM_QuantizerStep(benchmark::State& state) {
-  const q::Quantizer quant{q::QuantizerConfig{}};
-  std::mt19937_64 rng(43);
+std::array<q::QuantizerInput, kCases> quantizer_inputs(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::array<q::QuantizerInput, kCases> inputs{};
   for (auto& in : inputs) {
@@ -101,6 +100,14 @@ void BM_QuantizerStep(benchmark::State& state) {
     in.b = Eigen::Matrix3d::Random() * 300.0;
     in.x_e = Eigen::Vector3d::Random() * 30.0;
   }
+  return inputs;
+}
+
+void quantizer_loop(benchmark::State& state, q::QuantizationMode mode) {
+  q::QuantizerConfig cfg;
+  cfg.mode = mode;
+  const q::Quantizer quant(cfg);
+  const auto inputs = quantizer_inputs(43);
   std::size_t i = 0;
   const std::uint64_t before = g_allocations.load();
   for (auto _ : state) {
@@ -110,30 +117,12 @@ void BM_QuantizerStep(benchmark::State& state) {
   }
   report_allocations(state, before);
 }
+
+void BM_QuantizerStep(benchmark::State& state) { quantizer_loop(state, q::QuantizationMode::Round); }
 BENCHMARK(BM_QuantizerStep);
 
-// The robust law (18) on top of rounding, on cases where it acts.
-void BM_QuantizerRobustStep(benchmark::State& state) {
-  q::QuantizerConfig cfg;
-  cfg.mode = q::QuantizationMode::Robust;
-  const q::Quantizer quant(cfg);
-  std::mt19937_64 rng(44);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::array<q::QuantizerInput, kCases> inputs{};
-  for (auto& in : inputs) {
-    in.u << 0.3 * u(rng), 0.8 * u(rng), 0.5 * u(rng);
-    in.b = Eigen::Matrix3d::Random() * 300.0;
-    in.x_e = Eigen::Vector3d::Random() * 30.0;
-  }
-  std::size_t i = 0;
-  const std::uint64_t before = g_allocations.load();
-  for (auto _ : state) {
-    q::QuantizerOutput out = quant.step(inputs[i]);
-    benchmark::DoNotOptimize(out);
-    i = (i + 1) % kCases;
-  }
-  report_allocations(state, before);
-}
+// The robust law (18) on top of rounding.
+void BM_QuantizerRobustStep(benchmark::State& state) { quantizer_loop(state, q::QuantizationMode::Robust); }
 BENCHMARK(BM_QuantizerRobustStep);
 
 // One Kalman update of the head-velocity estimator (back-projection, predict, update).

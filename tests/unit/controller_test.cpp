@@ -169,6 +169,27 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"no_face", tc::ControllerInput{}, tc::Mode::NoFace}),
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
+// Bad measurements in the middle of tracking: the mode says so at once, and the command goes to
+// exactly zero at the acceleration limit (a stop that jumps would break the bumpless rule).
+TEST(TrackingController, InvalidInputAfterTrackingRampsToExactlyZero) {
+  const tc::TrackingControllerConfig c = table1();
+  tc::TrackingController ctl(c);
+  std::int64_t t = 0;
+  tc::ControllerOutput out;
+  for (int k = 0; k < 60; ++k) out = ctl.step(seen(-30, 20, 30, 0.0, t += kPeriodNs));
+  ASSERT_GT(out.u.norm(), 0.01);
+  const double dt = kPeriodNs * 1e-9;
+  const int frames = static_cast<int>(std::ceil((out.u.cwiseAbs().cwiseQuotient(c.limits.accel * dt)).maxCoeff()));
+  Eigen::Vector3d prev = out.u;
+  for (int k = 0; k <= frames; ++k) {
+    out = ctl.step(seen(std::nan(""), 0, 40, 0.0, t += kPeriodNs));
+    ASSERT_EQ(out.mode, tc::Mode::InvalidInput);
+    for (int j = 0; j < 3; ++j) ASSERT_LE(std::abs(out.u[j] - prev[j]), c.limits.accel[j] * dt + 1e-9);
+    prev = out.u;
+  }
+  EXPECT_EQ(out.u, Eigen::Vector3d::Zero()) << "after " << frames << " frames";
+}
+
 // Sweep states from on the singular surface (9) to well off it: every command finite and inside
 // the limits; below the threshold, the PID fallback, which needs no B_i⁻¹.
 class NearSingularSurface : public ::testing::TestWithParam<std::uint64_t> {};

@@ -34,12 +34,7 @@ sigset_t stop_signals() {
   return set;
 }
 
-std::string mode_text(int mode) {
-  static const char* names[] = {"STARTING", "TRACKING",  "PID_FALLBACK",  "HOLD",    "SEARCH",
-                                "STOPPED",  "NO_FACE",   "INVALID_INPUT", "SINGULAR"};
-  if (mode >= 0 && mode < static_cast<int>(sizeof(names) / sizeof(names[0]))) return names[mode];
-  return "UNKNOWN";
-}
+
 
 }  // namespace
 
@@ -262,13 +257,16 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
     s.d_e = std::abs(std::stod(f[col["d_e"]]));
     mode = std::stoi(f[col["mode"]]);
     const double si = std::stod(f[col["si"]]);
-    if (mode == 1 || mode == 2 || mode == 8) s.min_si = std::min(s.min_si, si);
+    // SI means something only where a face was measured.
+    if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK)
+      s.min_si = std::min(s.min_si, si);
   }
   if (!std::isfinite(s.min_si)) s.min_si = 0.0;
   const double period = 1.0 / d.camera.rate;
   // Frames times the period: stamps are capture times, which a camera delay shifts.
   s.sim_time = static_cast<double>(s.frames) * period;
-  s.final_mode = s.frames == 0 ? "NONE" : mode_text(mode);
+  s.final_mode = s.frames == 0 ? "NONE"
+                               : tracking_controller::mode_name(static_cast<tracking_controller::Mode>(mode));
 
   std::ofstream out(run_dir + "/summary.json");
   out.precision(12);
