@@ -23,7 +23,7 @@ endfunction()
 facetrack_test(unit_tests unit
   SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
           unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
-          unit/runtime_test.cpp
+          unit/runtime_test.cpp unit/protocols_test.cpp
   LIBS facetrack_tracking_controller_core facetrack_quantizer_core facetrack_base_tilt_driver_core
        facetrack_camera_core facetrack_config facetrack_runtime)
 
