@@ -39,3 +39,7 @@ facetrack_test(system_test integration
 
 facetrack_test(scenarios_test slow
   SOURCES integration/scenarios_test.cpp)
+
+facetrack_test(hardware_test integration
+  SOURCES integration/hardware_test.cpp
+  LIBS facetrack_base_tilt_driver_core facetrack_emulators)

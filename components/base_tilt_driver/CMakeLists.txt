@@ -1,4 +1,4 @@
-add_library(facetrack_base_tilt_driver_core src/hardware.cpp src/driver.cpp src/create2.cpp src/dynamixel.cpp)
+add_library(facetrack_base_tilt_driver_core src/hardware.cpp src/driver.cpp src/create2.cpp src/dynamixel.cpp src/serial.cpp src/create2_base.cpp)
 target_include_directories(facetrack_base_tilt_driver_core PUBLIC include)
 target_link_libraries(facetrack_base_tilt_driver_core PUBLIC facetrack_model)
 target_compile_options(facetrack_base_tilt_driver_core PRIVATE ${FACETRACK_WARNINGS})
@@ -6,3 +6,4 @@ target_compile_options(facetrack_base_tilt_driver_core PRIVATE ${FACETRACK_WARNI
 add_library(facetrack_base_tilt_driver src/node.cpp)
 target_link_libraries(facetrack_base_tilt_driver PUBLIC facetrack_base_tilt_driver_core facetrack_runtime)
 target_compile_options(facetrack_base_tilt_driver PRIVATE ${FACETRACK_WARNINGS})
+add_subdirectory(emulators)

@@ -1,0 +1,227 @@
+#include "facetrack/emulators/create2_emulator.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+
+#include "facetrack/base_tilt_driver/create2.h"
+
+namespace facetrack::emulators {
+
+namespace c2 = base_tilt_driver::create2;
+
+Create2Emulator::Create2Emulator(const std::string& link) : link_(link) {
+  open_pty();
+  thread_ = std::thread([this] { run(); });
+}
+
+Create2Emulator::~Create2Emulator() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (master_ >= 0) ::close(master_);
+  if (!link_.empty()) std::filesystem::remove(link_);
+}
+
+void Create2Emulator::open_pty() {
+  int master = -1, slave = -1;
+  char name[256];
+  if (openpty(&master, &slave, name, nullptr, nullptr) != 0) throw std::runtime_error("openpty failed");
+  termios tio{};
+  tcgetattr(slave, &tio);
+  cfmakeraw(&tio);
+  tcsetattr(slave, TCSANOW, &tio);
+  // The slave stays open here only until the driver opens it: closing it now keeps a hang-up from
+  // being reported before anyone has connected.
+  ::close(slave);
+  fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+  std::lock_guard<std::mutex> lock(mutex_);
+  master_ = master;
+  slave_ = name;
+  if (!link_.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(link_, ec);
+    std::filesystem::create_symlink(slave_, link_);
+  }
+}
+
+std::string Create2Emulator::port() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return link_.empty() ? slave_ : link_;
+}
+int Create2Emulator::oi_mode() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return mode_;
+}
+bool Create2Emulator::streaming() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return streaming_;
+}
+bool Create2Emulator::wait_for_drive(int right_mm_s, int left_mm_s, std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] {
+    return !drives_.empty() && drives_.back().right_mm_s == right_mm_s && drives_.back().left_mm_s == left_mm_s;
+  });
+}
+
+bool Create2Emulator::wait_for_mode(int mode, std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] { return mode_ == mode; });
+}
+
+std::vector<Create2Emulator::Drive> Create2Emulator::drives() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return drives_;
+}
+
+void Create2Emulator::inject_garbage(std::size_t n) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::mt19937 rng(static_cast<unsigned>(n));
+  for (std::size_t i = 0; i < n; ++i) pending_garbage_.push_back(static_cast<std::uint8_t>(rng()));
+}
+void Create2Emulator::corrupt_next_frame() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  corrupt_ = true;
+}
+void Create2Emulator::drop_next_frame() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  drop_ = true;
+}
+void Create2Emulator::set_bump(bool pressed) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  bumps_ = static_cast<std::uint8_t>(pressed ? (bumps_ | 0x03) : (bumps_ & ~0x03));
+}
+void Create2Emulator::set_wheel_drop(bool dropped) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  bumps_ = static_cast<std::uint8_t>(dropped ? (bumps_ | 0x0C) : (bumps_ & ~0x0C));
+  if (dropped && mode_ == 2) {  // Safe mode's own protection
+    mode_ = 1;
+    right_ = left_ = 0;
+  }
+}
+
+void Create2Emulator::unplug() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (master_ >= 0) ::close(master_);
+  master_ = -1;
+  streaming_ = false;
+  right_ = left_ = 0;
+  cmd_.clear();
+}
+
+void Create2Emulator::replug() {
+  open_pty();
+  std::lock_guard<std::mutex> lock(mutex_);
+  mode_ = 0;  // a fresh power-up: the host must send Start again
+}
+
+void Create2Emulator::on_byte(std::uint8_t b) {
+  cmd_.push_back(b);
+  const std::uint8_t op = cmd_[0];
+  std::size_t need = 1;
+  switch (op) {
+    case c2::kDriveDirect: need = 5; break;
+    case c2::kPauseResume: need = 2; break;
+    case c2::kStream: need = cmd_.size() >= 2 ? 2 + cmd_[1] : 2; break;
+    case c2::kStart: case c2::kSafe: case c2::kFull: case c2::kStop: need = 1; break;
+    default: cmd_.clear(); return;  // an opcode this emulator does not play: ignored
+  }
+  if (cmd_.size() < need) return;
+  switch (op) {
+    case c2::kStart: mode_ = 1; break;
+    case c2::kSafe: if (mode_ > 0) mode_ = 2; break;
+    case c2::kFull: if (mode_ > 0) mode_ = 3; break;
+    case c2::kStop: mode_ = 0; streaming_ = false; right_ = left_ = 0; break;
+    case c2::kDriveDirect: {
+      const int r = static_cast<std::int16_t>((cmd_[1] << 8) | cmd_[2]);
+      const int l = static_cast<std::int16_t>((cmd_[3] << 8) | cmd_[4]);
+      drives_.push_back({std::chrono::steady_clock::now(), r, l});
+      if (mode_ >= 2) {
+        right_ = r;
+        left_ = l;
+      }
+      break;
+    }
+    case c2::kStream:
+      stream_ids_.assign(cmd_.begin() + 2, cmd_.end());
+      streaming_ = mode_ > 0 && !stream_ids_.empty();
+      break;
+    case c2::kPauseResume: streaming_ = cmd_[1] != 0 && mode_ > 0; break;
+    default: break;
+  }
+  cmd_.clear();
+  changed_.notify_all();
+}
+
+void Create2Emulator::send_frame(double dt) {
+  // Encoders count the commanded direction (they are not quadrature), in 0.4446 mm counts.
+  left_counts_ += left_ * dt / c2::kMmPerCount;
+  right_counts_ += right_ * dt / c2::kMmPerCount;
+  if (!streaming_ || master_ < 0) return;
+  std::vector<std::uint8_t> f{c2::kFrameHeader, 0};
+  for (std::uint8_t id : stream_ids_) {
+    f.push_back(id);
+    std::uint16_t v = 0;
+    if (id == c2::kPacketLeftCount) v = static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(left_counts_)) & 0xFFFF);
+    if (id == c2::kPacketRightCount) v = static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(right_counts_)) & 0xFFFF);
+    if (id == c2::kPacketOiMode) v = static_cast<std::uint16_t>(mode_);
+    if (id == c2::kPacketBumps) v = bumps_;
+    if (c2::packet_size(id) == 2) f.push_back(static_cast<std::uint8_t>(v >> 8));
+    f.push_back(static_cast<std::uint8_t>(v & 0xFF));
+  }
+  f[1] = static_cast<std::uint8_t>(f.size() - 2);
+  std::uint8_t sum = 0;
+  for (auto b : f) sum = static_cast<std::uint8_t>(sum + b);
+  f.push_back(static_cast<std::uint8_t>(-sum));
+  if (corrupt_) {
+    f.back() = static_cast<std::uint8_t>(f.back() + 1);
+    corrupt_ = false;
+  }
+  if (drop_) {
+    drop_ = false;
+    return;
+  }
+  f.insert(f.begin(), pending_garbage_.begin(), pending_garbage_.end());
+  pending_garbage_.clear();
+  const ssize_t n = ::write(master_, f.data(), f.size());
+  (void)n;  // a full pty buffer (nobody reading) drops the frame, as a real link would
+}
+
+void Create2Emulator::run() {
+  auto last = std::chrono::steady_clock::now();
+  while (!stop_.load()) {
+    int fd;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      fd = master_;
+    }
+    if (fd >= 0) {
+      pollfd p{fd, POLLIN, 0};
+      ::poll(&p, 1, 5);
+      // No driver holds the other end yet: poll reports a hang-up at once, so wait instead.
+      if ((p.revents & POLLHUP) && !(p.revents & POLLIN)) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::uint8_t buf[256];
+      const ssize_t n = (p.revents & POLLIN) ? ::read(fd, buf, sizeof buf) : 0;
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (ssize_t i = 0; i < n; ++i) on_byte(buf[i]);
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // unplugged: nothing to serve
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last >= std::chrono::milliseconds(15)) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      send_frame(std::chrono::duration<double>(now - last).count());
+      last = now;
+    }
+  }
+}
+
+}  // namespace facetrack::emulators

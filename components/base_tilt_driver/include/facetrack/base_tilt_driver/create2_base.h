@@ -1,0 +1,64 @@
+// The create2 base backend: an iRobot Create 2 on a serial port, through the Open Interface.
+//
+// Inputs:  wheel speeds v_l, v_r in m/s (sent as Drive Direct in 1 mm/s units, ±0.5 m/s).
+// Outputs: odometry (z, x, θ) from encoders 43/44, the OI mode, and safety events (bump, wheel
+//          drop, mode falling to Passive), which stop the base.
+//
+// configure: Start, then Safe (Full only when asked), then the sensor stream, and waits for the
+// first frame. deactivate: zero speeds, then Stop. The robot keeps its last command forever, so
+// the driver's watchdog, not this class, decides when to send zeros.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "facetrack/base_tilt_driver/create2.h"
+#include "facetrack/base_tilt_driver/serial.h"
+
+namespace facetrack::base_tilt_driver {
+
+struct Create2Config {
+  std::string port = "/dev/ttyUSB0";
+  int baud = 115200;
+  bool full_mode = false;  // Full disables the robot's own cliff and wheel-drop protection
+  double wheel_base = create2::kWheelBase;
+  int first_frame_timeout_ms = 1000;
+};
+
+struct BaseReading {
+  model::RobotPose pose;       // odometry (φ unused)
+  double v_left = 0.0, v_right = 0.0;  // m/s, the commanded speeds in force
+  bool safety_stop = false;
+  std::string event;           // why, when safety_stop
+  int oi_mode = 0;
+};
+
+class Create2Base {
+ public:
+  explicit Create2Base(const Create2Config& config);
+  // Opens the port and brings the robot into Safe (or Full) mode with its stream running.
+  // Throws SerialError naming the port and the device.
+  void configure();
+  // Drains the stream; false when the device has gone (unplugged).
+  bool read(BaseReading& out);
+  // Drive Direct; ignored (zero sent) while a safety event holds.
+  void write(double v_left, double v_right);
+  // Zero speeds, then Stop; never throws.
+  void deactivate();
+  std::uint64_t frames() const { return parser_.frames(); }
+  std::uint64_t checksum_errors() const { return parser_.checksum_errors(); }
+  std::uint64_t garbage_bytes() const { return parser_.garbage_bytes(); }
+
+ private:
+  void on_frame(const create2::SensorFrame& f);
+  void send(const std::uint8_t* data, std::size_t n);
+
+  Create2Config config_;
+  std::unique_ptr<SerialPort> port_;
+  create2::StreamParser parser_;
+  create2::Odometry odometry_;
+  BaseReading state_;
+  bool have_frame_ = false;
+};
+
+}  // namespace facetrack::base_tilt_driver

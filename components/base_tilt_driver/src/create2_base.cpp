@@ -1,0 +1,89 @@
+#include "facetrack/base_tilt_driver/create2_base.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace facetrack::base_tilt_driver {
+
+Create2Base::Create2Base(const Create2Config& config)
+    : config_(config),
+      parser_([this](const create2::SensorFrame& f) { on_frame(f); }),
+      odometry_(config.wheel_base) {}
+
+void Create2Base::send(const std::uint8_t* data, std::size_t n) { port_->write(data, n); }
+
+void Create2Base::configure() {
+  port_ = std::make_unique<SerialPort>(config_.port, config_.baud, "Create 2 base");
+  odometry_.reset();
+  have_frame_ = false;
+  state_ = BaseReading{};
+  const std::uint8_t start[] = {create2::kStart, config_.full_mode ? create2::kFull : create2::kSafe};
+  send(start, sizeof start);
+  const auto stream = create2::stream_request();
+  send(stream.data(), stream.size());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(config_.first_frame_timeout_ms);
+  BaseReading r;
+  while (!have_frame_ && std::chrono::steady_clock::now() < deadline) read(r);
+  if (!have_frame_)
+    throw SerialError(config_.port + ": Create 2 base: no sensor stream within " +
+                      std::to_string(config_.first_frame_timeout_ms) + " ms (powered on, and at " +
+                      std::to_string(config_.baud) + " baud?)");
+}
+
+void Create2Base::on_frame(const create2::SensorFrame& f) {
+  have_frame_ = true;
+  if (f.has_counts) odometry_.update(f.left_count, f.right_count);
+  if (f.has_mode) state_.oi_mode = f.oi_mode;
+  std::string event;
+  if (f.has_bumps && (f.bumps_wheeldrops & 0x0C)) event = "wheel drop";
+  else if (f.has_bumps && (f.bumps_wheeldrops & 0x03)) event = "bump";
+  else if (f.has_mode && f.oi_mode < 2) event = "OI mode fell to " + std::string(f.oi_mode == 1 ? "Passive" : "Off");
+  if (!event.empty() && !state_.safety_stop) {
+    state_.safety_stop = true;
+    state_.event = event;
+    const auto zero = create2::drive_direct(0, 0);
+    send(zero.data(), zero.size());
+    state_.v_left = state_.v_right = 0.0;
+  }
+}
+
+bool Create2Base::read(BaseReading& out) {
+  std::uint8_t buf[256];
+  try {
+    for (int i = 0; i < 8; ++i) {  // drain what is there, without waiting
+      const std::size_t n = port_->read(buf, sizeof buf, i == 0 ? 2 : 0);
+      if (n == 0) break;
+      parser_.feed(buf, n);
+    }
+  } catch (const SerialError&) {
+    return false;
+  }
+  state_.pose.z = odometry_.pose().z;
+  state_.pose.x = odometry_.pose().x;
+  state_.pose.theta = odometry_.pose().theta;
+  out = state_;
+  return true;
+}
+
+void Create2Base::write(double v_left, double v_right) {
+  if (state_.safety_stop) v_left = v_right = 0.0;
+  const auto b = create2::drive_direct(static_cast<int>(std::lround(v_right * 1000.0)),
+                                       static_cast<int>(std::lround(v_left * 1000.0)));
+  send(b.data(), b.size());
+  state_.v_left = v_left;
+  state_.v_right = v_right;
+}
+
+void Create2Base::deactivate() {
+  if (!port_) return;
+  try {
+    const auto zero = create2::drive_direct(0, 0);
+    send(zero.data(), zero.size());
+    const std::uint8_t stop = create2::kStop;
+    send(&stop, 1);
+  } catch (const SerialError&) {
+    // The device is gone: nothing left to stop.
+  }
+}
+
+}  // namespace facetrack::base_tilt_driver
