@@ -6,7 +6,9 @@
 #include <filesystem>
 
 #include "facetrack/base_tilt_driver/create2_base.h"
+#include "facetrack/base_tilt_driver/dynamixel_tilt.h"
 #include "facetrack/emulators/create2_emulator.h"
+#include "facetrack/emulators/dynamixel_emulator.h"
 #include "test_support.h"
 
 namespace bd = facetrack::base_tilt_driver;
@@ -141,6 +143,103 @@ TEST(Create2Backend, AMissingPortOrWrongBaudIsOneLineNamingThePort) {
   } catch (const bd::SerialError& e) {
     EXPECT_EQ(std::string(e.what()), robot.port() + ": Create 2 base: unsupported baud rate 12345");
   }
+}
+
+namespace dx = facetrack::base_tilt_driver::dynamixel;
+
+bd::DynamixelConfig servo_config(const em::DynamixelEmulator& servo) {
+  bd::DynamixelConfig c;
+  c.port = servo.port();
+  return c;
+}
+
+TEST(DynamixelBackend, ConfigureSetsVelocityModeTorqueAndArmsTheBusWatchdog) {
+  em::DynamixelEmulator servo;
+  bd::DynamixelTilt tilt(servo_config(servo));
+  tilt.configure();
+  EXPECT_EQ(servo.reg8(dx::kOperatingMode), dx::kVelocityMode);
+  EXPECT_EQ(servo.reg8(dx::kTorqueEnable), 1);
+  EXPECT_EQ(servo.reg8(dx::kBusWatchdog), 5) << "100 ms in 20 ms units";
+}
+
+TEST(DynamixelBackend, GoalVelocityMovesTheTiltAndIsReadBack) {
+  em::DynamixelEmulator servo;
+  bd::DynamixelTilt tilt(servo_config(servo));
+  tilt.configure();
+  double phi0 = 0, w = 0;
+  ASSERT_TRUE(tilt.read(phi0, w));
+  EXPECT_NEAR(phi0, 0.0, 1e-3) << "position 2048 is level";
+  ASSERT_TRUE(tilt.write(0.2, phi0));
+  EXPECT_TRUE(servo.wait_for_goal(8, std::chrono::seconds(5))) << "0.2 rad/s is 8 units of 0.229 rpm";
+  double phi = phi0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (phi - phi0 < 0.02 && std::chrono::steady_clock::now() < deadline) ASSERT_TRUE(tilt.read(phi, w));
+  EXPECT_GT(phi - phi0, 0.02);
+  EXPECT_NEAR(w, 8 * dx::kVelocityUnit, 1e-9);
+}
+
+TEST(DynamixelBackend, TheBusWatchdogStopsTheServoWhenTheHostFallsSilent) {
+  em::DynamixelEmulator servo;
+  bd::DynamixelTilt tilt(servo_config(servo));
+  tilt.configure();
+  ASSERT_TRUE(tilt.write(0.3, 0.0));
+  ASSERT_TRUE(servo.wait_for_trip(std::chrono::seconds(5)));  // no packet for 100 ms
+  EXPECT_EQ(servo.reg32(dx::kGoalVelocity), 0);
+  EXPECT_FALSE(tilt.write(0.3, 0.0)) << "goal writes are refused until the watchdog is cleared";
+  EXPECT_FALSE(servo.goal_writes().back().accepted);
+}
+
+TEST(DynamixelBackend, TheTiltLimitHoldsInSoftware) {
+  em::DynamixelEmulator servo;
+  bd::DynamixelConfig c = servo_config(servo);
+  bd::DynamixelTilt tilt(c);
+  tilt.configure();
+  ASSERT_TRUE(tilt.write(0.3, c.tilt_max));
+  EXPECT_TRUE(servo.wait_for_goal(0, std::chrono::seconds(5)));
+  ASSERT_TRUE(tilt.write(-0.3, c.tilt_max));  // away from the limit is fine
+  EXPECT_TRUE(servo.wait_for_goal(-13, std::chrono::seconds(5)));
+}
+
+TEST(DynamixelBackend, ASilentServoOrWrongIdIsOneLineNamingPortAndServo) {
+  em::DynamixelEmulator servo;
+  servo.set_mute(true);
+  bd::DynamixelConfig c = servo_config(servo);
+  try {
+    bd::DynamixelTilt(c).configure();
+    FAIL() << "no error";
+  } catch (const bd::SerialError& e) {
+    EXPECT_EQ(std::string(e.what()), c.port + ": Dynamixel ID 1: no answer to Ping at 57600 baud (wrong ID or baud rate?)");
+  }
+  servo.set_mute(false);
+  c.id = 2;
+  try {
+    bd::DynamixelTilt(c).configure();
+    FAIL() << "no error";
+  } catch (const bd::SerialError& e) {
+    EXPECT_EQ(std::string(e.what()), c.port + ": Dynamixel ID 2: no answer to Ping at 57600 baud (wrong ID or baud rate?)");
+  }
+}
+
+TEST(DynamixelBackend, GarbageAndBadCrcsAreCountedAndTheNextReadWorks) {
+  em::DynamixelEmulator servo;
+  bd::DynamixelTilt tilt(servo_config(servo));
+  tilt.configure();
+  servo.inject_garbage(300);
+  servo.corrupt_next_status();
+  double phi = 0, w = 0;
+  EXPECT_FALSE(tilt.read(phi, w)) << "the corrupted answer is dropped";
+  EXPECT_TRUE(tilt.read(phi, w));
+  EXPECT_GT(tilt.garbage_bytes(), 0u);
+  EXPECT_GE(tilt.crc_errors(), 1u);
+}
+
+TEST(DynamixelBackend, AnUnpluggedServoIsNoticed) {
+  em::DynamixelEmulator servo;
+  bd::DynamixelTilt tilt(servo_config(servo));
+  tilt.configure();
+  servo.unplug();
+  double phi = 0, w = 0;
+  EXPECT_FALSE(tilt.read(phi, w));
 }
 
 }  // namespace
