@@ -80,15 +80,28 @@ components:
     robust_condition: each_term # each_term: every term of (17) >= 0 | total: the paper's δf < 0 rule
     deadband: 0.0               # px; the robust law rests while every |error| is within it
                                 # (0: never rests, and keeps a ±ε limit cycle at rest)
-    wheel_step: 0.01            # m/s per step (Table I's ε_l = ε_r = 1 cm/s)
-    tilt_step: 0.028            # rad/s per step (Table I's ε_t)
+    wheel_step: 0.01            # m/s per step (Table I's ε_l = ε_r = 1 cm/s); a real base sets it
+    tilt_step: 0.028            # rad/s per step (Table I's ε_t); a real tilt sets it
     wheel_speed_max: 0.5        # m/s per wheel
     tilt_rate_max: 1.0          # rad/s
 
   base_tilt_driver:
-    backend: sim                # sim: integrates the kinematics (1)
+    base: sim                   # sim (integrates the kinematics (1)) | create2
+    tilt: sim                   # sim | dynamixel
     rate: 50.0                  # Hz, RobotState rate in real time
     command_timeout: 0.3        # s without a WheelCommand before the driver stops the robot
+    reconnect_period: 0.5       # s between attempts to reopen a device that has gone
+    create2:                    # iRobot Create 2 Open Interface
+      port: /dev/ttyUSB0
+      baud: 115200
+      full_mode: false          # Full disables the robot's own cliff and wheel-drop protection
+      effective_steps: false    # ε = 28.5 mm/s (the speed controller's real steps) instead of 1 mm/s
+    dynamixel:                  # X-series servo, Protocol 2.0, velocity mode
+      port: /dev/ttyUSB1
+      baud: 57600
+      id: 1
+      zero_offset: 3.14159265   # rad: Present Position 2048 is level
+      watchdog_ms: 100          # Bus Watchdog: the servo stops by itself this long after the host
     sim:
       pose: [0.0, 0.0, 0.0]     # start z (m), x (m), θ (rad)
       tilt: 0.0                 # rad, start tilt φ

@@ -43,3 +43,7 @@ facetrack_test(scenarios_test slow
 facetrack_test(hardware_test integration
   SOURCES integration/hardware_test.cpp
   LIBS facetrack_base_tilt_driver_core facetrack_emulators)
+
+facetrack_test(emulated_test slow
+  SOURCES integration/emulated_test.cpp
+  LIBS facetrack_base_tilt_driver facetrack_emulators)

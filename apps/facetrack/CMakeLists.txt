@@ -6,5 +6,5 @@ target_link_libraries(facetrack_app PUBLIC
 target_compile_options(facetrack_app PRIVATE ${FACETRACK_WARNINGS})
 
 add_executable(facetrack src/main.cpp)
-target_link_libraries(facetrack PRIVATE facetrack_app)
+target_link_libraries(facetrack PRIVATE facetrack_app facetrack_emulators)
 target_compile_options(facetrack PRIVATE ${FACETRACK_WARNINGS})

@@ -1,4 +1,4 @@
-add_library(facetrack_base_tilt_driver_core src/hardware.cpp src/driver.cpp src/create2.cpp src/dynamixel.cpp src/serial.cpp src/create2_base.cpp src/dynamixel_tilt.cpp)
+add_library(facetrack_base_tilt_driver_core src/hardware.cpp src/driver.cpp src/create2.cpp src/dynamixel.cpp src/serial.cpp src/create2_base.cpp src/dynamixel_tilt.cpp src/robot_hardware.cpp)
 target_include_directories(facetrack_base_tilt_driver_core PUBLIC include)
 target_link_libraries(facetrack_base_tilt_driver_core PUBLIC facetrack_model)
 target_compile_options(facetrack_base_tilt_driver_core PRIVATE ${FACETRACK_WARNINGS})

@@ -136,7 +136,8 @@ tracking_controller::TrackingControllerConfig load_controller(
   return c;
 }
 
-quantizer_robust_law::QuantizerConfig load_quantizer(ConfigNode n, const Geometry& g) {
+quantizer_robust_law::QuantizerConfig load_quantizer(ConfigNode n, const Geometry& g,
+                                                     const base_tilt_driver::DriverConfig& driver) {
   quantizer_robust_law::QuantizerConfig c;
   c.wheel_base = g.wheel_base;
   const std::string mode = n.choice("mode", "robust", {"none", "round", "robust"});
@@ -147,8 +148,13 @@ quantizer_robust_law::QuantizerConfig load_quantizer(ConfigNode n, const Geometr
   c.condition = cond == "total" ? quantizer_robust_law::RobustCondition::Total
                                 : quantizer_robust_law::RobustCondition::EachTerm;
   c.deadband = n.number("deadband", c.deadband, non_negative());
-  c.wheel_step = n.number("wheel_step", c.wheel_step, positive());
-  c.tilt_step = n.number("tilt_step", c.tilt_step, positive());
+  // ε is the device's step: a real base or tilt sets it, and a hand-set value beside one is refused.
+  if (driver.base != "sim" && n.has("wheel_step"))
+    n.fail("wheel_step", "is set by the " + driver.base + " base (" + std::to_string(driver.wheel_step) + " m/s); remove it");
+  if (driver.tilt != "sim" && n.has("tilt_step"))
+    n.fail("tilt_step", "is set by the " + driver.tilt + " tilt (" + std::to_string(driver.tilt_step) + " rad/s); remove it");
+  c.wheel_step = n.number("wheel_step", driver.wheel_step, positive());
+  c.tilt_step = n.number("tilt_step", driver.tilt_step, positive());
   c.wheel_speed_max = n.number("wheel_speed_max", c.wheel_speed_max, positive());
   c.tilt_rate_max = n.number("tilt_rate_max", c.tilt_rate_max, positive());
   if (c.wheel_step > c.wheel_speed_max) n.fail("wheel_step", "must not exceed wheel_speed_max");
@@ -159,15 +165,31 @@ quantizer_robust_law::QuantizerConfig load_quantizer(ConfigNode n, const Geometr
 base_tilt_driver::DriverConfig load_driver(ConfigNode n, const Geometry& g) {
   base_tilt_driver::DriverConfig c;
   c.wheel_base = g.wheel_base;
-  c.backend = n.choice("backend", c.backend, {"sim"});
+  c.base = n.choice("base", c.base, {"sim", "create2"});
+  c.tilt = n.choice("tilt", c.tilt, {"sim", "dynamixel"});
   c.rate = n.number("rate", c.rate, in_range(1.0, 1000.0));
   c.command_timeout = n.number("command_timeout", c.command_timeout, positive());
+  c.reconnect_period = n.number("reconnect_period", c.reconnect_period, positive());
   ConfigNode s = n.child("sim");
   const auto pose = s.vector3("pose", {0.0, 0.0, 0.0});
   c.initial_pose.z = pose[0];
   c.initial_pose.x = pose[1];
   c.initial_pose.theta = pose[2];
   c.initial_pose.phi = s.number("tilt", 0.0, in_range(-M_PI / 2, M_PI / 2));
+  ConfigNode b = n.child("create2");
+  c.create2.port = b.string("port", c.create2.port);
+  c.create2.baud = static_cast<int>(b.integer("baud", c.create2.baud, positive()));
+  c.create2.full_mode = b.boolean("full_mode", c.create2.full_mode);
+  const bool effective = b.boolean("effective_steps", false);
+  c.create2.wheel_base = g.wheel_base;
+  ConfigNode t = n.child("dynamixel");
+  c.dynamixel.port = t.string("port", c.dynamixel.port);
+  c.dynamixel.baud = static_cast<int>(t.integer("baud", c.dynamixel.baud, positive()));
+  c.dynamixel.id = static_cast<int>(t.integer("id", c.dynamixel.id, in_range(0, 252)));
+  c.dynamixel.zero_offset = t.number("zero_offset", c.dynamixel.zero_offset);
+  c.dynamixel.watchdog_ms = static_cast<int>(t.integer("watchdog_ms", c.dynamixel.watchdog_ms, in_range(20, 2540)));
+  if (c.base == "create2") c.wheel_step = effective ? base_tilt_driver::kCreate2EffectiveStep : base_tilt_driver::kCreate2CommandStep;
+  if (c.tilt == "dynamixel") c.tilt_step = base_tilt_driver::DynamixelTilt::step();
   return c;
 }
 
@@ -207,9 +229,14 @@ Deployment load_deployment(const std::string& file, const std::vector<std::strin
   ConfigNode comps = root.child("components", true);
   d.camera = load_camera(comps.child("camera_face_detector", true), cam, geo);
   ConfigNode controller = comps.child("tracking_controller", true);
-  d.quantizer = load_quantizer(comps.child("quantizer_robust_law", true), geo);
+  ConfigNode driver = comps.child("base_tilt_driver", true);
+  d.driver = load_driver(driver, geo);
+  d.quantizer = load_quantizer(comps.child("quantizer_robust_law", true), geo, d.driver);
+  d.driver.wheel_step = d.quantizer.wheel_step;
+  d.driver.tilt_step = d.quantizer.tilt_step;
+  if (d.clock == runtime::ClockMode::Lockstep && (d.driver.base != "sim" || d.driver.tilt != "sim"))
+    driver.fail(d.driver.base != "sim" ? "base" : "tilt", "real hardware runs in real time: set clock: realtime");
   d.controller = load_controller(controller, cam, geo, d.quantizer, d.camera.rate, d.interpolate_capture_time);
-  d.driver = load_driver(comps.child("base_tilt_driver", true), geo);
   root.finish();
   return d;
 }

@@ -13,6 +13,12 @@
 
 #include "facetrack/app/deployment.h"
 #include "facetrack/app/report.h"
+#include "facetrack/base_tilt_driver/serial.h"
+#include "facetrack/emulators/create2_emulator.h"
+#include "facetrack/emulators/dynamixel_emulator.h"
+
+#include <csignal>
+#include <memory>
 #include "facetrack/app/runner.h"
 #include "facetrack/runtime/config_reader.h"
 
@@ -27,6 +33,7 @@ const char* kUsage =
     "  run CONFIG       run the components of CONFIG (all in this process, or --only one)\n"
     "  launch CONFIG    run each component of CONFIG in its own process\n"
     "  report RUN_DIR   draw a run folder's plots (PNG, with gnuplot)\n"
+    "  emulate DEVICE   play a create2 base or a dynamixel servo on a pseudo-terminal\n"
     "  help             show this text\n"
     "\n"
     "Run 'facetrack <command> --help' for a command's options.\n";
@@ -53,6 +60,18 @@ const char* kReportUsage =
     "\n"
     "options:\n"
     "  --out DIR           write the plots here\n"
+    "  -h, --help          show this text\n";
+
+const char* kEmulateUsage =
+    "usage: facetrack emulate create2|dynamixel [--link PATH]\n"
+    "\n"
+    "Plays an iRobot Create 2 base or a Dynamixel X-series servo on a pseudo-terminal, so the\n"
+    "create2 and dynamixel backends can run without hardware. Prints the port, then serves it\n"
+    "until SIGINT or SIGTERM. config/scenarios/emulated.yaml uses the default links.\n"
+    "\n"
+    "options:\n"
+    "  --link PATH         a symlink to the port (default /tmp/facetrack-create2 or\n"
+    "                      /tmp/facetrack-dynamixel)\n"
     "  -h, --help          show this text\n";
 
 const char* kLaunchUsage =
@@ -89,7 +108,7 @@ Args parse(int argc, char** argv) {
     a.command = "help";
     return a;
   }
-  if (a.command != "run" && a.command != "launch" && a.command != "report")
+  if (a.command != "run" && a.command != "launch" && a.command != "report" && a.command != "emulate")
     throw UsageError{"unknown command '" + a.command + "' (see facetrack --help)"};
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -106,11 +125,13 @@ Args parse(int argc, char** argv) {
       if (!known)
         throw UsageError{"--only: unknown component '" + *a.only + "' (" +
                          facetrack::app::component_list() + ")"};
+    } else if (arg == "--link" && a.command == "emulate") {
+      a.out_dir = value("--link");
     } else if (arg == "--out" && a.command == "report") {
       a.out_dir = value("--out");
-    } else if (arg == "--run-dir" && a.command != "report") {
+    } else if (arg == "--run-dir" && (a.command == "run" || a.command == "launch")) {
       a.run_dir = value("--run-dir");
-    } else if (arg == "--set" && a.command != "report") {
+    } else if (arg == "--set" && (a.command == "run" || a.command == "launch")) {
       a.overrides.push_back(value("--set"));
     } else if (!arg.empty() && arg[0] == '-') {
       throw UsageError{"unknown option '" + arg + "' (see facetrack " + a.command + " --help)"};
@@ -121,9 +142,39 @@ Args parse(int argc, char** argv) {
     }
   }
   if (!a.help && a.config.empty())
-    throw UsageError{std::string("missing ") + (a.command == "report" ? "RUN_DIR" : "CONFIG") +
+    throw UsageError{std::string("missing ") +
+                     (a.command == "report" ? "RUN_DIR" : a.command == "emulate" ? "DEVICE" : "CONFIG") +
                      " (see facetrack " + a.command + " --help)"};
   return a;
+}
+
+// Serves one emulated device until SIGINT or SIGTERM.
+int emulate(const std::string& device, const std::string& link_arg) {
+  if (device != "create2" && device != "dynamixel") {
+    std::cerr << "facetrack: emulate: unknown device '" << device << "' (create2, dynamixel)\n";
+    return 2;
+  }
+  const std::string link = link_arg.empty() ? "/tmp/facetrack-" + device : link_arg;
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  try {
+    std::unique_ptr<facetrack::emulators::Create2Emulator> base;
+    std::unique_ptr<facetrack::emulators::DynamixelEmulator> servo;
+    if (device == "create2")
+      base = std::make_unique<facetrack::emulators::Create2Emulator>(link);
+    else
+      servo = std::make_unique<facetrack::emulators::DynamixelEmulator>(1, link);
+    std::cout << "emulating " << device << " on " << link << " (SIGINT to stop)\n" << std::flush;
+    int sig = 0;
+    sigwait(&set, &sig);
+  } catch (const std::exception& e) {
+    std::cerr << "facetrack: emulate " << device << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
 }
 
 std::string self_exe(const char* argv0) {
@@ -149,9 +200,13 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (args.help) {
-    std::cout << (args.command == "run" ? kRunUsage : args.command == "report" ? kReportUsage : kLaunchUsage);
+    std::cout << (args.command == "run"      ? kRunUsage
+                  : args.command == "report" ? kReportUsage
+                  : args.command == "emulate" ? kEmulateUsage
+                                              : kLaunchUsage);
     return 0;
   }
+  if (args.command == "emulate") return emulate(args.config, args.out_dir);
   if (args.command == "report") {
     try {
       facetrack::app::write_report(args.config, args.out_dir);
@@ -197,6 +252,10 @@ int main(int argc, char** argv) {
       std::printf("summary file: %s/summary.json\n", run_dir.c_str());
     }
     return code;
+  } catch (const facetrack::base_tilt_driver::SerialError& e) {
+    // A missing port, a wrong baud rate, a servo that does not answer: nothing was started.
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 1;

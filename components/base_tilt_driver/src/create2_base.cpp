@@ -19,6 +19,9 @@ void Create2Base::configure() {
   state_ = BaseReading{};
   const std::uint8_t start[] = {create2::kStart, config_.full_mode ? create2::kFull : create2::kSafe};
   send(start, sizeof start);
+  // The robot keeps its last Drive Direct forever, even across a lost link: stop it first.
+  const auto zero = create2::drive_direct(0, 0);
+  send(zero.data(), zero.size());
   const auto stream = create2::stream_request();
   send(stream.data(), stream.size());
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(config_.first_frame_timeout_ms);
@@ -41,9 +44,7 @@ void Create2Base::on_frame(const create2::SensorFrame& f) {
   if (!event.empty() && !state_.safety_stop) {
     state_.safety_stop = true;
     state_.event = event;
-    const auto zero = create2::drive_direct(0, 0);
-    send(zero.data(), zero.size());
-    state_.v_left = state_.v_right = 0.0;
+    write(0.0, 0.0);
   }
 }
 
@@ -65,13 +66,18 @@ bool Create2Base::read(BaseReading& out) {
   return true;
 }
 
-void Create2Base::write(double v_left, double v_right) {
+bool Create2Base::write(double v_left, double v_right) {
   if (state_.safety_stop) v_left = v_right = 0.0;
   const auto b = create2::drive_direct(static_cast<int>(std::lround(v_right * 1000.0)),
                                        static_cast<int>(std::lround(v_left * 1000.0)));
-  send(b.data(), b.size());
+  try {
+    send(b.data(), b.size());
+  } catch (const SerialError&) {
+    return false;  // gone: the driver reconnects
+  }
   state_.v_left = v_left;
   state_.v_right = v_right;
+  return true;
 }
 
 void Create2Base::deactivate() {

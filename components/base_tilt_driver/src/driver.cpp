@@ -24,13 +24,24 @@ void DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speeds) {
 }
 
 DriverStatus DriverCore::update(std::int64_t now_ns, HardwareState& state) {
-  if (hardware_.read(now_ns, state) != HwStatus::Ok) status_ = DriverStatus::Fault;
+  if (hardware_.read(now_ns, state) != HwStatus::Ok) {
+    status_ = DriverStatus::Fault;
+    write(now_ns, WheelSpeeds{});  // best effort: the device may be gone
+    state.measured = WheelSpeeds{};
+    have_command_ = false;
+    return status_;
+  }
   if (have_command_ && status_ == DriverStatus::Ok && now_ns - last_command_ns_ > timeout_ns_) {
     write(now_ns, WheelSpeeds{});
     if (status_ != DriverStatus::Fault) status_ = DriverStatus::WatchdogStop;
     state.measured = WheelSpeeds{};
   }
   return status_;
+}
+
+void DriverCore::reset() {
+  have_command_ = false;
+  status_ = DriverStatus::Idle;
 }
 
 void DriverCore::shutdown(std::int64_t now_ns) {

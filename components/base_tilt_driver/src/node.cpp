@@ -9,20 +9,10 @@ static_assert(static_cast<int>(DriverStatus::Idle) == msg::DRIVER_IDLE);
 
 using runtime::TopicKind;
 
-namespace {
-
-std::unique_ptr<BaseTiltHardware> make_hardware(const DriverConfig& config) {
-  if (config.backend == "sim")
-    return std::make_unique<SimBaseTilt>(config.wheel_base, config.initial_pose);
-  throw std::runtime_error("base_tilt_driver: unknown backend '" + config.backend + "'");
-}
-
-}  // namespace
-
 BaseTiltDriverNode::BaseTiltDriverNode(const runtime::RunContext& ctx, const DriverConfig& config)
     : Component("base_tilt_driver", ctx),
       config_(config),
-      hardware_(make_hardware(config)),
+      hardware_(std::make_unique<RobotHardware>(config)),
       core_(config, *hardware_),
       commands_(wakeup_),
       state_writer_(participant_, topics_.robot_state, TopicKind::Pipeline),
@@ -66,6 +56,8 @@ void BaseTiltDriverNode::publish_state(std::uint32_t seq, std::int64_t stamp_ns,
   s.w_t(hw.measured.w_t);
   s.last_command_seq(last_command_seq_);
   s.status(static_cast<msg::DriverStatus>(core_.status()));
+  s.wheel_step(config_.wheel_step);
+  s.tilt_step(config_.tilt_step);
   state_writer_.write(s);
   state_csv_.write(s);
   last_state_ = s;
@@ -114,8 +106,12 @@ void BaseTiltDriverNode::run_lockstep() {
 void BaseTiltDriverNode::run_realtime() {
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.rate));
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.command_timeout * 1e9);
+  const auto reconnect = std::chrono::duration<double>(config_.reconnect_period);
   auto next = std::chrono::steady_clock::now();
+  auto last_attempt = next;
   std::uint32_t seq = 0;
+  bool faulted = false;
+  std::int64_t reconnected_ns = 0;  // commands captured before this are stale
   HardwareState hw;
   while (!stopping()) {
     const auto now_tp = std::chrono::steady_clock::now();
@@ -125,14 +121,33 @@ void BaseTiltDriverNode::run_realtime() {
     }
     next += period;
     now_ns_ = runtime::system_now_ns();
+    if (faulted) {
+      msg::WheelCommand ignored;
+      commands_.pop_latest(ignored);  // nothing moves while the hardware is faulted
+      if (now_tp - last_attempt >= reconnect) {
+        last_attempt = now_tp;
+        try {
+          hardware_->configure();
+          core_.reset();
+          faulted = false;
+          reconnected_ns = now_ns_;
+          log_->warn("{}: reconnected; waiting for a fresh command", hardware_->describe());
+        } catch (const SerialError& e) {
+          warn_throttled(reconnect_throttle_, "reconnecting: {}", e.what());
+        }
+      }
+      publish_state(seq++, now_ns_, hw);
+      continue;
+    }
     msg::WheelCommand cmd;
     if (commands_.pop_latest(cmd)) {
       ++samples_in_;
       const std::int64_t age = now_ns_ - cmd.stamp_ns();
-      if (age > timeout_ns || age < -timeout_ns) {
+      if (age > timeout_ns || age < -timeout_ns || cmd.stamp_ns() < reconnected_ns) {
         ++samples_dropped_;
         warn_throttled(stale_throttle_,
-                       "ignored WheelCommand seq {}: {:.3f} s old, beyond command_timeout {:.3f} s",
+                       "ignored WheelCommand seq {}: {:.3f} s old (command_timeout {:.3f} s), or from "
+                       "before the last reconnection",
                        cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
       } else {
         core_.command(now_ns_, {cmd.v_left(), cmd.v_right(), cmd.w_t()});
@@ -140,8 +155,16 @@ void BaseTiltDriverNode::run_realtime() {
       }
     }
     const DriverStatus before = core_.status();
-    if (core_.update(now_ns_, hw) == DriverStatus::WatchdogStop && before != DriverStatus::WatchdogStop)
+    const DriverStatus status = core_.update(now_ns_, hw);
+    if (status == DriverStatus::WatchdogStop && before != DriverStatus::WatchdogStop)
       log_->warn("watchdog: no WheelCommand for {:.3f} s, speeds set to zero", config_.command_timeout);
+    if (status == DriverStatus::Fault) {
+      faulted = true;
+      last_attempt = now_tp;
+      const std::string why = hardware_->safety_event().empty() ? "device gone" : hardware_->safety_event();
+      report_error(hardware_->describe() + ": " + why + "; speeds zeroed, reconnecting");
+    }
+    device_errors_.store(hardware_->device_errors());
     publish_state(seq++, now_ns_, hw);
   }
 }

@@ -116,6 +116,7 @@ void Component::publish_status() {
   s.samples_out(samples_out_.load());
   s.samples_dropped(samples_dropped_.load());
   s.warnings(warnings_.load());
+  s.device_errors(device_errors_.load());
   {
     std::lock_guard<std::mutex> lock(error_mutex_);
     s.last_error(last_error_.substr(0, 255));

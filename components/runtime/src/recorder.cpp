@@ -69,12 +69,13 @@ void CsvRecorder::write(const msg::WheelCommand& s) {
 
 void CsvRecorder::write(const msg::RobotState& s) {
   if (file_ == nullptr) return;
-  header("stamp_ns,seq,z,x,theta,phi,v,w,w_t,v_left,v_right,last_command_seq,status\n");
+  header("stamp_ns,seq,z,x,theta,phi,v,w,w_t,v_left,v_right,last_command_seq,status,wheel_step,"
+         "tilt_step\n");
   std::fprintf(file_,
-               "%" PRId64 ",%u," G "," G "," G "," G "," G "," G "," G "," G "," G ",%u,%d\n",
+               "%" PRId64 ",%u," G "," G "," G "," G "," G "," G "," G "," G "," G ",%u,%d," G "," G "\n",
                static_cast<std::int64_t>(s.stamp_ns()), s.seq(), s.z(), s.x(), s.theta(), s.phi(),
                s.v(), s.w(), s.w_t(), s.v_left(), s.v_right(), s.last_command_seq(),
-               static_cast<int>(s.status()));
+               static_cast<int>(s.status()), s.wheel_step(), s.tilt_step());
 }
 
 void CsvRecorder::write(const msg::PersonState& s) {
@@ -87,13 +88,15 @@ void CsvRecorder::write(const msg::PersonState& s) {
 
 void CsvRecorder::write(const msg::ComponentStatus& s) {
   if (file_ == nullptr) return;
-  header("stamp_ns,name,state,samples_in,samples_out,samples_dropped,warnings,last_error\n");
-  std::fprintf(file_, "%" PRId64 ",%s,%d,%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",\"%s\"\n",
+  header("stamp_ns,name,state,samples_in,samples_out,samples_dropped,warnings,device_errors,"
+         "last_error\n");
+  std::fprintf(file_, "%" PRId64 ",%s,%d,%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",\"%s\"\n",
                static_cast<std::int64_t>(s.stamp_ns()), s.name().c_str(),
                static_cast<int>(s.state()), static_cast<std::uint64_t>(s.samples_in()),
                static_cast<std::uint64_t>(s.samples_out()),
                static_cast<std::uint64_t>(s.samples_dropped()),
-               static_cast<std::uint64_t>(s.warnings()), s.last_error().c_str());
+               static_cast<std::uint64_t>(s.warnings()), static_cast<std::uint64_t>(s.device_errors()),
+               s.last_error().c_str());
   std::fflush(file_);
 }
 

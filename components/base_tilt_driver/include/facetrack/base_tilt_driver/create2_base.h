@@ -4,8 +4,9 @@
 // Outputs: odometry (z, x, θ) from encoders 43/44, the OI mode, and safety events (bump, wheel
 //          drop, mode falling to Passive), which stop the base.
 //
-// configure: Start, then Safe (Full only when asked), then the sensor stream, and waits for the
-// first frame. deactivate: zero speeds, then Stop. The robot keeps its last command forever, so
+// configure: Start, then Safe (Full only when asked), a zero Drive Direct (the robot may still be
+// driving on a command from before a lost link), then the sensor stream, and waits for the first
+// frame. deactivate: zero speeds, then Stop. The robot keeps its last command forever, so
 // the driver's watchdog, not this class, decides when to send zeros.
 #pragma once
 
@@ -41,8 +42,8 @@ class Create2Base {
   void configure();
   // Drains the stream; false when the device has gone (unplugged).
   bool read(BaseReading& out);
-  // Drive Direct; ignored (zero sent) while a safety event holds.
-  void write(double v_left, double v_right);
+  // Drive Direct; zero is sent instead while a safety event holds. False when the device has gone.
+  bool write(double v_left, double v_right);
   // Zero speeds, then Stop; never throws.
   void deactivate();
   std::uint64_t frames() const { return parser_.frames(); }

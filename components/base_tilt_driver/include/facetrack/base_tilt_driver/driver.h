@@ -10,23 +10,37 @@
 
 #include <cstdint>
 
+#include "facetrack/base_tilt_driver/create2_base.h"
+#include "facetrack/base_tilt_driver/dynamixel_tilt.h"
 #include "facetrack/base_tilt_driver/hardware.h"
 
 namespace facetrack::base_tilt_driver {
 
 struct DriverConfig {
-  std::string backend = "sim";
+  std::string base = "sim";       // sim | create2
+  std::string tilt = "sim";       // sim | dynamixel
   double rate = 50.0;             // Hz, RobotState rate in real time
   double command_timeout = 0.3;   // s
+  double reconnect_period = 0.5;  // s between attempts to reopen a device that has gone
   double wheel_base = 0.40;       // m, D
-  model::RobotPose initial_pose;  // sim backend: start pose and tilt
+  model::RobotPose initial_pose;  // sim parts: start pose and tilt
+  Create2Config create2;
+  DynamixelConfig dynamixel;
+  double wheel_step = 0.01;       // m/s per device step, published for the quantizer (ε_l, ε_r)
+  double tilt_step = 0.028;       // rad/s per device step (ε_t)
 };
+
+// Create 2: Drive Direct takes 1 mm/s units, but the spec warns its speed controller realises
+// wheel speeds only "in steps of about 28.5 mm/s".
+constexpr double kCreate2CommandStep = 0.001;    // m/s
+constexpr double kCreate2EffectiveStep = 0.0285; // m/s
 
 // Values match facetrack::msg::DriverStatus.
 enum class DriverStatus { Ok = 0, WatchdogStop = 1, Fault = 2, Idle = 3 };
 
 class DriverCore {
  public:
+  // Configures and activates the hardware; throws what configure() throws (SerialError).
   DriverCore(const DriverConfig& config, BaseTiltHardware& hardware);
 
   // A fresh command at `now_ns`; it is written to the hardware at once.
@@ -35,6 +49,8 @@ class DriverCore {
   DriverStatus update(std::int64_t now_ns, HardwareState& state);
   // Zero speeds, then deactivate.
   void shutdown(std::int64_t now_ns);
+  // After a fault has been cleared (device reconnected): idle, with no command in force.
+  void reset();
   DriverStatus status() const { return status_; }
 
  private:

@@ -3,12 +3,16 @@
 // Inputs:  WheelCommand.   Outputs: RobotState.
 // Lockstep: RobotState k+1 is published once the command for frame k has been applied for one
 // camera period, which is what lets the camera take frame k+1. Real time: RobotState at `rate`,
-// and a command older than command_timeout when it arrives is ignored, never applied.
+// and a command older than command_timeout when it arrives is ignored, never applied. A device
+// that goes away (or a base safety event) is a FAULT with zero speeds; the driver tries to
+// reconnect every reconnect_period and, once back, moves again only on a command captured after
+// the reconnection.
 #pragma once
 
 #include <memory>
 
 #include "facetrack/base_tilt_driver/driver.h"
+#include "facetrack/base_tilt_driver/robot_hardware.h"
 #include "facetrack/runtime/component.h"
 
 namespace facetrack::base_tilt_driver {
@@ -26,13 +30,14 @@ class BaseTiltDriverNode : public runtime::Component {
   void publish_state(std::uint32_t seq, std::int64_t stamp_ns, const HardwareState& hw);
 
   DriverConfig config_;
-  std::unique_ptr<BaseTiltHardware> hardware_;
+  std::unique_ptr<RobotHardware> hardware_;
   DriverCore core_;
   runtime::GuardedQueue<msg::WheelCommand, 64> commands_;
   runtime::Writer<msg::RobotStatePubSubType> state_writer_;
   runtime::CsvRecorder state_csv_;
   runtime::Throttle stale_throttle_;
   runtime::Throttle resend_throttle_;
+  runtime::Throttle reconnect_throttle_;
   std::uint32_t last_command_seq_ = 0;
   msg::RobotState last_state_{};
   std::int64_t now_ns_ = 0;

@@ -95,6 +95,7 @@ class Component {
   std::atomic<std::uint64_t> samples_out_{0};
   std::atomic<std::uint64_t> samples_dropped_{0};
   std::atomic<std::uint64_t> warnings_{0};
+  std::atomic<std::uint64_t> device_errors_{0};
 
   std::string name_;
   RunContext ctx_;

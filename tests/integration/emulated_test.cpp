@@ -1,0 +1,183 @@
+// The whole hardware path against the Create 2 and Dynamixel emulators on real pseudo-terminals:
+// the static person reached through the devices, the driver stopping the robot on its own when
+// the controller is killed, and a device unplugged and plugged back in.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+
+#include "facetrack/base_tilt_driver/node.h"
+#include "facetrack/emulators/create2_emulator.h"
+#include "facetrack/emulators/dynamixel_emulator.h"
+#include "spawn.h"
+#include "test_support.h"
+
+namespace ft = facetrack::test;
+namespace em = facetrack::emulators;
+namespace rt = facetrack::runtime;
+namespace msg = facetrack::msg;
+namespace dx = facetrack::base_tilt_driver::dynamixel;
+
+namespace {
+
+struct Devices {
+  explicit Devices(const std::string& dir)
+      : base(dir + "/create2"), tilt(1, dir + "/dynamixel") {}
+  em::Create2Emulator base;
+  em::DynamixelEmulator tilt;
+  std::vector<std::string> overrides() const {
+    return {"--set", "components.base_tilt_driver.create2.port=" + base.port(), "--set",
+            "components.base_tilt_driver.dynamixel.port=" + tilt.port()};
+  }
+};
+
+std::string emulated() { return ft::config_path("scenarios/emulated.yaml"); }
+
+TEST(EmulatedHardware, StaticPersonIsReachedThroughBothDevices) {
+  const std::string dir = ft::fresh_dir("run");
+  Devices devices(ft::fresh_dir("dev"));
+  std::vector<std::string> extra{"components.base_tilt_driver.create2.port=" + devices.base.port(),
+                                 "components.base_tilt_driver.dynamixel.port=" + devices.tilt.port(),
+                                 "duration=25"};
+  const std::string run = ft::run_config("launch", emulated(), 70, "launched", extra);
+  const ft::Csv cmd = ft::read_csv(run + "/tracking_command.csv");
+  ASSERT_GT(cmd.rows, 600u);
+  std::size_t first = 0;  // real time: the first frames may come before the first RobotState
+  while (first < cmd.rows && cmd["mode"][first] != 1.0) ++first;
+  ASSERT_LT(first, 30u);
+  EXPECT_GE(std::abs(cmd["x_e"][first]), 30.0);
+  for (const char* e : {"x_e", "y_e", "d_e"}) EXPECT_LT(std::abs(cmd[e].back()), 1.0) << e;
+  const ft::Csv state = ft::read_csv(run + "/robot_state.csv");
+  EXPECT_EQ(state["wheel_step"].back(), 0.001) << "ε from the Create 2's 1 mm/s units";
+  EXPECT_NEAR(state["tilt_step"].back(), dx::kVelocityUnit, 1e-12) << "ε from the servo's 0.229 rpm";
+  EXPECT_GT(state.rows, 50u * 20u) << "RobotState at 50 Hz";
+  // The driver has exited: the servo's own Bus Watchdog, armed by the driver, stopped it.
+  EXPECT_TRUE(devices.tilt.wait_for_trip(std::chrono::seconds(2)));
+  EXPECT_EQ(devices.tilt.reg32(dx::kGoalVelocity), 0);
+}
+
+// The controller dies (SIGKILL): measured from the bytes the devices receive, the base gets a zero
+// Drive Direct and the tilt a zero Goal Velocity within command_timeout + 50 ms.
+TEST(EmulatedHardware, DriverStopsTheRobotWhenTheControllerIsKilled) {
+  const std::string run = ft::fresh_dir("run");
+  Devices devices(ft::fresh_dir("dev"));
+  std::vector<std::unique_ptr<ft::Spawned>> procs;
+  for (const char* name : {"base_tilt_driver", "quantizer_robust_law", "camera_face_detector", "tracking_controller"}) {
+    std::vector<std::string> args{"run", emulated(), "--only", name, "--run-dir", run, "--set", "domain=71",
+                                  "--set", "duration=60"};
+    for (const auto& o : devices.overrides()) args.push_back(o);
+    procs.push_back(std::make_unique<ft::Spawned>(args));
+  }
+  ft::Spawned& controller = *procs.back();
+  ASSERT_TRUE(controller.read_until("mode=TRACKING")) << controller.output();
+  ASSERT_TRUE(controller.read_until("t=   2.")) << controller.output();  // moving for a while
+  EXPECT_EQ(devices.tilt.reg8(dx::kBusWatchdog), 5) << "the Bus Watchdog is armed";
+  const auto killed = std::chrono::steady_clock::now();
+  kill(controller.pid(), SIGKILL);
+  ASSERT_TRUE(devices.base.wait_for_drive(0, 0, std::chrono::seconds(5)));
+  ASSERT_TRUE(devices.tilt.wait_for_goal(0, std::chrono::seconds(5)));
+  auto first_zero_drive = std::chrono::steady_clock::time_point::max();
+  for (const auto& d : devices.base.drives())
+    if (d.at >= killed && d.right_mm_s == 0 && d.left_mm_s == 0) {
+      first_zero_drive = d.at;
+      break;
+    }
+  auto first_zero_goal = std::chrono::steady_clock::time_point::max();
+  for (const auto& g : devices.tilt.goal_writes())
+    if (g.at >= killed && g.value == 0) {
+      first_zero_goal = g.at;
+      break;
+    }
+  const double base_s = std::chrono::duration<double>(first_zero_drive - killed).count();
+  const double tilt_s = std::chrono::duration<double>(first_zero_goal - killed).count();
+  EXPECT_LE(base_s, 0.3 + 0.05) << "zero Drive Direct after " << base_s << " s";
+  EXPECT_LE(tilt_s, 0.3 + 0.05) << "zero Goal Velocity after " << tilt_s << " s";
+  RecordProperty("zero_drive_after_s", std::to_string(base_s));
+  RecordProperty("zero_goal_after_s", std::to_string(tilt_s));
+  for (auto& p : procs) kill(p->pid(), SIGTERM);
+}
+
+// Collects RobotState samples; tests wait on the condition.
+struct States {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<msg::RobotState> all;
+  void push(const msg::RobotState& s) {
+    {
+      std::lock_guard<std::mutex> l(m);
+      all.push_back(s);
+    }
+    cv.notify_all();
+  }
+  template <class Pred>
+  bool wait(Pred p) {
+    std::unique_lock<std::mutex> l(m);
+    return cv.wait_for(l, std::chrono::seconds(20), [&] { return p(all); });
+  }
+};
+
+// The base's USB adapter is pulled and put back: FAULT with zero speeds, reconnection without a
+// restart, and no motion until a fresh command; the stale one is never acted on.
+TEST(EmulatedHardware, UnpluggedBaseFaultsReconnectsAndWaitsForAFreshCommand) {
+  Devices devices(ft::fresh_dir("dev"));
+  rt::RunContext ctx;
+  ctx.dds.domain = 72;
+  ctx.dds.profile_file = ft::config_path("fastdds_loopback.xml");
+  ctx.dds.robot = "hw";
+  ctx.clock = rt::ClockMode::Realtime;
+  facetrack::base_tilt_driver::DriverConfig config;
+  config.base = "create2";
+  config.tilt = "dynamixel";
+  config.wheel_base = 0.235;
+  config.create2.port = devices.base.port();
+  config.dynamixel.port = devices.tilt.port();
+  config.command_timeout = 5.0;  // long: this test is about the reconnection, not the watchdog
+  facetrack::base_tilt_driver::BaseTiltDriverNode node(ctx, config);
+  rt::Participant test(ctx.dds, "test");
+  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
+  States states;
+  rt::Reader<msg::RobotStatePubSubType> reader(test, topics.robot_state, rt::TopicKind::Pipeline,
+                                               [&](const msg::RobotState& s) { states.push(s); });
+  rt::Writer<msg::WheelCommandPubSubType> writer(test, topics.wheel_command, rt::TopicKind::Pipeline);
+  node.start();
+  ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));
+  auto send = [&](std::uint32_t seq) {
+    msg::WheelCommand c;
+    c.seq(seq);
+    c.stamp_ns(rt::system_now_ns());
+    c.v_left(0.1);
+    c.v_right(0.1);
+    writer.write(c);
+  };
+  send(1);
+  ASSERT_TRUE(devices.base.wait_for_drive(100, 100, std::chrono::seconds(10)));
+
+  devices.base.unplug();
+  ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_FAULT; }));
+  EXPECT_EQ(states.all.back().v(), 0.0);
+  const std::size_t before_replug = devices.base.drives().size();
+  devices.base.replug();
+  ASSERT_TRUE(devices.base.wait_for_mode(2, std::chrono::seconds(10))) << "the driver did not reconnect";
+  ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_IDLE; }));
+  // Half a second of RobotState after the reconnection: nothing moves on the old command.
+  const std::size_t seen = states.all.size();
+  ASSERT_TRUE(states.wait([&](const auto& s) { return s.size() >= seen + 25; }));
+  const auto drives = devices.base.drives();
+  ASSERT_GT(drives.size(), before_replug) << "the reconnection must stop the base explicitly";
+  for (std::size_t i = before_replug; i < drives.size(); ++i) {
+    EXPECT_EQ(drives[i].right_mm_s, 0) << "moved on a stale command";
+    EXPECT_EQ(drives[i].left_mm_s, 0) << "moved on a stale command";
+  }
+  EXPECT_EQ(states.all.back().v(), 0.0);
+  send(2);  // a fresh command: the robot moves again
+  ASSERT_TRUE(devices.base.wait_for_drive(100, 100, std::chrono::seconds(10)));
+  node.request_stop();
+  node.join();
+  EXPECT_TRUE(devices.base.wait_for_drive(0, 0, std::chrono::seconds(5))) << "stopped on exit";
+}
+
+}  // namespace
