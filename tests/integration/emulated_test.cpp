@@ -4,6 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
 
 #include <chrono>
 #include <cmath>
@@ -76,6 +81,8 @@ TEST(EmulatedHardware, DriverStopsTheRobotWhenTheControllerIsKilled) {
   ASSERT_TRUE(controller.read_until("mode=TRACKING")) << controller.output();
   ASSERT_TRUE(controller.read_until("t=   2.")) << controller.output();  // moving for a while
   EXPECT_EQ(devices.tilt.reg8(dx::kBusWatchdog), 5) << "the Bus Watchdog is armed";
+  devices.base.inject_garbage(500);  // a noisy link: counted and skipped, never a crash
+  devices.base.corrupt_next_frame();
   const auto killed = std::chrono::steady_clock::now();
   kill(controller.pid(), SIGKILL);
   ASSERT_TRUE(devices.base.wait_for_drive(0, 0, std::chrono::seconds(5)));
@@ -99,6 +106,73 @@ TEST(EmulatedHardware, DriverStopsTheRobotWhenTheControllerIsKilled) {
   RecordProperty("zero_drive_after_s", std::to_string(base_s));
   RecordProperty("zero_goal_after_s", std::to_string(tilt_s));
   for (auto& p : procs) kill(p->pid(), SIGTERM);
+  EXPECT_EQ(procs.front()->finish(), 0) << procs.front()->output();
+  const ft::Csv status = ft::read_csv(run + "/component_status_base_tilt_driver.csv");
+  EXPECT_GT(status["device_errors"].back(), 0.0) << "garbled bytes are counted in ComponentStatus";
+}
+
+// Bad hardware set-up is refused at start: one line naming the port and the device, exit code 2.
+struct BadDevice {
+  const char* name;
+  std::vector<std::string> sets;  // {PORT} is the base emulator's port, {SERVO} the servo's
+  std::string expected;           // {PORT}/{SERVO} likewise
+};
+
+class HardwareRefused : public ::testing::TestWithParam<BadDevice> {};
+
+TEST_P(HardwareRefused, WithOneLineAndExitCode2) {
+  Devices devices(ft::fresh_dir("dev"));
+  devices.tilt.set_mute(std::string(GetParam().name) == "servo_silent");
+  auto fill = [&](std::string s) {
+    for (const auto& [key, value] : {std::pair<std::string, std::string>{"{PORT}", devices.base.port()},
+                                     {"{SERVO}", devices.tilt.port()}})
+      for (auto at = s.find(key); at != std::string::npos; at = s.find(key)) s.replace(at, key.size(), value);
+    return s;
+  };
+  std::vector<std::string> args{"run", emulated(), "--only", "base_tilt_driver", "--set", "domain=73"};
+  for (const auto& o : devices.overrides()) args.push_back(o);
+  for (const auto& s : GetParam().sets) {
+    args.push_back("--set");
+    args.push_back(fill(s));
+  }
+  const ft::ProcessResult r = ft::run_facetrack(args, 60);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, "facetrack: " + fill(GetParam().expected) + "\n");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, HardwareRefused,
+    ::testing::Values(
+        BadDevice{"missing_port", {"components.base_tilt_driver.create2.port=/nonexistent/ttyUSB9"},
+                  "/nonexistent/ttyUSB9: Create 2 base: no such serial port"},
+        BadDevice{"wrong_baud", {"components.base_tilt_driver.create2.baud=12345"},
+                  "{PORT}: Create 2 base: unsupported baud rate 12345"},
+        BadDevice{"servo_silent", {}, "{SERVO}: Dynamixel ID 1: no answer to Ping at 57600 baud (wrong ID or baud rate?)"},
+        BadDevice{"servo_wrong_id", {"components.base_tilt_driver.dynamixel.id=7"},
+                  "{SERVO}: Dynamixel ID 7: no answer to Ping at 57600 baud (wrong ID or baud rate?)"},
+        BadDevice{"not_a_serial_port", {"components.base_tilt_driver.create2.port=/dev/null"},
+                  "/dev/null: Create 2 base: not a serial port: Inappropriate ioctl for device"}),
+    [](const auto& case_info) { return std::string(case_info.param.name); });
+
+// Permission denied needs a user other than root: the pty belongs to root, mode 620.
+TEST(HardwareRefused, PermissionDeniedNamesThePortAndTheFix) {
+  if (geteuid() != 0 || system("command -v runuser >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "needs root and runuser to try the port as another user";
+  Devices devices(ft::fresh_dir("dev"));
+  const std::string slave = std::filesystem::read_symlink(devices.base.port()).string();
+  const std::string cmd = "runuser -u nobody -- " + std::string(FACETRACK_BIN) + " run " + emulated() +
+                          " --only base_tilt_driver --set domain=74 --set components.base_tilt_driver.create2.port=" +
+                          slave + " --run-dir /tmp/facetrack-tests-nobody 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+  const int status = pclose(p);
+  if (out.find("Permission denied") != std::string::npos && out.find(FACETRACK_BIN) != std::string::npos)
+    GTEST_SKIP() << "nobody cannot run the test binary from this folder: " << out;
+  EXPECT_EQ(WEXITSTATUS(status), 2) << out;
+  EXPECT_EQ(out, "facetrack: " + slave + ": Create 2 base: permission denied (is the user in the dialout group?)\n");
 }
 
 // Collects RobotState samples; tests wait on the condition.

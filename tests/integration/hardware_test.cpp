@@ -233,6 +233,17 @@ TEST(DynamixelBackend, GarbageAndBadCrcsAreCountedAndTheNextReadWorks) {
   EXPECT_GE(tilt.crc_errors(), 1u);
 }
 
+TEST(DynamixelBackend, AServoThatStopsAnsweringCountsAsGone) {
+  em::DynamixelEmulator servo;
+  bd::DynamixelTilt tilt(servo_config(servo));
+  tilt.configure();
+  double phi = 0, w = 0;
+  ASSERT_TRUE(tilt.read(phi, w));
+  servo.set_mute(true);
+  EXPECT_FALSE(tilt.read(phi, w));
+  EXPECT_FALSE(tilt.write(0.1, 0.0));
+}
+
 TEST(DynamixelBackend, AnUnpluggedServoIsNoticed) {
   em::DynamixelEmulator servo;
   bd::DynamixelTilt tilt(servo_config(servo));

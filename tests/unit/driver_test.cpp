@@ -49,6 +49,23 @@ TEST(DriverCore, WatchdogZeroesSpeedsAfterCommandTimeout) {
   EXPECT_GT(st.pose.z, z_at_stop);
 }
 
+TEST(DriverCore, CommandsBeyondTheDeviceLimitsAreClampedAndSaidSo) {
+  bd::DriverConfig c;  // 0.5 m/s per wheel, 2 rad/s tilt
+  bd::SimBaseTilt sim(c.wheel_base, {});
+  bd::DriverCore core(c, sim);
+  bd::HardwareState st;
+  EXPECT_TRUE(core.command(0, {0.9, -0.7, 3.0}));
+  core.update(kMs, st);
+  EXPECT_DOUBLE_EQ(st.measured.v_left, 0.5);
+  EXPECT_DOUBLE_EQ(st.measured.v_right, -0.5);
+  EXPECT_DOUBLE_EQ(st.measured.w_t, 2.0);
+  EXPECT_FALSE(core.command(2 * kMs, {0.1, 0.1, 0.1}));
+  EXPECT_TRUE(core.command(3 * kMs, {std::nan(""), 0.1, 0.1}));  // not a command: stop
+  core.update(4 * kMs, st);
+  EXPECT_EQ(st.measured.v_left, 0.0);
+  EXPECT_EQ(st.measured.v_right, 0.0);
+}
+
 TEST(DriverCore, ShutdownLeavesTheHardwareStopped) {
   bd::DriverConfig c;
   bd::SimBaseTilt sim(c.wheel_base, {});

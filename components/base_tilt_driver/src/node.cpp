@@ -150,7 +150,13 @@ void BaseTiltDriverNode::run_realtime() {
                        "before the last reconnection",
                        cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
       } else {
-        core_.command(now_ns_, {cmd.v_left(), cmd.v_right(), cmd.w_t()});
+        if (core_.command(now_ns_, {cmd.v_left(), cmd.v_right(), cmd.w_t()})) {
+          ++clamped_;
+          warn_throttled(clamp_throttle_,
+                         "WheelCommand seq {} beyond the device limits (|v| <= {} m/s, |w_t| <= {} rad/s): "
+                         "clamped ({} so far)",
+                         cmd.seq(), config_.max_wheel_speed, config_.max_tilt_rate, clamped_);
+        }
         last_command_seq_ = cmd.seq();
       }
     }

@@ -26,6 +26,8 @@ struct DriverConfig {
   model::RobotPose initial_pose;  // sim parts: start pose and tilt
   Create2Config create2;
   DynamixelConfig dynamixel;
+  double max_wheel_speed = 0.5;   // m/s: the Create 2's limit, and the sim's
+  double max_tilt_rate = 2.0;     // rad/s
   double wheel_step = 0.01;       // m/s per device step, published for the quantizer (ε_l, ε_r)
   double tilt_step = 0.028;       // rad/s per device step (ε_t)
 };
@@ -43,8 +45,9 @@ class DriverCore {
   // Configures and activates the hardware; throws what configure() throws (SerialError).
   DriverCore(const DriverConfig& config, BaseTiltHardware& hardware);
 
-  // A fresh command at `now_ns`; it is written to the hardware at once.
-  void command(std::int64_t now_ns, const WheelSpeeds& speeds);
+  // A fresh command at `now_ns`, clamped to the device limits and written to the hardware at once.
+  // True when it had to be clamped.
+  bool command(std::int64_t now_ns, const WheelSpeeds& speeds);
   // Reads the hardware at `now_ns` and applies the watchdog. Returns the status.
   DriverStatus update(std::int64_t now_ns, HardwareState& state);
   // Zero speeds, then deactivate.
@@ -57,6 +60,7 @@ class DriverCore {
   void write(std::int64_t now_ns, const WheelSpeeds& speeds);
 
   std::int64_t timeout_ns_;
+  double max_wheel_, max_tilt_;
   BaseTiltHardware& hardware_;
   std::int64_t last_command_ns_ = 0;
   bool have_command_ = false;

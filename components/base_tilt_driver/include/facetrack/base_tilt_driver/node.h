@@ -38,6 +38,8 @@ class BaseTiltDriverNode : public runtime::Component {
   runtime::Throttle stale_throttle_;
   runtime::Throttle resend_throttle_;
   runtime::Throttle reconnect_throttle_;
+  runtime::Throttle clamp_throttle_;
+  std::uint64_t clamped_ = 0;
   std::uint32_t last_command_seq_ = 0;
   msg::RobotState last_state_{};
   std::int64_t now_ns_ = 0;
