@@ -50,6 +50,8 @@ TEST(Create2Backend, DrivesAndFollowsItsOdometry) {
   ASSERT_TRUE(robot.wait_for_drive(100, 100, std::chrono::seconds(5)));
   bd::BaseReading r;
   ASSERT_TRUE(read_until(base, r, [](const bd::BaseReading& s) { return s.pose.z >= 0.03; }));
+  EXPECT_NEAR(r.v_left, 0.1, 0.04) << "measured from the encoders";
+  EXPECT_NEAR(r.v_right, 0.1, 0.04);
   EXPECT_NEAR(r.pose.theta, 0.0, 1e-9);
   EXPECT_NEAR(r.pose.x, 0.0, 1e-9);
   // A spin: right forward, left back.

@@ -2,6 +2,7 @@
 // Create 2 Open Interface (2016) and Dynamixel Protocol 2.0 (ROBOTIS e-Manual).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -136,13 +137,21 @@ TEST(ParsersFuzz, RandomChunksNeverCrashAndValidPacketsAreRecovered) {
   const std::uint8_t c2_frame[] = {19, 5, 29, 2, 25, 13, 0, 163};
   const dx::Packet dx_packet = dx::status(1, 0, nullptr, 0);
   std::uint64_t c2_frames = 0, dx_packets = 0, c2_spliced = 0, dx_spliced = 0;
+  // What reaches RobotState: odometry from every frame's encoders, φ from every status.
+  c2::Odometry odometry;
   c2::StreamParser c2p([&](const c2::SensorFrame& f) {
     ++c2_frames;
-    EXPECT_LE(f.oi_mode, 255);
+    if (f.has_counts) odometry.update(f.left_count, f.right_count);
+    ASSERT_TRUE(std::isfinite(odometry.pose().z) && std::isfinite(odometry.pose().x) &&
+                std::isfinite(odometry.pose().theta));
+    ASSERT_LE(f.oi_mode, 255);
   });
   dx::PacketParser dxp([&](const dx::Status& s, std::uint8_t) {
     ++dx_packets;
-    EXPECT_LE(s.size, s.params.size());
+    ASSERT_LE(s.size, s.params.size());
+    const double phi = s.i32(4) * dx::kRadPerPulse, w = s.i32(0) * dx::kVelocityUnit;
+    ASSERT_TRUE(std::isfinite(phi) && std::abs(phi) <= 2.2e9 * dx::kRadPerPulse);  // int32 pulses
+    ASSERT_TRUE(std::isfinite(w));
   });
   std::vector<std::uint8_t> chunk;
   for (int n = 0; n < 100000; ++n) {

@@ -16,6 +16,7 @@ void Create2Base::configure() {
   port_ = std::make_unique<SerialPort>(config_.port, config_.baud, "Create 2 base");
   odometry_.reset();
   have_frame_ = false;
+  have_counts_ = false;
   state_ = BaseReading{};
   const std::uint8_t start[] = {create2::kStart, config_.full_mode ? create2::kFull : create2::kSafe};
   send(start, sizeof start);
@@ -35,7 +36,24 @@ void Create2Base::configure() {
 
 void Create2Base::on_frame(const create2::SensorFrame& f) {
   have_frame_ = true;
-  if (f.has_counts) odometry_.update(f.left_count, f.right_count);
+  if (f.has_counts) {
+    odometry_.update(f.left_count, f.right_count);
+    // Measured speeds: encoder counts between frames over the time between them (about 15 ms).
+    const auto now = std::chrono::steady_clock::now();
+    if (have_counts_) {
+      const double dt = std::chrono::duration<double>(now - last_counts_at_).count();
+      if (dt > 1e-3) {
+        const auto dl = static_cast<std::int16_t>(static_cast<std::uint16_t>(f.left_count - last_left_));
+        const auto dr = static_cast<std::int16_t>(static_cast<std::uint16_t>(f.right_count - last_right_));
+        state_.v_left = dl * create2::kMmPerCount * 1e-3 / dt;
+        state_.v_right = dr * create2::kMmPerCount * 1e-3 / dt;
+      }
+    }
+    have_counts_ = true;
+    last_left_ = f.left_count;
+    last_right_ = f.right_count;
+    last_counts_at_ = now;
+  }
   if (f.has_mode) state_.oi_mode = f.oi_mode;
   std::string event;
   if (f.has_bumps && (f.bumps_wheeldrops & 0x0C)) event = "wheel drop";
@@ -75,8 +93,6 @@ bool Create2Base::write(double v_left, double v_right) {
   } catch (const SerialError&) {
     return false;  // gone: the driver reconnects
   }
-  state_.v_left = v_left;
-  state_.v_right = v_right;
   return true;
 }
 

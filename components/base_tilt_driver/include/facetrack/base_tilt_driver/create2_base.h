@@ -10,6 +10,7 @@
 // the driver's watchdog, not this class, decides when to send zeros.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -28,7 +29,7 @@ struct Create2Config {
 
 struct BaseReading {
   model::RobotPose pose;       // odometry (φ unused)
-  double v_left = 0.0, v_right = 0.0;  // m/s, the commanded speeds in force
+  double v_left = 0.0, v_right = 0.0;  // m/s, measured from the encoders between stream frames
   bool safety_stop = false;
   std::string event;           // why, when safety_stop
   int oi_mode = 0;
@@ -60,6 +61,9 @@ class Create2Base {
   create2::Odometry odometry_;
   BaseReading state_;
   bool have_frame_ = false;
+  bool have_counts_ = false;
+  std::uint16_t last_left_ = 0, last_right_ = 0;
+  std::chrono::steady_clock::time_point last_counts_at_{};
 };
 
 }  // namespace facetrack::base_tilt_driver
