@@ -1,14 +1,7 @@
 #include "facetrack/emulators/create2_emulator.h"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <pty.h>
-#include <termios.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <random>
 #include <stdexcept>
 
@@ -18,45 +11,16 @@ namespace facetrack::emulators {
 
 namespace c2 = base_tilt_driver::create2;
 
-Create2Emulator::Create2Emulator(const std::string& link) : link_(link) {
-  open_pty();
+Create2Emulator::Create2Emulator(const std::string& link) : pty_(link) {
   thread_ = std::thread([this] { run(); });
 }
 
 Create2Emulator::~Create2Emulator() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (master_ >= 0) ::close(master_);
-  if (!link_.empty()) std::filesystem::remove(link_);
 }
 
-void Create2Emulator::open_pty() {
-  int master = -1, slave = -1;
-  char name[256];
-  if (openpty(&master, &slave, name, nullptr, nullptr) != 0) throw std::runtime_error("openpty failed");
-  termios tio{};
-  tcgetattr(slave, &tio);
-  cfmakeraw(&tio);
-  tcsetattr(slave, TCSANOW, &tio);
-  // The slave stays open here only until the driver opens it: closing it now keeps a hang-up from
-  // being reported before anyone has connected.
-  ::close(slave);
-  fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
-  std::lock_guard<std::mutex> lock(mutex_);
-  master_ = master;
-  slave_ = name;
-  if (!link_.empty()) {
-    std::error_code ec;
-    std::filesystem::remove(link_, ec);
-    std::filesystem::create_symlink(slave_, link_);
-  }
-}
-
-std::string Create2Emulator::port() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return link_.empty() ? slave_ : link_;
-}
+std::string Create2Emulator::port() const { return pty_.port(); }
 int Create2Emulator::oi_mode() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return mode_;
@@ -109,18 +73,18 @@ void Create2Emulator::set_wheel_drop(bool dropped) {
 }
 
 void Create2Emulator::unplug() {
+  pty_.unplug();
   std::lock_guard<std::mutex> lock(mutex_);
-  if (master_ >= 0) ::close(master_);
-  master_ = -1;
+  plugged_ = false;
   streaming_ = false;
-  right_ = left_ = 0;
   cmd_.clear();
 }
 
 void Create2Emulator::replug() {
-  open_pty();
+  pty_.replug();
   std::lock_guard<std::mutex> lock(mutex_);
-  mode_ = 0;  // a fresh power-up: the host must send Start again
+  plugged_ = true;
+  mode_ = 0;  // the OI restarts: the host must send Start again
 }
 
 void Create2Emulator::on_byte(std::uint8_t b) {
@@ -165,7 +129,7 @@ void Create2Emulator::send_frame(double dt) {
   // Encoders count the commanded direction (they are not quadrature), in 0.4446 mm counts.
   left_counts_ += left_ * dt / c2::kMmPerCount;
   right_counts_ += right_ * dt / c2::kMmPerCount;
-  if (!streaming_ || master_ < 0) return;
+  if (!streaming_ || !plugged_) return;
   std::vector<std::uint8_t> f{c2::kFrameHeader, 0};
   for (std::uint8_t id : stream_ids_) {
     f.push_back(id);
@@ -191,33 +155,18 @@ void Create2Emulator::send_frame(double dt) {
   }
   f.insert(f.begin(), pending_garbage_.begin(), pending_garbage_.end());
   pending_garbage_.clear();
-  const ssize_t n = ::write(master_, f.data(), f.size());
-  (void)n;  // a full pty buffer (nobody reading) drops the frame, as a real link would
+  pty_.write(f.data(), f.size());
 }
 
 void Create2Emulator::run() {
   auto last = std::chrono::steady_clock::now();
+  std::uint8_t buf[256];
   while (!stop_.load()) {
-    int fd;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      fd = master_;
-    }
-    if (fd >= 0) {
-      pollfd p{fd, POLLIN, 0};
-      ::poll(&p, 1, 5);
-      // No driver holds the other end yet: poll reports a hang-up at once, so wait instead.
-      if ((p.revents & POLLHUP) && !(p.revents & POLLIN)) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      std::uint8_t buf[256];
-      const ssize_t n = (p.revents & POLLIN) ? ::read(fd, buf, sizeof buf) : 0;
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (ssize_t i = 0; i < n; ++i) on_byte(buf[i]);
-    } else {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // unplugged: nothing to serve
-    }
+    const std::size_t n = pty_.read(buf, sizeof buf, 5);
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t i = 0; i < n; ++i) on_byte(buf[i]);
     const auto now = std::chrono::steady_clock::now();
     if (now - last >= std::chrono::milliseconds(15)) {
-      std::lock_guard<std::mutex> lock(mutex_);
       send_frame(std::chrono::duration<double>(now - last).count());
       last = now;
     }

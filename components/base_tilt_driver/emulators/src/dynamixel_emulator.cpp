@@ -1,14 +1,8 @@
 #include "facetrack/emulators/dynamixel_emulator.h"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <pty.h>
-#include <termios.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <random>
 #include <stdexcept>
 
@@ -17,49 +11,22 @@ namespace facetrack::emulators {
 namespace dx = base_tilt_driver::dynamixel;
 
 DynamixelEmulator::DynamixelEmulator(std::uint8_t id, const std::string& link)
-    : id_(id), link_(link), parser_([this](const dx::Status& p, std::uint8_t inst) { on_packet(p, inst); }) {
+    : id_(id), pty_(link), parser_([this](const dx::Status& p, std::uint8_t inst) { on_packet(p, inst); }) {
   table_[0] = 0x24, table_[1] = 0x04;  // model number 1060 (XL430-W250)
   table_[6] = 46;                      // firmware
   table_[7] = id;
   table_[8] = 1;                       // 57600 baud
   table_[dx::kOperatingMode] = 3;      // position mode, the factory default
   put32(dx::kPresentPosition, static_cast<std::int32_t>(position_));
-  open_pty();
   thread_ = std::thread([this] { run(); });
 }
 
 DynamixelEmulator::~DynamixelEmulator() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (master_ >= 0) ::close(master_);
-  if (!link_.empty()) std::filesystem::remove(link_);
 }
 
-void DynamixelEmulator::open_pty() {
-  int master = -1, slave = -1;
-  char name[256];
-  if (openpty(&master, &slave, name, nullptr, nullptr) != 0) throw std::runtime_error("openpty failed");
-  termios tio{};
-  tcgetattr(slave, &tio);
-  cfmakeraw(&tio);
-  tcsetattr(slave, TCSANOW, &tio);
-  ::close(slave);
-  fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
-  std::lock_guard<std::mutex> lock(mutex_);
-  master_ = master;
-  slave_ = name;
-  if (!link_.empty()) {
-    std::error_code ec;
-    std::filesystem::remove(link_, ec);
-    std::filesystem::create_symlink(slave_, link_);
-  }
-}
-
-std::string DynamixelEmulator::port() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return link_.empty() ? slave_ : link_;
-}
+std::string DynamixelEmulator::port() const { return pty_.port(); }
 std::uint8_t DynamixelEmulator::reg8(std::uint16_t a) const {
   std::lock_guard<std::mutex> lock(mutex_);
   return table_[a];
@@ -102,12 +69,8 @@ void DynamixelEmulator::corrupt_next_status() {
   std::lock_guard<std::mutex> lock(mutex_);
   corrupt_ = true;
 }
-void DynamixelEmulator::unplug() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (master_ >= 0) ::close(master_);
-  master_ = -1;
-}
-void DynamixelEmulator::replug() { open_pty(); }
+void DynamixelEmulator::unplug() { pty_.unplug(); }
+void DynamixelEmulator::replug() { pty_.replug(); }
 
 void DynamixelEmulator::put32(std::uint16_t a, std::int32_t value) {
   const auto u = static_cast<std::uint32_t>(value);
@@ -115,7 +78,7 @@ void DynamixelEmulator::put32(std::uint16_t a, std::int32_t value) {
 }
 
 void DynamixelEmulator::reply(std::uint8_t error, const std::uint8_t* params, std::size_t n) {
-  if (mute_ || master_ < 0) return;
+  if (mute_) return;
   dx::Packet p = dx::status(id_, error, params, n);
   if (corrupt_) {
     p.bytes[p.size - 1] ^= 0x5A;
@@ -124,8 +87,7 @@ void DynamixelEmulator::reply(std::uint8_t error, const std::uint8_t* params, st
   std::vector<std::uint8_t> out(garbage_);
   garbage_.clear();
   out.insert(out.end(), p.data(), p.data() + p.size);
-  const ssize_t w = ::write(master_, out.data(), out.size());
-  (void)w;
+  pty_.write(out.data(), out.size());
 }
 
 void DynamixelEmulator::on_packet(const dx::Status& p, std::uint8_t inst) {
@@ -174,25 +136,12 @@ void DynamixelEmulator::on_packet(const dx::Status& p, std::uint8_t inst) {
 
 void DynamixelEmulator::run() {
   auto last = std::chrono::steady_clock::now();
+  std::uint8_t buf[256];
   while (!stop_.load()) {
-    int fd;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      fd = master_;
-    }
-    if (fd >= 0) {
-      pollfd p{fd, POLLIN, 0};
-      ::poll(&p, 1, 2);
-      if ((p.revents & POLLHUP) && !(p.revents & POLLIN)) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      std::uint8_t buf[256];
-      const ssize_t n = (p.revents & POLLIN) ? ::read(fd, buf, sizeof buf) : 0;
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (n > 0) parser_.feed(buf, static_cast<std::size_t>(n));
-    } else {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
+    const std::size_t n = pty_.read(buf, sizeof buf, 2);
     const auto now = std::chrono::steady_clock::now();
     std::lock_guard<std::mutex> lock(mutex_);
+    if (n > 0) parser_.feed(buf, n);
     const std::uint8_t wd = table_[dx::kBusWatchdog];
     if (wd > 0 && wd != 0xFF && table_[dx::kTorqueEnable] && !tripped_ &&
         now - last_packet_ > std::chrono::milliseconds(20 * wd)) {

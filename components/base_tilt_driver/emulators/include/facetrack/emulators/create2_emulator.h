@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "facetrack/emulators/pty.h"
+
 namespace facetrack::emulators {
 
 class Create2Emulator {
@@ -50,16 +52,14 @@ class Create2Emulator {
   void replug();
 
  private:
-  void open_pty();
   void run();
   void on_byte(std::uint8_t b);
   void send_frame(double dt);
 
-  std::string link_;
+  Pty pty_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;  // every command processed
-  int master_ = -1;
-  std::string slave_;
+  bool plugged_ = true;
   std::atomic<bool> stop_{false};
   // Robot state (guarded by mutex_).
   int mode_ = 0;

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "facetrack/base_tilt_driver/dynamixel.h"
+#include "facetrack/emulators/pty.h"
 
 namespace facetrack::emulators {
 
@@ -52,7 +53,6 @@ class DynamixelEmulator {
   void replug();
 
  private:
-  void open_pty();
   void run();
   void on_packet(const base_tilt_driver::dynamixel::Status& p, std::uint8_t inst);
   void reply(std::uint8_t error, const std::uint8_t* params, std::size_t n);
@@ -60,11 +60,9 @@ class DynamixelEmulator {
   std::int32_t reg32_unlocked(std::uint16_t address) const;
 
   std::uint8_t id_;
-  std::string link_;
+  Pty pty_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
-  int master_ = -1;
-  std::string slave_;
   std::atomic<bool> stop_{false};
   std::array<std::uint8_t, 256> table_{};
   double position_ = 2048.0;  // pulses

@@ -1,0 +1,36 @@
+// The device side of an emulated serial link: a pseudo-terminal master in raw mode, optionally
+// reached through a symlink that survives unplug()/replug() (as a udev name would).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <mutex>
+#include <string>
+
+namespace facetrack::emulators {
+
+class Pty {
+ public:
+  explicit Pty(const std::string& link);
+  ~Pty();
+  Pty(const Pty&) = delete;
+  Pty& operator=(const Pty&) = delete;
+
+  std::string port() const;  // the link, or the slave's /dev/pts path
+  // Waits up to timeout_ms for bytes from the driver; 0 when there are none, nobody has the port
+  // open yet, or the link is unplugged.
+  std::size_t read(std::uint8_t* data, std::size_t size, int timeout_ms);
+  // Best effort, like a real link: bytes nobody reads are lost.
+  void write(const std::uint8_t* data, std::size_t size);
+  void unplug();  // the master closes: the driver's end sees a hang-up
+  void replug();  // a new pty behind the same link
+
+ private:
+  void open_locked();
+  mutable std::mutex mutex_;  // the fd is closed and reopened under it, never while in use
+  std::string link_;
+  std::string slave_;
+  int master_ = -1;
+};
+
+}  // namespace facetrack::emulators

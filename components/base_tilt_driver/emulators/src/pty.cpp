@@ -1,0 +1,88 @@
+#include "facetrack/emulators/pty.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+#include <thread>
+
+namespace facetrack::emulators {
+
+Pty::Pty(const std::string& link) : link_(link) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  open_locked();
+}
+
+Pty::~Pty() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (master_ >= 0) ::close(master_);
+  std::error_code ec;
+  if (!link_.empty()) std::filesystem::remove(link_, ec);
+}
+
+void Pty::open_locked() {
+  int slave = -1;
+  char name[256];
+  if (openpty(&master_, &slave, name, nullptr, nullptr) != 0) throw std::runtime_error("openpty failed");
+  termios tio{};
+  tcgetattr(slave, &tio);
+  cfmakeraw(&tio);
+  tcsetattr(slave, TCSANOW, &tio);
+  ::close(slave);  // the driver opens it; until then the master reports a hang-up
+  fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
+  slave_ = name;
+  if (!link_.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(link_, ec);
+    std::filesystem::create_symlink(slave_, link_);
+  }
+}
+
+std::string Pty::port() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return link_.empty() ? slave_ : link_;
+}
+
+std::size_t Pty::read(std::uint8_t* data, std::size_t size, int timeout_ms) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (master_ >= 0) {
+      pollfd p{master_, POLLIN, 0};
+      ::poll(&p, 1, timeout_ms);
+      if (p.revents & POLLIN) {
+        const ssize_t n = ::read(master_, data, size);
+        return n > 0 ? static_cast<std::size_t>(n) : 0;
+      }
+      if (!(p.revents & POLLHUP)) return 0;
+    }
+  }
+  // Unplugged, or nobody has the port open yet (poll answers at once): wait without spinning.
+  std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+  return 0;
+}
+
+void Pty::write(const std::uint8_t* data, std::size_t size) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (master_ < 0) return;
+  const ssize_t n = ::write(master_, data, size);
+  (void)n;
+}
+
+void Pty::unplug() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (master_ >= 0) ::close(master_);
+  master_ = -1;
+}
+
+void Pty::replug() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (master_ >= 0) ::close(master_);
+  open_locked();
+}
+
+}  // namespace facetrack::emulators
