@@ -11,7 +11,7 @@ namespace facetrack::emulators {
 
 namespace c2 = base_tilt_driver::create2;
 
-Create2Emulator::Create2Emulator(const std::string& link) : pty_(link) {
+Create2Emulator::Create2Emulator(const std::string& link) : pty_(link, 115200) {
   thread_ = std::thread([this] { run(); });
 }
 

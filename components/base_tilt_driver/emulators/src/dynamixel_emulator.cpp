@@ -11,7 +11,7 @@ namespace facetrack::emulators {
 namespace dx = base_tilt_driver::dynamixel;
 
 DynamixelEmulator::DynamixelEmulator(std::uint8_t id, const std::string& link)
-    : id_(id), pty_(link), parser_([this](const dx::Status& p, std::uint8_t inst) { on_packet(p, inst); }) {
+    : id_(id), pty_(link, 57600), parser_([this](const dx::Status& p, std::uint8_t inst) { on_packet(p, inst); }) {
   table_[0] = 0x24, table_[1] = 0x04;  // model number 1060 (XL430-W250)
   table_[6] = 46;                      // firmware
   table_[7] = id;

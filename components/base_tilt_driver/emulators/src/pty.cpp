@@ -13,7 +13,7 @@
 
 namespace facetrack::emulators {
 
-Pty::Pty(const std::string& link) : link_(link) {
+Pty::Pty(const std::string& link, int baud) : link_(link), baud_(baud) {
   std::lock_guard<std::mutex> lock(mutex_);
   open_locked();
 }
@@ -43,6 +43,14 @@ void Pty::open_locked() {
   }
 }
 
+bool Pty::speed_matches_locked() const {
+  termios tio{};
+  if (master_ < 0 || tcgetattr(master_, &tio) != 0) return true;
+  const speed_t s = cfgetospeed(&tio);
+  const speed_t want = baud_ == 115200 ? B115200 : baud_ == 57600 ? B57600 : baud_ == 1000000 ? B1000000 : s;
+  return s == want;
+}
+
 std::string Pty::port() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return link_.empty() ? slave_ : link_;
@@ -56,7 +64,7 @@ std::size_t Pty::read(std::uint8_t* data, std::size_t size, int timeout_ms) {
       ::poll(&p, 1, timeout_ms);
       if (p.revents & POLLIN) {
         const ssize_t n = ::read(master_, data, size);
-        return n > 0 ? static_cast<std::size_t>(n) : 0;
+        return n > 0 && speed_matches_locked() ? static_cast<std::size_t>(n) : 0;
       }
       if (!(p.revents & POLLHUP)) return 0;
     }
@@ -68,7 +76,7 @@ std::size_t Pty::read(std::uint8_t* data, std::size_t size, int timeout_ms) {
 
 void Pty::write(const std::uint8_t* data, std::size_t size) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (master_ < 0) return;
+  if (master_ < 0 || !speed_matches_locked()) return;
   const ssize_t n = ::write(master_, data, size);
   (void)n;
 }

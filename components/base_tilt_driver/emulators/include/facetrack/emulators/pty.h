@@ -11,7 +11,9 @@ namespace facetrack::emulators {
 
 class Pty {
  public:
-  explicit Pty(const std::string& link);
+  // `baud`: the device's line speed. The pty shares its termios with the driver's end, so a
+  // driver set to another speed is seen, and every byte either way is lost, as on a real UART.
+  Pty(const std::string& link, int baud);
   ~Pty();
   Pty(const Pty&) = delete;
   Pty& operator=(const Pty&) = delete;
@@ -27,10 +29,12 @@ class Pty {
 
  private:
   void open_locked();
+  bool speed_matches_locked() const;
   mutable std::mutex mutex_;  // the fd is closed and reopened under it, never while in use
   std::string link_;
   std::string slave_;
   int master_ = -1;
+  int baud_;
 };
 
 }  // namespace facetrack::emulators
