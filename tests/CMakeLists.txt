@@ -12,12 +12,17 @@ target_compile_options(facetrack_test_support PRIVATE ${FACETRACK_WARNINGS})
 
 # facetrack_test(NAME LABEL sources... LIBS libs...): one gtest binary, every TEST its own ctest
 # test with the label.
+# SERIAL: real-time tests whose timing claims must not share the CPU with other tests.
 function(facetrack_test name label)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE facetrack_test_support GTest::gtest_main ${ARG_LIBS})
   target_compile_options(${name} PRIVATE ${FACETRACK_WARNINGS})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} RUN_SERIAL ${serial} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 facetrack_test(unit_tests unit
@@ -44,6 +49,6 @@ facetrack_test(hardware_test integration
   SOURCES integration/hardware_test.cpp
   LIBS facetrack_base_tilt_driver_core facetrack_emulators)
 
-facetrack_test(emulated_test slow
+facetrack_test(emulated_test slow SERIAL
   SOURCES integration/emulated_test.cpp
   LIBS facetrack_base_tilt_driver facetrack_emulators)

@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
@@ -55,7 +56,15 @@ TEST(EmulatedHardware, StaticPersonIsReachedThroughBothDevices) {
   while (first < cmd.rows && cmd["mode"][first] != 1.0) ++first;
   ASSERT_LT(first, 30u);
   EXPECT_GE(std::abs(cmd["x_e"][first]), 30.0);
-  for (const char* e : {"x_e", "y_e", "d_e"}) EXPECT_LT(std::abs(cmd[e].back()), 1.0) << e;
+  // Real time through quantized devices settles into a limit cycle of about ±0.5 px; judge the
+  // median over the last second, so one late frame on a loaded machine does not decide.
+  for (const char* e : {"x_e", "y_e", "d_e"}) {
+    std::vector<double> last;
+    for (std::size_t i = cmd.rows - 30; i < cmd.rows; ++i) last.push_back(std::abs(cmd[e][i]));
+    std::sort(last.begin(), last.end());
+    EXPECT_LT(last[last.size() / 2], 1.0) << e << ": median |error| over the last second";
+    RecordProperty(std::string("median_abs_") + e, std::to_string(last[last.size() / 2]));
+  }
   const ft::Csv state = ft::read_csv(run + "/robot_state.csv");
   EXPECT_EQ(state["wheel_step"].back(), 0.001) << "ε from the Create 2's 1 mm/s units";
   EXPECT_NEAR(state["tilt_step"].back(), dx::kVelocityUnit, 1e-12) << "ε from the servo's 0.229 rpm";

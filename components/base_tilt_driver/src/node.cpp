@@ -112,14 +112,19 @@ void BaseTiltDriverNode::run_realtime() {
   std::uint32_t seq = 0;
   bool faulted = false;
   std::int64_t reconnected_ns = 0;  // commands captured before this are stale
+  // The watchdog fires on time, not on the next tick: the loop also wakes at its deadline.
+  const auto timeout = std::chrono::nanoseconds(timeout_ns);
+  auto watchdog_at = std::chrono::steady_clock::time_point::max();
   HardwareState hw;
   while (!stopping()) {
     const auto now_tp = std::chrono::steady_clock::now();
-    if (now_tp < next) {
-      wait_for_input(next - now_tp);
+    const auto wake = std::min(next, watchdog_at);
+    if (now_tp < wake) {
+      wait_for_input(wake - now_tp);
       continue;
     }
-    next += period;
+    if (now_tp >= next) next += period;
+    if (now_tp >= watchdog_at) watchdog_at = std::chrono::steady_clock::time_point::max();
     now_ns_ = runtime::system_now_ns();
     if (faulted) {
       msg::WheelCommand ignored;
@@ -150,6 +155,7 @@ void BaseTiltDriverNode::run_realtime() {
                        "before the last reconnection",
                        cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
       } else {
+        watchdog_at = now_tp + timeout + std::chrono::milliseconds(1);
         if (core_.command(now_ns_, {cmd.v_left(), cmd.v_right(), cmd.w_t()})) {
           ++clamped_;
           warn_throttled(clamp_throttle_,
