@@ -52,3 +52,7 @@ facetrack_test(hardware_test integration
 facetrack_test(emulated_test slow SERIAL
   SOURCES integration/emulated_test.cpp
   LIBS facetrack_base_tilt_driver facetrack_emulators)
+
+facetrack_test(camera_test integration
+  SOURCES integration/camera_test.cpp
+  LIBS facetrack_camera_core)

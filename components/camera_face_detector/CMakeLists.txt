@@ -1,9 +1,9 @@
-find_package(OpenCV REQUIRED COMPONENTS core)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio objdetect)
 
-add_library(facetrack_camera_core src/person.cpp src/source.cpp)
+add_library(facetrack_camera_core src/person.cpp src/source.cpp src/cascade.cpp)
 target_include_directories(facetrack_camera_core PUBLIC include)
 target_include_directories(facetrack_camera_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(facetrack_camera_core PUBLIC facetrack_model opencv_core)
+target_link_libraries(facetrack_camera_core PUBLIC facetrack_model opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_objdetect)
 target_compile_options(facetrack_camera_core PRIVATE ${FACETRACK_WARNINGS})
 
 add_library(facetrack_camera_face_detector src/node.cpp)

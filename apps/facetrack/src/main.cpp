@@ -14,6 +14,7 @@
 #include "facetrack/app/deployment.h"
 #include "facetrack/app/report.h"
 #include "facetrack/base_tilt_driver/serial.h"
+#include "facetrack/camera_face_detector/cascade.h"
 #include "facetrack/emulators/create2_emulator.h"
 #include "facetrack/emulators/dynamixel_emulator.h"
 
@@ -34,6 +35,7 @@ const char* kUsage =
     "  launch CONFIG    run each component of CONFIG in its own process\n"
     "  report RUN_DIR   draw a run folder's plots (PNG, with gnuplot)\n"
     "  emulate DEVICE   play a create2 base or a dynamixel servo on a pseudo-terminal\n"
+    "  detect INPUT     find faces in an image, image list or video\n"
     "  help             show this text\n"
     "\n"
     "Run 'facetrack <command> --help' for a command's options.\n";
@@ -74,6 +76,18 @@ const char* kEmulateUsage =
     "                      /tmp/facetrack-dynamixel)\n"
     "  -h, --help          show this text\n";
 
+const char* kDetectUsage =
+    "usage: facetrack detect INPUT [--detector haar|lbp] [--cascade FILE] [--json]\n"
+    "\n"
+    "Runs a face detector over INPUT (an image, a comma-separated list of images, or a video) and\n"
+    "prints one line per frame (boxes in px, scores, and the time per frame) and a summary.\n"
+    "\n"
+    "options:\n"
+    "  --detector NAME     haar (default) or lbp: OpenCV's frontal-face cascades (opencv-data)\n"
+    "  --cascade FILE      use this cascade file instead of the installed one\n"
+    "  --json              JSON lines\n"
+    "  -h, --help          show this text\n";
+
 const char* kLaunchUsage =
     "usage: facetrack launch CONFIG [--run-dir DIR] [--set KEY=VALUE]...\n"
     "\n"
@@ -96,6 +110,9 @@ struct Args {
   std::optional<std::string> only;
   std::string run_dir;
   std::string out_dir;
+  std::string detector = "haar";
+  std::string cascade;
+  bool json = false;
   std::vector<std::string> overrides;
   bool help = false;
 };
@@ -108,7 +125,8 @@ Args parse(int argc, char** argv) {
     a.command = "help";
     return a;
   }
-  if (a.command != "run" && a.command != "launch" && a.command != "report" && a.command != "emulate")
+  if (a.command != "run" && a.command != "launch" && a.command != "report" && a.command != "emulate" &&
+      a.command != "detect")
     throw UsageError{"unknown command '" + a.command + "' (see facetrack --help)"};
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -125,6 +143,12 @@ Args parse(int argc, char** argv) {
       if (!known)
         throw UsageError{"--only: unknown component '" + *a.only + "' (" +
                          facetrack::app::component_list() + ")"};
+    } else if (arg == "--detector" && a.command == "detect") {
+      a.detector = value("--detector");
+    } else if (arg == "--cascade" && a.command == "detect") {
+      a.cascade = value("--cascade");
+    } else if (arg == "--json" && a.command == "detect") {
+      a.json = true;
     } else if (arg == "--link" && a.command == "emulate") {
       a.out_dir = value("--link");
     } else if (arg == "--out" && a.command == "report") {
@@ -143,9 +167,53 @@ Args parse(int argc, char** argv) {
   }
   if (!a.help && a.config.empty())
     throw UsageError{std::string("missing ") +
-                     (a.command == "report" ? "RUN_DIR" : a.command == "emulate" ? "DEVICE" : "CONFIG") +
+                     (a.command == "report" ? "RUN_DIR" : a.command == "emulate" ? "DEVICE" : a.command == "detect" ? "INPUT" : "CONFIG") +
                      " (see facetrack " + a.command + " --help)"};
   return a;
+}
+
+// Offline detection: one line per frame and a summary.
+int detect(const Args& a) {
+  namespace cf = facetrack::camera_face_detector;
+  std::unique_ptr<cf::CascadeDetector> detector;
+  std::unique_ptr<cf::FileSource> source;
+  try {
+    detector = std::make_unique<cf::CascadeDetector>(a.detector, a.cascade);
+    source = std::make_unique<cf::FileSource>(a.config, false);
+  } catch (const std::exception& e) {
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 2;
+  }
+  cf::Frame frame;
+  std::vector<cf::FaceBox> faces;
+  std::uint64_t frames = 0, with_face = 0;
+  double total_ms = 0.0;
+  while (source->next(frame)) {
+    const auto t0 = std::chrono::steady_clock::now();
+    detector->detect(frame.image, faces);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    total_ms += ms;
+    ++frames;
+    if (!faces.empty()) ++with_face;
+    if (a.json) {
+      std::printf("{\"frame\": %u, \"ms\": %.3f, \"faces\": [", frame.seq, ms);
+      for (std::size_t i = 0; i < faces.size(); ++i)
+        std::printf("%s{\"left\": %.1f, \"top\": %.1f, \"width\": %.1f, \"height\": %.1f, \"score\": %.3f}",
+                    i ? ", " : "", faces[i].left, faces[i].top, faces[i].width, faces[i].height, faces[i].confidence);
+      std::printf("]}\n");
+    } else {
+      std::printf("frame %u: %zu face(s) in %.2f ms\n", frame.seq, faces.size(), ms);
+    }
+  }
+  if (a.json)
+    std::printf("{\"summary\": {\"detector\": \"%s\", \"frames\": %llu, \"frames_with_face\": %llu, \"mean_ms\": %.3f}}\n",
+                a.detector.c_str(), static_cast<unsigned long long>(frames), static_cast<unsigned long long>(with_face),
+                frames ? total_ms / static_cast<double>(frames) : 0.0);
+  else
+    std::printf("summary: %s, %llu frames, a face in %llu, %.2f ms per frame\n", a.detector.c_str(),
+                static_cast<unsigned long long>(frames), static_cast<unsigned long long>(with_face),
+                frames ? total_ms / static_cast<double>(frames) : 0.0);
+  return 0;
 }
 
 // Serves one emulated device until SIGINT or SIGTERM.
@@ -203,10 +271,12 @@ int main(int argc, char** argv) {
     std::cout << (args.command == "run"      ? kRunUsage
                   : args.command == "report" ? kReportUsage
                   : args.command == "emulate" ? kEmulateUsage
+                  : args.command == "detect" ? kDetectUsage
                                               : kLaunchUsage);
     return 0;
   }
   if (args.command == "emulate") return emulate(args.config, args.out_dir);
+  if (args.command == "detect") return detect(args);
   if (args.command == "report") {
     try {
       facetrack::app::write_report(args.config, args.out_dir);

@@ -1,0 +1,103 @@
+#include "facetrack/camera_face_detector/cascade.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace facetrack::camera_face_detector {
+
+std::string cascade_path(const std::string& kind, const std::string& override_path) {
+  if (!override_path.empty()) return override_path;
+  const std::string file = kind == "lbp" ? "lbpcascades/lbpcascade_frontalface_improved.xml"
+                                         : "haarcascades/haarcascade_frontalface_default.xml";
+  for (const char* root : {"/usr/share/opencv4", "/usr/local/share/opencv4", "/usr/share/opencv"}) {
+    const std::string p = std::string(root) + "/" + file;
+    if (std::filesystem::is_regular_file(p)) return p;
+  }
+  return std::string("/usr/share/opencv4/") + file;  // named in the error below
+}
+
+CascadeDetector::CascadeDetector(const std::string& kind, const std::string& override_path) : kind_(kind) {
+  if (kind != "haar" && kind != "lbp") throw DetectorError("unknown cascade '" + kind + "' (haar, lbp)");
+  const std::string path = cascade_path(kind, override_path);
+  if (!std::filesystem::is_regular_file(path))
+    throw DetectorError(path + ": " + kind + " cascade not found (apt-get install opencv-data, or set cascade)");
+  bool ok = false;
+  try {
+    ok = cascade_.load(path);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok || cascade_.empty()) throw DetectorError(path + ": not an OpenCV " + kind + " cascade");
+}
+
+void CascadeDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces) {
+  faces.clear();
+  if (image.empty()) return;
+  if (image.channels() == 3)
+    cv::cvtColor(image, gray_, cv::COLOR_BGR2GRAY);
+  else if (image.channels() == 1)
+    gray_ = image;
+  else
+    return;
+  cv::equalizeHist(gray_, gray_);
+  std::vector<cv::Rect> rects;
+  std::vector<int> levels;
+  std::vector<double> weights;
+  const int min_side = std::max(12, std::min(gray_.cols, gray_.rows) / 20);
+  cascade_.detectMultiScale(gray_, rects, levels, weights, 1.1, 4, 0, cv::Size(min_side, min_side), cv::Size(), true);
+  for (std::size_t i = 0; i < rects.size(); ++i) {
+    const double w = i < weights.size() ? weights[i] : 1.0;
+    faces.push_back({static_cast<double>(rects[i].x), static_cast<double>(rects[i].y),
+                     static_cast<double>(rects[i].width), static_cast<double>(rects[i].height),
+                     1.0 / (1.0 + std::exp(-w))});
+  }
+}
+
+FileSource::FileSource(const std::string& path, bool loop_images) : path_(path), loop_(loop_images) {
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string p; std::getline(ss, p, ',');) parts.push_back(p);
+  const std::string first = parts.empty() ? path : parts.front();
+  if (!std::filesystem::exists(first)) throw FrameError(first + ": no such file");
+  const std::string ext = std::filesystem::path(first).extension().string();
+  const bool video = ext == ".avi" || ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".webm";
+  if (video) {
+    if (!video_.open(first) || !video_.isOpened()) throw FrameError(first + ": cannot open as video");
+    cv::Mat probe;
+    if (!video_.read(probe) || probe.empty()) throw FrameError(first + ": no readable frame (corrupt video?)");
+    video_.set(cv::CAP_PROP_POS_FRAMES, 0);
+    return;
+  }
+  for (const auto& p : parts) {
+    cv::Mat img = cv::imread(p, cv::IMREAD_COLOR);
+    if (img.empty()) throw FrameError(p + ": not a readable image");
+    images_.push_back(img);
+  }
+}
+
+bool FileSource::next(Frame& frame) {
+  frame.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                       std::chrono::system_clock::now().time_since_epoch()).count();
+  frame.seq = seq_++;
+  if (video_.isOpened()) return video_.read(frame.image) && !frame.image.empty();
+  if (images_.empty() || (!loop_ && index_ >= images_.size())) return false;
+  frame.image = images_[index_ % images_.size()];
+  ++index_;
+  return true;
+}
+
+double iou(const FaceBox& a, const FaceBox& b) {
+  const double x0 = std::max(a.left, b.left), y0 = std::max(a.top, b.top);
+  const double x1 = std::min(a.left + a.width, b.left + b.width), y1 = std::min(a.top + a.height, b.top + b.height);
+  const double inter = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0);
+  const double uni = a.width * a.height + b.width * b.height - inter;
+  return uni > 0.0 ? inter / uni : 0.0;
+}
+
+}  // namespace facetrack::camera_face_detector
