@@ -5,7 +5,14 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <random>
+
+#include "facetrack/camera_face_detector/blazeface.h"
 #include "facetrack/camera_face_detector/cascade.h"
+#include "facetrack/camera_face_detector/tracker.h"
 #include "test_support.h"
 
 namespace cf = facetrack::camera_face_detector;
@@ -19,6 +26,15 @@ std::string data(const std::string& name) {
   const std::string path = dir + "/" + name;
   if (!std::filesystem::exists(path)) ADD_FAILURE() << path << " is missing: run scripts/fetch-data";
   return path;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 // Labelled by hand: the skin of the face, cheek to cheek and hairline to chin, in the 512 x 512 image.
@@ -41,6 +57,86 @@ TEST_P(AstronautFace, ExactlyOneFaceWhereTheLabelIs) {
 
 INSTANTIATE_TEST_SUITE_P(Detectors, AstronautFace, ::testing::Values("haar", "lbp"));
 
+TEST(BlazeFace, TheAstronautsFaceWithTheFrontModel) {
+  cf::BlazeFaceDetector detector({data("face_detection_front_128x128_barracuda.onnx")});
+  EXPECT_EQ(detector.input_size(), 128) << "read from the model";
+  cf::FileSource source(data("astronaut.png"), false);
+  cf::Frame frame;
+  ASSERT_TRUE(source.next(frame));
+  std::vector<cf::FaceBox> faces;
+  detector.detect(frame.image, faces);
+  ASSERT_EQ(faces.size(), 1u);
+  EXPECT_GE(cf::iou(faces[0], kAstronautFace), 0.5);
+  cf::BlazeFaceDetector back({data("face_detection_back_256x256_barracuda.onnx")});
+  EXPECT_EQ(back.input_size(), 256);
+}
+
+TEST(BlazeFace, AFileThatIsNotTheModelIsRefusedNamingWhatWasExpected) {
+  const std::string dir = ft::fresh_dir("model");
+  EXPECT_EQ(error_of([&] { cf::BlazeFaceDetector({dir + "/none.onnx"}); }),
+            dir + "/none.onnx: BlazeFace model not found (scripts/fetch-data fetches it)");
+  const std::string junk = ft::write_file(dir, "junk.onnx", "not a model");
+  EXPECT_EQ(error_of([&] { cf::BlazeFaceDetector({junk}); }), junk + ": not a loadable ONNX model");
+}
+
+// Full frames: the front model, then the back one (better at small faces) if it finds none.
+// Crops: the front model.
+struct Detectors {
+  cf::BlazeFaceDetector front{{data("face_detection_front_128x128_barracuda.onnx")}};
+  cf::BlazeFaceDetector back{{data("face_detection_back_256x256_barracuda.onnx")}};
+  cf::FirstOfDetector full{front, back};
+  cf::FaceDetector& roi = front;
+};
+
+// The player's face, labelled by hand in the 548 x 342 photo. Full-frame Haar also reports a
+// large box over his hair and the crowd: the tracker must not take it.
+const cf::FaceBox kMessiFace{219, 92, 38, 42, 1.0};
+
+TEST(Tracker, LocksOntoThePlayerAndStaysThroughSmallShifts) {
+  Detectors d;
+  cf::FaceTracker tracker({}, d.full, d.roi);
+  const cv::Mat photo = cv::imread(data("messi5.jpg"));
+  ASSERT_FALSE(photo.empty());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> shift(-4.0, 4.0);
+  std::int32_t id = -1;
+  for (int k = 0; k < 100; ++k) {
+    const double dx = k == 0 ? 0 : shift(rng), dy = k == 0 ? 0 : shift(rng);
+    cv::Mat moved;
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, dy);
+    cv::warpAffine(photo, moved, m, photo.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    const cf::TrackResult r = tracker.update(moved, k / 30.0);
+    ASSERT_TRUE(r.tracking) << "frame " << k;
+    if (k == 0) id = r.track_id;
+    ASSERT_EQ(r.track_id, id) << "frame " << k << ": the tracker changed person";
+    cf::FaceBox label = kMessiFace;
+    label.left += dx;
+    label.top += dy;
+    EXPECT_GE(cf::iou(r.box, label), 0.5) << "frame " << k;
+  }
+}
+
+TEST(Tracker, FollowsMegamindThroughTheClip) {
+  Detectors d;
+  cf::FaceTracker tracker({}, d.full, d.roi);
+  cf::FileSource clip(data("Megamind.avi"), false);
+  cf::Frame frame;
+  int frames = 0, measured = 0, switches = 0;
+  std::int32_t last = -1;
+  while (clip.next(frame)) {
+    const cf::TrackResult r = tracker.update(frame.image, frames / 23.98);
+    ++frames;
+    if (r.measured) ++measured;
+    if (r.tracking && last >= 0 && r.track_id != last) ++switches;
+    if (r.tracking) last = r.track_id;
+  }
+  EXPECT_EQ(frames, 270);
+  EXPECT_GE(measured, 0.95 * frames) << measured << " of " << frames;
+  EXPECT_LE(switches, 2);
+  RecordProperty("megamind_measured", std::to_string(measured));
+  RecordProperty("megamind_switches", std::to_string(switches));
+}
+
 TEST(Detector, EmptyOrOddFramesAreSkippedNotACrash) {
   cf::CascadeDetector detector("haar");
   std::vector<cf::FaceBox> faces{{1, 1, 1, 1, 1}};
@@ -50,15 +146,6 @@ TEST(Detector, EmptyOrOddFramesAreSkippedNotACrash) {
   EXPECT_TRUE(faces.empty());
   detector.detect(cv::Mat(2, 2, CV_8UC3, cv::Scalar(0)), faces);  // tiny
   EXPECT_TRUE(faces.empty());
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(Detector, BadFilesAreOneLineNamingThePath) {

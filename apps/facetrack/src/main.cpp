@@ -14,7 +14,10 @@
 #include "facetrack/app/deployment.h"
 #include "facetrack/app/report.h"
 #include "facetrack/base_tilt_driver/serial.h"
+#include "facetrack/camera_face_detector/blazeface.h"
 #include "facetrack/camera_face_detector/cascade.h"
+
+#include <cstdlib>
 #include "facetrack/emulators/create2_emulator.h"
 #include "facetrack/emulators/dynamixel_emulator.h"
 
@@ -83,8 +86,11 @@ const char* kDetectUsage =
     "prints one line per frame (boxes in px, scores, and the time per frame) and a summary.\n"
     "\n"
     "options:\n"
-    "  --detector NAME     haar (default) or lbp: OpenCV's frontal-face cascades (opencv-data)\n"
-    "  --cascade FILE      use this cascade file instead of the installed one\n"
+    "  --detector NAME     haar (default) or lbp (OpenCV's frontal-face cascades, opencv-data), or\n"
+    "                      blazeface (MediaPipe's model, fetched by scripts/fetch-data)\n"
+    "  --cascade FILE      the cascade file instead of the installed one\n"
+    "  --model FILE        the BlazeFace .onnx (default $FACETRACK_DATA/face_detection_front_128x128_\n"
+    "                      barracuda.onnx)\n"
     "  --json              JSON lines\n"
     "  -h, --help          show this text\n";
 
@@ -145,7 +151,7 @@ Args parse(int argc, char** argv) {
                          facetrack::app::component_list() + ")"};
     } else if (arg == "--detector" && a.command == "detect") {
       a.detector = value("--detector");
-    } else if (arg == "--cascade" && a.command == "detect") {
+    } else if ((arg == "--cascade" || arg == "--model") && a.command == "detect") {
       a.cascade = value("--cascade");
     } else if (arg == "--json" && a.command == "detect") {
       a.json = true;
@@ -175,10 +181,18 @@ Args parse(int argc, char** argv) {
 // Offline detection: one line per frame and a summary.
 int detect(const Args& a) {
   namespace cf = facetrack::camera_face_detector;
-  std::unique_ptr<cf::CascadeDetector> detector;
+  std::unique_ptr<cf::FaceDetector> detector;
   std::unique_ptr<cf::FileSource> source;
   try {
-    detector = std::make_unique<cf::CascadeDetector>(a.detector, a.cascade);
+    if (a.detector == "blazeface") {
+      cf::BlazeFaceConfig bc;
+      const char* data = std::getenv("FACETRACK_DATA");
+      bc.model = !a.cascade.empty() ? a.cascade
+                                    : std::string(data ? data : ".cache/data") + "/face_detection_front_128x128_barracuda.onnx";
+      detector = std::make_unique<cf::BlazeFaceDetector>(bc);
+    } else {
+      detector = std::make_unique<cf::CascadeDetector>(a.detector, a.cascade);
+    }
     source = std::make_unique<cf::FileSource>(a.config, false);
   } catch (const std::exception& e) {
     std::cerr << "facetrack: " << e.what() << "\n";

@@ -1,0 +1,122 @@
+#include "facetrack/camera_face_detector/blazeface.h"
+
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+namespace facetrack::camera_face_detector {
+
+namespace {
+const char* kExpected = "expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
+                        "1x512x16, 1x384x16 (896 anchors)";
+}
+
+BlazeFaceDetector::BlazeFaceDetector(const BlazeFaceConfig& config) : config_(config) {
+  if (!std::filesystem::is_regular_file(config.model))
+    throw DetectorError(config.model + ": BlazeFace model not found (scripts/fetch-data fetches it)");
+  try {
+    net_ = cv::dnn::readNetFromONNX(config.model);
+  } catch (const cv::Exception& e) {
+    throw DetectorError(config.model + ": not a loadable ONNX model");
+  }
+  net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  for (const auto& n : net_.getUnconnectedOutLayersNames()) outputs_.push_back(n);
+  if (!probe(128) && !probe(256)) throw DetectorError(config.model + ": " + kExpected);
+}
+
+bool BlazeFaceDetector::probe(int size) {
+  if (outputs_.size() != 4) return false;
+  const int shape[] = {1, size, size, 3};
+  cv::Mat zeros(4, shape, CV_32F, cv::Scalar(0));
+  std::vector<cv::Mat> outs;
+  // A size the model does not take throws; OpenCV also logs it as an error, so quiet it here.
+  const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  bool ran = true;
+  try {
+    net_.setInput(zeros);
+    net_.forward(outs, outputs_);
+  } catch (const cv::Exception&) {
+    ran = false;
+  }
+  cv::utils::logging::setLogLevel(level);
+  if (!ran) return false;
+  // Pair score heads (last dim 1) with regressor heads (last dim 16) by anchor count.
+  std::vector<int> scores, boxes;
+  for (int i = 0; i < 4; ++i) {
+    if (outs[static_cast<std::size_t>(i)].dims != 3) return false;
+    const int last = outs[static_cast<std::size_t>(i)].size[2];
+    if (last == 1)
+      scores.push_back(i);
+    else if (last == 16)
+      boxes.push_back(i);
+    else
+      return false;
+  }
+  if (scores.size() != 2 || boxes.size() != 2) return false;
+  auto anchors = [&](int i) { return outs[static_cast<std::size_t>(i)].size[1]; };
+  std::sort(scores.begin(), scores.end(), [&](int a, int b) { return anchors(a) > anchors(b); });
+  std::sort(boxes.begin(), boxes.end(), [&](int a, int b) { return anchors(a) > anchors(b); });
+  const int grids[2] = {16, 8};
+  for (int h = 0; h < 2; ++h) {
+    const int n = anchors(scores[static_cast<std::size_t>(h)]);
+    if (n != anchors(boxes[static_cast<std::size_t>(h)]) || n % (grids[h] * grids[h]) != 0) return false;
+    heads_[h] = {grids[h], n / (grids[h] * grids[h]), scores[static_cast<std::size_t>(h)], boxes[static_cast<std::size_t>(h)]};
+  }
+  if (anchors(scores[0]) + anchors(scores[1]) != 896) return false;
+  size_ = size;
+  return true;
+}
+
+void BlazeFaceDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces) {
+  faces.clear();
+  if (image.empty() || image.type() != CV_8UC3) return;
+  // Letterbox into the square input, keeping the aspect ratio.
+  const double s = std::min(static_cast<double>(size_) / image.cols, static_cast<double>(size_) / image.rows);
+  const int w = std::max(1, static_cast<int>(std::lround(image.cols * s)));
+  const int h = std::max(1, static_cast<int>(std::lround(image.rows * s)));
+  const int px = (size_ - w) / 2, py = (size_ - h) / 2;
+  letterboxed_.create(size_, size_, CV_8UC3);
+  letterboxed_.setTo(cv::Scalar(0, 0, 0));
+  cv::resize(image, letterboxed_(cv::Rect(px, py, w, h)), cv::Size(w, h), 0, 0, cv::INTER_LINEAR);
+  cv::cvtColor(letterboxed_, rgb_, cv::COLOR_BGR2RGB);
+  const int shape[] = {1, size_, size_, 3};
+  blob_.create(4, shape, CV_32F);
+  cv::Mat flat(size_, size_, CV_32FC3, blob_.ptr<float>());
+  rgb_.convertTo(flat, CV_32FC3, 2.0 / 255.0, -1.0);  // NHWC, [-1, 1]
+  net_.setInput(blob_);
+  net_.forward(results_, outputs_);
+
+  std::vector<cv::Rect2d> rects;
+  std::vector<float> confidences;
+  for (const Head& head : heads_) {
+    const float* sc = results_[static_cast<std::size_t>(head.score_out)].ptr<float>();
+    const float* rg = results_[static_cast<std::size_t>(head.box_out)].ptr<float>();
+    const double cell = static_cast<double>(size_) / head.grid;
+    for (int gy = 0, a = 0; gy < head.grid; ++gy)
+      for (int gx = 0; gx < head.grid; ++gx)
+        for (int k = 0; k < head.per_cell; ++k, ++a) {
+          const double score = 1.0 / (1.0 + std::exp(-std::clamp(static_cast<double>(sc[a]), -100.0, 100.0)));
+          if (score < config_.score_threshold) continue;
+          const float* r = rg + 16 * a;
+          const double cx = (gx + 0.5) * cell + r[0], cy = (gy + 0.5) * cell + r[1];
+          const double bw = r[2], bh = r[3];
+          rects.emplace_back((cx - bw / 2 - px) / s, (cy - bh / 2 - py) / s, bw / s, bh / s);
+          confidences.push_back(static_cast<float>(score));
+        }
+  }
+  std::vector<int> keep;
+  std::vector<cv::Rect> int_rects;
+  for (const auto& r : rects) int_rects.emplace_back(cv::Rect(r));
+  cv::dnn::NMSBoxes(int_rects, confidences, static_cast<float>(config_.score_threshold),
+                    static_cast<float>(config_.nms_iou), keep);
+  for (int i : keep) {
+    const auto& r = rects[static_cast<std::size_t>(i)];
+    faces.push_back({r.x, r.y, r.width, r.height, confidences[static_cast<std::size_t>(i)]});
+  }
+}
+
+}  // namespace facetrack::camera_face_detector
