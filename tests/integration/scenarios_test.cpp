@@ -196,6 +196,36 @@ TEST(Singularity, FallbackTakesOverAndHandsBackWithinTheLimits) {
   for (double phi : state["phi"]) ASSERT_LE(phi, 1.2 + 1e-9) << "the tilt passed its limit";
 }
 
+// Image in the loop: the real detector and tracker (BlazeFace) on rendered frames of a real face.
+TEST(Render, StaticPersonIsReachedThroughRenderedFrames) {
+  const std::string dir = ft::run_config("run", scenario("render"), 63, "render_static");
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  ASSERT_EQ(cmd.rows, 900u);
+  EXPECT_GE(std::abs(cmd["x_e"].front()), 30.0);
+  EXPECT_LT(std::abs(cmd["x_e"].back()), 3.0);
+  EXPECT_LT(std::abs(cmd["y_e"].back()), 3.0);
+  EXPECT_LT(std::abs(cmd["d_e"].back()), 2.0);
+  const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
+  double found = 0;
+  for (double d : obs["detected"]) found += d;
+  EXPECT_GE(found, 0.95 * static_cast<double>(obs.rows));
+}
+
+TEST(Render, TheWalkingPersonsFaceStaysInViewAndIsDetected) {
+  const std::string dir = ft::run_config("run", scenario("render"), 64, "render_circle",
+                                         {"components.camera_face_detector.person.motion=circle", "duration=72",
+                                          "components.tracking_controller.velocity_source=estimate"});
+  const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
+  ASSERT_EQ(obs.rows, 2160u);
+  double found = 0;
+  for (double d : obs["detected"]) found += d;
+  EXPECT_GE(found, 0.95 * static_cast<double>(obs.rows)) << found << " of " << obs.rows;
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  RecordProperty("rms_x_e", std::to_string(ft::rms(cmd, "x_e", 10.0, 72.0)));
+  RecordProperty("rms_y_e", std::to_string(ft::rms(cmd, "y_e", 10.0, 72.0)));
+  RecordProperty("rms_d_e", std::to_string(ft::rms(cmd, "d_e", 10.0, 72.0)));
+}
+
 // 100 ms from capture to delivery: the static person is still reached without oscillation.
 double worst_overshoot(const ft::Csv& cmd) {
   double worst = 0.0;

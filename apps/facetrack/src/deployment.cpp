@@ -1,6 +1,7 @@
 #include "facetrack/app/deployment.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include "facetrack/base_tilt_driver/node.h"
@@ -52,7 +53,45 @@ camera_face_detector::CameraConfig load_camera(ConfigNode n,
   camera_face_detector::CameraConfig c;
   c.camera = model;
   c.geometry = g.robot;
-  c.source = n.choice("source", c.source, {"sim"});
+  c.source = n.choice("source", c.source, {"sim", "render", "camera", "video", "image"});
+  c.input = n.string("input", c.source == "camera" ? "0" : "");
+  if ((c.source == "video" || c.source == "image") && c.input.empty())
+    n.fail("input", "source " + c.source + " needs input: the file to read");
+  ConfigNode det = n.child("detector");
+  c.detector.kind = det.choice("kind", c.detector.kind, {"blazeface", "haar", "lbp"});
+  const char* env = std::getenv("FACETRACK_DATA");
+  c.detector.data_dir = det.string("data_dir", env ? env : ".cache/data");
+  c.detector.model_front = det.string("model_front", c.detector.model_front);
+  c.detector.model_back = det.string("model_back", c.detector.model_back);
+  c.detector.cascade = det.string("cascade", c.detector.cascade);
+  ConfigNode tr = det.child("tracker");
+  c.detector.tracker.redetect_every = static_cast<int>(tr.integer("redetect_every", c.detector.tracker.redetect_every, in_range(1, 1000)));
+  c.detector.tracker.roi_scale = tr.number("roi_scale", c.detector.tracker.roi_scale, in_range(1.0, 10.0));
+  c.detector.tracker.stickiness = tr.number("stickiness", c.detector.tracker.stickiness, non_negative());
+  const std::string pick = tr.choice("first_pick", "confident", {"confident", "largest", "central"});
+  c.detector.tracker.first_pick = pick == "largest" ? camera_face_detector::FirstPick::Largest
+                                  : pick == "central" ? camera_face_detector::FirstPick::Central
+                                                      : camera_face_detector::FirstPick::Confident;
+  c.detector.tracker.min_confidence = tr.number("min_confidence", c.detector.tracker.min_confidence, in_range(0.0, 1.0));
+  c.detector.tracker.measurement_noise = tr.number("measurement_noise", c.detector.tracker.measurement_noise, positive());
+  c.detector.tracker.process_noise = tr.number("process_noise", c.detector.tracker.process_noise, positive());
+  ConfigNode rn = n.child("render");
+  auto data_file = [&](const std::string& f) {
+    return f.empty() || std::filesystem::path(f).is_absolute() ? f : c.detector.data_dir + "/" + f;
+  };
+  c.render.background = data_file(rn.string("background", "messi5.jpg"));
+  c.render.face = data_file(rn.string("face", "astronaut.png"));
+  const auto fb = rn.vector3("face_box_left_top_width", {c.render.face_left, c.render.face_top, c.render.face_width}, non_negative());
+  c.render.face_left = fb[0], c.render.face_top = fb[1], c.render.face_width = fb[2];
+  c.render.face_height = rn.number("face_box_height", c.render.face_height, positive());
+  c.render.face_camera = rn.choice("facing", "camera", {"camera", "heading"}) == "camera";
+  const auto bc = rn.rows("background_crop", 4);
+  if (bc.size() > 1) rn.fail("background_crop", "must be one row [x, y, w, h]");
+  if (bc.size() == 1)
+    c.render.background_crop = {static_cast<int>(bc[0][0]), static_cast<int>(bc[0][1]), static_cast<int>(bc[0][2]),
+                                static_cast<int>(bc[0][3])};
+  c.render.noise = rn.number("noise", c.render.noise, non_negative());
+  c.render.blur = rn.number("blur", c.render.blur, non_negative());
   c.rate = n.number("rate", c.rate, in_range(1.0, 1000.0));
   c.pixel_noise = n.number("pixel_noise", c.pixel_noise, non_negative());
   c.seed = static_cast<std::uint64_t>(n.integer("seed", 1, non_negative()));

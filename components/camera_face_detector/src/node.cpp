@@ -28,10 +28,18 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx,
       person_writer_(participant_, topics_.person_state, TopicKind::Pipeline),
       observation_csv_(ctx.run_dir, "face_observation"),
       person_csv_(ctx.run_dir, "person_state") {
-  if (config.source != "sim")
+  sim_ = std::make_unique<SimProjectionSource>(config.camera, config.geometry, config.person,
+                                               config.pixel_noise, config.seed);
+  if (config.source == "render") {
+    source_ = std::make_unique<RenderSource>(config.camera, config.geometry, config.person, config.render,
+                                             config.detector);
+  } else if (config.source == "camera" || config.source == "video" || config.source == "image") {
+    if (ctx.lockstep()) throw std::runtime_error("camera_face_detector: source " + config.source + " runs in real time");
+    source_ = std::make_unique<CaptureSource>(config.source, config.input, config.camera, config.rate,
+                                              config.detector);
+  } else if (config.source != "sim") {
     throw std::runtime_error("camera_face_detector: unknown source '" + config.source + "'");
-  source_ = std::make_unique<SimProjectionSource>(config.camera, config.geometry, config.person,
-                                                  config.pixel_noise, config.seed);
+  }
   state_reader_ = std::make_unique<runtime::Reader<msg::RobotStatePubSubType>>(
       participant_, topics_.robot_state, TopicKind::Pipeline,
       [this](const msg::RobotState& s) { states_.push(s); });
@@ -45,7 +53,7 @@ CameraFaceDetectorNode::~CameraFaceDetectorNode() {
 
 void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns,
                                         std::int64_t run_time_ns, const model::RobotPose& pose) {
-  const PersonSample p = source_->person(run_time_ns);
+  const PersonSample p = sim_->person(run_time_ns);
   msg::PersonState ps;
   ps.stamp_ns(stamp_ns);
   ps.seq(seq);
@@ -60,7 +68,16 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
   person_csv_.write(ps);
   last_person_ = ps;
 
-  FaceMeasurement m = source_->observe(run_time_ns, pose);
+  FaceMeasurement m = source_ ? source_->observe(run_time_ns, pose) : sim_->observe(run_time_ns, pose);
+  if (auto* capture = dynamic_cast<CaptureSource*>(source_.get())) {
+    if (!capture->error().empty()) {
+      warn_throttled(fault_throttle_, "{}; publishing no face", capture->error());
+      report_error(capture->error());
+    }
+    device_errors_.store(capture->skipped());
+  } else if (auto* render = dynamic_cast<RenderSource*>(source_.get())) {
+    device_errors_.store(render->skipped());
+  }
   const double t = static_cast<double>(run_time_ns) * 1e-9;
   if (config_.occlusion_start >= 0.0 && t >= config_.occlusion_start &&
       t < config_.occlusion_start + config_.occlusion_duration)
@@ -134,9 +151,10 @@ void CameraFaceDetectorNode::run() {
       state_history_.push(st);
     }
     const msg::RobotState* s = state_history_.latest();
-    if (s == nullptr) continue;  // no pose yet: a sim camera cannot render
+    const bool needs_pose = source_ == nullptr || source_->needs_pose();
+    if (s == nullptr && needs_pose) continue;  // no pose yet: a sim camera cannot render
     const std::int64_t stamp = runtime::system_now_ns();
-    take_frame(k++, stamp, stamp - start_ns, pose_of(*s));
+    take_frame(k++, stamp, stamp - start_ns, s != nullptr ? pose_of(*s) : model::RobotPose{});
   }
 }
 

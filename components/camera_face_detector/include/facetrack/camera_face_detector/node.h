@@ -7,13 +7,17 @@
 
 #include <memory>
 
+#include "facetrack/camera_face_detector/pipeline.h"
 #include "facetrack/camera_face_detector/source.h"
 #include "facetrack/runtime/component.h"
 
 namespace facetrack::camera_face_detector {
 
 struct CameraConfig {
-  std::string source = "sim";
+  std::string source = "sim";    // sim | render | camera | video | image
+  std::string input;             // camera: device index or path; video/image: the file(s)
+  DetectorConfig detector;       // render, camera, video, image
+  RenderConfig render;
   double rate = 30.0;            // Hz
   CameraModel camera;
   model::RobotGeometry geometry;
@@ -38,13 +42,15 @@ class CameraFaceDetectorNode : public runtime::Component {
                   const model::RobotPose& pose);
 
   CameraConfig config_;
-  std::unique_ptr<SimProjectionSource> source_;
+  std::unique_ptr<SimProjectionSource> sim_;  // person ground truth (sim and render sources)
+  std::unique_ptr<ObservationSource> source_;
   runtime::GuardedQueue<msg::RobotState, 64> states_;
   runtime::History<msg::RobotState, 128> state_history_;
   runtime::Writer<msg::FaceObservationPubSubType> observation_writer_;
   runtime::Writer<msg::PersonStatePubSubType> person_writer_;
   runtime::CsvRecorder observation_csv_;
   runtime::CsvRecorder person_csv_;
+  runtime::Throttle fault_throttle_;
   msg::FaceObservation last_observation_{};
   msg::PersonState last_person_{};
   std::unique_ptr<runtime::Reader<msg::RobotStatePubSubType>> state_reader_;

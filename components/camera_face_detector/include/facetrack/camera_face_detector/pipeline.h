@@ -1,0 +1,111 @@
+// The real camera pipeline: frames from a source, a detector, the tracker, and the measurement the
+// controller needs. Also the image-in-the-loop source, which renders frames of a real face photo
+// from the simulated poses so the real detector runs inside the simulated loop.
+//
+// Inputs:  a frame source (webcam, video, images) or, for render, the robot pose and the person.
+// Outputs: FaceMeasurement (X_i in px with the paper's signs, the box, confidence, track id,
+//          face count), and counters of skipped frames.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "facetrack/camera_face_detector/blazeface.h"
+#include "facetrack/camera_face_detector/cascade.h"
+#include "facetrack/camera_face_detector/source.h"
+#include "facetrack/camera_face_detector/tracker.h"
+
+namespace facetrack::camera_face_detector {
+
+struct DetectorConfig {
+  std::string kind = "blazeface";  // blazeface | haar | lbp
+  std::string data_dir = ".cache/data";
+  std::string model_front = "face_detection_front_128x128_barracuda.onnx";  // in data_dir unless absolute
+  std::string model_back = "face_detection_back_256x256_barracuda.onnx";
+  std::string cascade;             // override of the installed cascade
+  TrackerConfig tracker;
+};
+
+// Detector(s) and tracker over frames; throws DetectorError at construction for a missing or
+// wrong-shaped model or cascade.
+class FramePipeline {
+ public:
+  FramePipeline(const DetectorConfig& config, const CameraModel& camera);
+  // Frames of another size than the camera's, of another type, or empty are skipped and counted.
+  FaceMeasurement process(const cv::Mat& frame, double t);
+  std::uint64_t skipped() const { return skipped_; }
+  const TrackResult& last() const { return last_; }
+
+ private:
+  CameraModel camera_;
+  std::unique_ptr<FaceDetector> primary_, secondary_;
+  std::unique_ptr<FirstOfDetector> full_;
+  std::unique_ptr<FaceTracker> tracker_;
+  std::uint64_t skipped_ = 0;
+  TrackResult last_;
+};
+
+// Frames from a webcam (V4L2 through OpenCV: a device index or path), a video file, or images,
+// through the pipeline. The pose is not needed. A camera that is missing or busy is reported by
+// error() and retried every second; until then every frame is "no face".
+class CaptureSource : public ObservationSource {
+ public:
+  // kind: camera | video | image. `input` is the device ("0", "/dev/video0") or the file(s).
+  CaptureSource(const std::string& kind, const std::string& input, const CameraModel& camera, double fps,
+                const DetectorConfig& detector);
+  FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) override;
+  bool needs_pose() const override { return false; }
+  const std::string& error() const { return error_; }
+  std::uint64_t skipped() const { return pipeline_.skipped(); }
+
+ private:
+  bool open();
+  std::string kind_, input_;
+  CameraModel camera_;
+  double fps_;
+  FramePipeline pipeline_;
+  std::unique_ptr<FileSource> file_;
+  cv::VideoCapture capture_;
+  cv::Mat frame_;
+  std::string error_;
+  double last_attempt_ = -1e9;
+};
+
+// The image-in-the-loop source: a background photo, and the face photo as a planar billboard of
+// width face_extent at the head, turned with the person's heading, perspective-projected through
+// the intrinsics; optional pixel noise and blur, with a fixed seed.
+struct RenderConfig {
+  std::string background;     // photo path (any size; resized to the frame)
+  std::array<int, 4> background_crop{0, 0, 0, 0};  // px [x, y, w, h] of the photo to use; w = 0: all
+  bool face_camera = true;    // the person looks at the robot; false: the face turns with the heading
+  std::string face;           // photo path
+  double face_left = 178, face_top = 68, face_width = 94, face_height = 114;  // the face in it, px
+  double noise = 0.0;         // px std of Gaussian pixel noise (0-255 scale)
+  double blur = 0.0;          // px, Gaussian blur sigma
+  std::uint64_t seed = 1;
+};
+
+class RenderSource : public ObservationSource {
+ public:
+  RenderSource(const CameraModel& camera, const model::RobotGeometry& geometry, const PersonConfig& person,
+               const RenderConfig& render, const DetectorConfig& detector);
+  FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) override;
+  bool needs_pose() const override { return true; }
+  const cv::Mat& frame() const { return frame_; }
+  std::uint64_t skipped() const { return pipeline_.skipped(); }
+  // Renders the frame at `t` without detecting (tests, --view).
+  void render(double t, const model::RobotPose& pose);
+
+ private:
+  CameraModel camera_;
+  model::RobotGeometry geometry_;
+  PersonConfig person_;
+  RenderConfig config_;
+  cv::Mat background_, face_, frame_;
+  double extent_w_ = 0, extent_h_ = 0;  // m: the billboard, so the face itself is F wide
+  FramePipeline pipeline_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace facetrack::camera_face_detector

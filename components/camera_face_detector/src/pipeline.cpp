@@ -1,0 +1,176 @@
+#include "facetrack/camera_face_detector/pipeline.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+namespace facetrack::camera_face_detector {
+
+namespace {
+std::string in_dir(const std::string& dir, const std::string& file) {
+  return std::filesystem::path(file).is_absolute() ? file : dir + "/" + file;
+}
+}  // namespace
+
+FramePipeline::FramePipeline(const DetectorConfig& config, const CameraModel& camera) : camera_(camera) {
+  if (config.kind == "blazeface") {
+    primary_ = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{in_dir(config.data_dir, config.model_front)});
+    secondary_ = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{in_dir(config.data_dir, config.model_back)});
+  } else {
+    primary_ = std::make_unique<CascadeDetector>(config.kind, config.cascade);
+    secondary_ = std::make_unique<CascadeDetector>(config.kind, config.cascade);
+  }
+  full_ = std::make_unique<FirstOfDetector>(*primary_, *secondary_);
+  tracker_ = std::make_unique<FaceTracker>(config.tracker, *full_, *primary_);
+}
+
+FaceMeasurement FramePipeline::process(const cv::Mat& frame, double t) {
+  FaceMeasurement m;
+  if (frame.empty() || frame.type() != CV_8UC3 || frame.cols != camera_.width || frame.rows != camera_.height) {
+    ++skipped_;
+    return m;
+  }
+  last_ = tracker_->update(frame, t);
+  m.face_count = last_.face_count;
+  if (!last_.measured) return m;
+  const FaceBox& b = last_.box;
+  m.detected = true;
+  m.x_i = image_state_from_box(camera_, b.left, b.top, b.width, b.height);
+  m.left = b.left, m.top = b.top, m.width = b.width, m.height = b.height;
+  m.confidence = b.confidence;
+  m.track_id = last_.track_id;
+  return m;
+}
+
+CaptureSource::CaptureSource(const std::string& kind, const std::string& input, const CameraModel& camera,
+                             double fps, const DetectorConfig& detector)
+    : kind_(kind), input_(input), camera_(camera), fps_(fps), pipeline_(detector, camera) {
+  // Files must be readable at start (a bad path is a config mistake); a camera may come later.
+  if (kind_ != "camera") file_ = std::make_unique<FileSource>(input_, kind_ == "image");
+  else open();
+}
+
+bool CaptureSource::open() {
+  const bool index = !input_.empty() && input_.find_first_not_of("0123456789") == std::string::npos;
+  const bool ok = index ? capture_.open(std::stoi(input_), cv::CAP_V4L2) : capture_.open(input_, cv::CAP_V4L2);
+  if (!ok || !capture_.isOpened()) {
+    error_ = "camera " + input_ + ": cannot open (missing, or busy in another program)";
+    return false;
+  }
+  capture_.set(cv::CAP_PROP_FRAME_WIDTH, camera_.width);
+  capture_.set(cv::CAP_PROP_FRAME_HEIGHT, camera_.height);
+  capture_.set(cv::CAP_PROP_FPS, fps_);
+  error_.clear();
+  return true;
+}
+
+FaceMeasurement CaptureSource::observe(std::int64_t stamp_ns, const model::RobotPose&) {
+  const double t = static_cast<double>(stamp_ns) * 1e-9;
+  if (file_) {
+    Frame f;
+    if (!file_->next(f)) {
+      error_ = input_ + ": end of input";
+      return {};
+    }
+    return pipeline_.process(f.image, t);
+  }
+  if (!capture_.isOpened()) {
+    if (t - last_attempt_ >= 1.0) {
+      last_attempt_ = t;
+      open();
+    }
+    return {};
+  }
+  if (!capture_.read(frame_) || frame_.empty()) {
+    capture_.release();
+    error_ = "camera " + input_ + ": no frame (unplugged?)";
+    return {};
+  }
+  return pipeline_.process(frame_, t);
+}
+
+RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry& geometry,
+                           const PersonConfig& person, const RenderConfig& render, const DetectorConfig& detector)
+    : camera_(camera), geometry_(geometry), person_(person), config_(render), pipeline_(detector, camera),
+      rng_(render.seed) {
+  cv::Mat bg = cv::imread(render.background, cv::IMREAD_COLOR);
+  if (bg.empty()) throw FrameError(render.background + ": not a readable image (render background)");
+  const auto& r = render.background_crop;
+  if (r[2] > 0 && r[3] > 0) {
+    const cv::Rect crop(r[0], r[1], r[2], r[3]);
+    if ((crop & cv::Rect(0, 0, bg.cols, bg.rows)) != crop)
+      throw FrameError(render.background + ": background_crop lies outside the " + std::to_string(bg.cols) + "x" +
+                       std::to_string(bg.rows) + " image");
+    bg = bg(crop);
+  }
+  cv::resize(bg, background_, cv::Size(camera.width, camera.height));
+  cv::Mat face = cv::imread(render.face, cv::IMREAD_COLOR);
+  if (face.empty()) throw FrameError(render.face + ": not a readable image (render face)");
+  // The billboard shows the face with a margin; it is sized so the face box itself is F wide.
+  const double margin = 0.35;
+  cv::Rect crop(static_cast<int>(render.face_left - margin * render.face_width),
+                static_cast<int>(render.face_top - margin * render.face_height),
+                static_cast<int>(render.face_width * (1 + 2 * margin)),
+                static_cast<int>(render.face_height * (1 + 2 * margin)));
+  crop &= cv::Rect(0, 0, face.cols, face.rows);
+  face_ = face(crop).clone();
+  const double m_per_px = camera.intrinsics.face_width / render.face_width;
+  extent_w_ = crop.width * m_per_px;
+  extent_h_ = crop.height * m_per_px;
+}
+
+void RenderSource::render(double t, const model::RobotPose& pose) {
+  background_.copyTo(frame_);
+  const PersonSample p = person_at(person_, t);
+  // The billboard's yaw: toward the camera (a person talking to the robot), or along -heading (a
+  // person walking past turns the face away). Its corners in the world: right, left, up.
+  const double toward = std::atan2(pose.x - p.position.x(), pose.z - p.position.z()) + M_PI;
+  const double h = config_.face_camera ? toward : (person_.motion == PersonMotion::Static ? 0.0 : p.heading);
+  // Facing direction n = -(sin h, 0, cos h); the billboard's right-hand edge is perpendicular.
+  const Eigen::Vector3d right(std::cos(h), 0.0, -std::sin(h));
+  const Eigen::Vector3d up(0.0, 1.0, 0.0);
+  const Eigen::Vector3d c = p.position;
+  const Eigen::Vector3d corners[4] = {c - right * extent_w_ / 2 + up * extent_h_ / 2,
+                                      c + right * extent_w_ / 2 + up * extent_h_ / 2,
+                                      c + right * extent_w_ / 2 - up * extent_h_ / 2,
+                                      c - right * extent_w_ / 2 - up * extent_h_ / 2};
+  std::vector<cv::Point2f> dst;
+  for (const auto& w : corners) {
+    const Eigen::Vector3d xc = model::camera_point(w, pose, geometry_);
+    if (xc.z() < 0.05) return;  // behind the camera: nothing to draw
+    const double u = camera_.cx - camera_.intrinsics.fx * xc.x() / xc.z();
+    const double v = camera_.cy - camera_.intrinsics.fy * xc.y() / xc.z();
+    dst.emplace_back(static_cast<float>(u), static_cast<float>(v));
+  }
+  // Image x grows with -x_c (left in the world is left in the image when facing the camera), so
+  // the photo's left edge goes to the billboard corner with the larger world x.
+  const std::vector<cv::Point2f> src{{0.f, 0.f}, {static_cast<float>(face_.cols), 0.f},
+                                     {static_cast<float>(face_.cols), static_cast<float>(face_.rows)},
+                                     {0.f, static_cast<float>(face_.rows)}};
+  std::vector<cv::Point2f> d2{dst[1], dst[0], dst[3], dst[2]};
+  const cv::Mat hmat = cv::getPerspectiveTransform(src, d2);
+  cv::Mat warped, mask;
+  cv::warpPerspective(face_, warped, hmat, frame_.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::warpPerspective(cv::Mat(face_.size(), CV_8UC1, cv::Scalar(255)), mask, hmat, frame_.size(), cv::INTER_NEAREST);
+  warped.copyTo(frame_, mask);
+  if (config_.blur > 0) cv::GaussianBlur(frame_, frame_, cv::Size(), config_.blur);
+  if (config_.noise > 0) {
+    cv::Mat n(frame_.size(), CV_16SC3);
+    cv::randn(n, 0, config_.noise);
+    cv::Mat f16;
+    frame_.convertTo(f16, CV_16SC3);
+    f16 += n;
+    f16.convertTo(frame_, CV_8UC3);
+  }
+}
+
+FaceMeasurement RenderSource::observe(std::int64_t stamp_ns, const model::RobotPose& pose) {
+  const double t = static_cast<double>(stamp_ns) * 1e-9;
+  cv::setRNGSeed(static_cast<int>(rng_() & 0x7FFFFFFF));
+  render(t, pose);
+  return pipeline_.process(frame_, t);
+}
+
+}  // namespace facetrack::camera_face_detector
