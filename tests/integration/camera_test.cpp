@@ -12,6 +12,7 @@
 
 #include "facetrack/camera_face_detector/blazeface.h"
 #include "facetrack/camera_face_detector/cascade.h"
+#include "facetrack/camera_face_detector/pipeline.h"
 #include "facetrack/camera_face_detector/tracker.h"
 #include "test_support.h"
 
@@ -135,6 +136,42 @@ TEST(Tracker, FollowsMegamindThroughTheClip) {
   EXPECT_LE(switches, 2);
   RecordProperty("megamind_measured", std::to_string(measured));
   RecordProperty("megamind_switches", std::to_string(switches));
+}
+
+cf::DetectorConfig blazeface() {
+  cf::DetectorConfig c;
+  c.data_dir = data("").substr(0, data("").size() - 1);
+  return c;
+}
+
+// A camera that is missing (or busy): no face, a one-line error naming the device, retried.
+TEST(Camera, AMissingCameraMeansNoFaceAndAnError) {
+  cf::CaptureSource camera("camera", "/dev/video99", cf::CameraModel{}, 30.0, blazeface());
+  EXPECT_EQ(camera.error(), "camera /dev/video99: cannot open (missing, or busy in another program)");
+  for (int k = 0; k < 3; ++k) {
+    const cf::FaceMeasurement m = camera.observe(static_cast<std::int64_t>(k) * 1500000000LL, {});
+    EXPECT_FALSE(m.detected);
+  }
+  EXPECT_FALSE(camera.error().empty());
+}
+
+// Frames the pipeline cannot use are skipped and counted, never a crash.
+TEST(Camera, OddFramesAreSkippedAndCounted) {
+  cf::FramePipeline pipeline(blazeface(), cf::CameraModel{});  // 320 x 240
+  EXPECT_FALSE(pipeline.process(cv::Mat(), 0.0).detected);
+  EXPECT_FALSE(pipeline.process(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), 0.1).detected);  // wrong size
+  EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)), 0.2).detected);  // grey
+  EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_16UC3, cv::Scalar(0)), 0.3).detected); // 16 bit
+  EXPECT_EQ(pipeline.skipped(), 4u);
+  cv::Mat astronaut = cv::imread(data("astronaut.png"));
+  cv::resize(astronaut, astronaut, cv::Size(320, 240));
+  const cf::FaceMeasurement m = pipeline.process(astronaut, 0.4);
+  EXPECT_TRUE(m.detected) << "a usable frame after odd ones is processed";
+  EXPECT_EQ(pipeline.skipped(), 4u);
+  // X_i with the paper's signs: the astronaut's face is left of centre and above it.
+  EXPECT_LT(m.x_i.x(), 0.0);
+  EXPECT_GT(m.x_i.y(), 0.0);
+  EXPECT_NEAR(m.x_i.z(), m.width, 1e-9);
 }
 
 TEST(Detector, EmptyOrOddFramesAreSkippedNotACrash) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "test_support.h"
 
@@ -209,6 +210,25 @@ TEST(Render, StaticPersonIsReachedThroughRenderedFrames) {
   double found = 0;
   for (double d : obs["detected"]) found += d;
   EXPECT_GE(found, 0.95 * static_cast<double>(obs.rows));
+}
+
+// --record-video writes the overlay (boxes, error vector, SI, mode, commands) frame by frame.
+TEST(Render, RecordVideoWritesEveryFrameWithTheOverlay) {
+  const std::string dir = ft::fresh_dir("rec");
+  const ft::ProcessResult r = ft::run_facetrack({"run", scenario("render"), "--run-dir", dir + "/run", "--set", "domain=65",
+                                                 "--set", "duration=3", "--record-video", dir + "/overlay.avi"},
+                                                120);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string video = ft::read_file(dir + "/overlay.avi");
+  EXPECT_GT(video.size(), 10000u);
+  EXPECT_EQ(video.substr(0, 4), "RIFF");
+  EXPECT_NE(video.find("MJPG"), std::string::npos);
+  const ft::ProcessResult noview = ft::run_facetrack(
+      {"run", scenario("render"), "--run-dir", dir + "/run2", "--set", "domain=66", "--view"}, 60);
+  if (std::getenv("DISPLAY") == nullptr) {
+    EXPECT_EQ(noview.exit_code, 1);
+    EXPECT_NE(noview.output.find("--view needs a display (DISPLAY is not set)"), std::string::npos) << noview.output;
+  }
 }
 
 TEST(Render, TheWalkingPersonsFaceStaysInViewAndIsDetected) {

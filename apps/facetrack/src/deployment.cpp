@@ -84,6 +84,8 @@ camera_face_detector::CameraConfig load_camera(ConfigNode n,
   const auto fb = rn.vector3("face_box_left_top_width", {c.render.face_left, c.render.face_top, c.render.face_width}, non_negative());
   c.render.face_left = fb[0], c.render.face_top = fb[1], c.render.face_width = fb[2];
   c.render.face_height = rn.number("face_box_height", c.render.face_height, positive());
+  c.view = n.boolean("view", false);
+  c.record_video = n.string("record_video", "");
   c.render.face_camera = rn.choice("facing", "camera", {"camera", "heading"}) == "camera";
   const auto bc = rn.rows("background_crop", 4);
   if (bc.size() > 1) rn.fail("background_crop", "must be one row [x, y, w, h]");
@@ -271,6 +273,7 @@ Deployment load_deployment(const std::string& file, const std::vector<std::strin
   ConfigNode driver = comps.child("base_tilt_driver", true);
   d.driver = load_driver(driver, geo);
   d.quantizer = load_quantizer(comps.child("quantizer_robust_law", true), geo, d.driver);
+  d.camera.desired = d.controller.desired;  // the overlay draws the controller's X_f
   d.driver.wheel_step = d.quantizer.wheel_step;
   d.driver.tilt_step = d.quantizer.tilt_step;
   if (d.clock == runtime::ClockMode::Lockstep && (d.driver.base != "sim" || d.driver.tilt != "sim"))

@@ -53,6 +53,8 @@ const char* kRunUsage =
     "  --only NAME         camera_face_detector, tracking_controller, quantizer_robust_law or\n"
     "                      base_tilt_driver\n"
     "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
+    "  --view              show the camera's frames with the overlay (needs a display)\n"
+    "  --record-video FILE write the overlay to FILE (.avi)\n"
     "  --set KEY=VALUE     override a config value, e.g. --set domain=7 or\n"
     "                      --set components.quantizer_robust_law.mode=none (VALUE is YAML)\n"
     "  -h, --help          show this text\n";
@@ -161,6 +163,10 @@ Args parse(int argc, char** argv) {
       a.out_dir = value("--out");
     } else if (arg == "--run-dir" && (a.command == "run" || a.command == "launch")) {
       a.run_dir = value("--run-dir");
+    } else if (arg == "--view" && (a.command == "run" || a.command == "launch")) {
+      a.overrides.push_back("components.camera_face_detector.view=true");
+    } else if (arg == "--record-video" && (a.command == "run" || a.command == "launch")) {
+      a.overrides.push_back("components.camera_face_detector.record_video=" + value("--record-video"));
     } else if (arg == "--set" && (a.command == "run" || a.command == "launch")) {
       a.overrides.push_back(value("--set"));
     } else if (!arg.empty() && arg[0] == '-') {

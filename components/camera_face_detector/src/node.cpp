@@ -1,5 +1,8 @@
 #include "facetrack/camera_face_detector/node.h"
 
+#include <opencv2/highgui.hpp>
+
+#include <cstdlib>
 #include <stdexcept>
 
 namespace facetrack::camera_face_detector {
@@ -27,7 +30,8 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx,
       observation_writer_(participant_, topics_.face_observation, TopicKind::Pipeline),
       person_writer_(participant_, topics_.person_state, TopicKind::Pipeline),
       observation_csv_(ctx.run_dir, "face_observation"),
-      person_csv_(ctx.run_dir, "person_state") {
+      person_csv_(ctx.run_dir, "person_state"),
+      commands_(wakeup_) {
   sim_ = std::make_unique<SimProjectionSource>(config.camera, config.geometry, config.person,
                                                config.pixel_noise, config.seed);
   if (config.source == "render") {
@@ -43,6 +47,47 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx,
   state_reader_ = std::make_unique<runtime::Reader<msg::RobotStatePubSubType>>(
       participant_, topics_.robot_state, TopicKind::Pipeline,
       [this](const msg::RobotState& s) { states_.push(s); });
+  if (config.view && std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr)
+    throw std::runtime_error("camera_face_detector: --view needs a display (DISPLAY is not set); try --record-video FILE");
+  if (config.view || !config.record_video.empty()) {
+    command_reader_ = std::make_unique<runtime::Reader<msg::TrackingCommandPubSubType>>(
+        participant_, topics_.tracking_command, TopicKind::Pipeline,
+        [this](const msg::TrackingCommand& c) { commands_.push(c); });
+    if (!config.record_video.empty()) {
+      const cv::Size size(config.camera.width, config.camera.height);
+      if (!video_.open(config.record_video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), config.rate, size))
+        throw std::runtime_error(config.record_video + ": cannot write video (an .avi path?)");
+    }
+  }
+}
+
+void CameraFaceDetectorNode::show(const FaceMeasurement& m) {
+  if (!config_.view && !video_.isOpened()) return;
+  msg::TrackingCommand c;
+  while (commands_.pop(c)) last_command_ = c;
+  const cv::Mat* frame = nullptr;
+  if (auto* r = dynamic_cast<RenderSource*>(source_.get())) frame = &r->frame();
+  if (auto* cap = dynamic_cast<CaptureSource*>(source_.get())) frame = &cap->frame();
+  const cv::Size size(config_.camera.width, config_.camera.height);
+  if (frame != nullptr && !frame->empty() && frame->size() == size && frame->type() == CV_8UC3)
+    frame->copyTo(canvas_);
+  else
+    canvas_ = cv::Mat(size, CV_8UC3, cv::Scalar(40, 40, 40));  // the sim source has no image
+  Overlay o;
+  o.detected = m.detected;
+  o.box = {m.left, m.top, m.width, m.height, m.confidence};
+  o.si = last_command_.si();
+  static const char* modes[] = {"STARTING", "TRACKING", "PID_FALLBACK", "HOLD", "SEARCH",
+                                "STOPPED",  "NO_FACE",  "INVALID_INPUT", "SINGULAR"};
+  const int mode = static_cast<int>(last_command_.mode());
+  o.mode = mode >= 0 && mode < 9 ? modes[mode] : "?";
+  o.v = last_command_.v(), o.w = last_command_.w(), o.w_t = last_command_.w_t();
+  draw_overlay(canvas_, config_.camera, config_.desired, o);
+  if (video_.isOpened()) video_.write(canvas_);
+  if (config_.view) {
+    cv::imshow("facetrack " + ctx_.dds.robot, canvas_);
+    cv::waitKey(1);
+  }
 }
 
 CameraFaceDetectorNode::~CameraFaceDetectorNode() {
@@ -100,6 +145,7 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
   observation_csv_.write(o);
   last_observation_ = o;
   ++samples_out_;
+  show(m);
 }
 
 void CameraFaceDetectorNode::run() {

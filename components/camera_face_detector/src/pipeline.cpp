@@ -74,6 +74,7 @@ FaceMeasurement CaptureSource::observe(std::int64_t stamp_ns, const model::Robot
       error_ = input_ + ": end of input";
       return {};
     }
+    frame_ = f.image;
     return pipeline_.process(f.image, t);
   }
   if (!capture_.isOpened()) {
@@ -89,6 +90,23 @@ FaceMeasurement CaptureSource::observe(std::int64_t stamp_ns, const model::Robot
     return {};
   }
   return pipeline_.process(frame_, t);
+}
+
+void draw_overlay(cv::Mat& frame, const CameraModel& camera, const Eigen::Vector3d& desired, const Overlay& o) {
+  const cv::Point2d want(camera.cx + desired.x(), camera.cy - desired.y());
+  const double dw = desired.z();
+  cv::rectangle(frame, cv::Rect2d(want.x - dw / 2, want.y - dw / 2, dw, dw), cv::Scalar(255, 128, 0), 1);
+  if (o.detected) {
+    const cv::Rect2d b(o.box.left, o.box.top, o.box.width, o.box.height);
+    cv::rectangle(frame, b, cv::Scalar(0, 255, 0), 2);
+    const cv::Point2d c(b.x + b.width / 2, b.y + b.width / 2);
+    cv::arrowedLine(frame, c, want, cv::Scalar(0, 255, 255), 1, cv::LINE_AA, 0, 0.15);
+  }
+  char text[160];
+  std::snprintf(text, sizeof text, "SI %.0f  %s", o.si, o.mode.c_str());
+  cv::putText(frame, text, {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  std::snprintf(text, sizeof text, "v %+.3f  w %+.3f  wt %+.3f", o.v, o.w, o.w_t);
+  cv::putText(frame, text, {4, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
 }
 
 RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry& geometry,

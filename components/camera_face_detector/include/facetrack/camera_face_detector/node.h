@@ -29,6 +29,9 @@ struct CameraConfig {
   std::uint32_t delay_frames = 0;
   double occlusion_start = -1.0;   // s; the face is hidden from here (negative: never)
   double occlusion_duration = 0.0; // s
+  bool view = false;               // a window with the overlay (needs a display)
+  std::string record_video;        // write the overlay to this video file (.avi, MJPG)
+  Eigen::Vector3d desired{0.0, 0.0, 40.0};  // px, X_f, drawn in the overlay
 };
 
 class CameraFaceDetectorNode : public runtime::Component {
@@ -51,6 +54,13 @@ class CameraFaceDetectorNode : public runtime::Component {
   runtime::CsvRecorder observation_csv_;
   runtime::CsvRecorder person_csv_;
   runtime::Throttle fault_throttle_;
+  void show(const FaceMeasurement& m);
+  // The overlay's SI, mode and commands come from the controller's latest TrackingCommand.
+  runtime::GuardedQueue<msg::TrackingCommand, 8> commands_;
+  msg::TrackingCommand last_command_{};
+  cv::VideoWriter video_;
+  cv::Mat canvas_;
+  std::unique_ptr<runtime::Reader<msg::TrackingCommandPubSubType>> command_reader_;
   msg::FaceObservation last_observation_{};
   msg::PersonState last_person_{};
   std::unique_ptr<runtime::Reader<msg::RobotStatePubSubType>> state_reader_;

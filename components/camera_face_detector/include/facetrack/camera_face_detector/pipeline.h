@@ -58,6 +58,7 @@ class CaptureSource : public ObservationSource {
   bool needs_pose() const override { return false; }
   const std::string& error() const { return error_; }
   std::uint64_t skipped() const { return pipeline_.skipped(); }
+  const cv::Mat& frame() const { return frame_; }
 
  private:
   bool open();
@@ -71,6 +72,17 @@ class CaptureSource : public ObservationSource {
   std::string error_;
   double last_attempt_ = -1e9;
 };
+
+// What a person watching sees: the frame with the detected box, the desired box (X_f), the error
+// vector between them, and SI, the mode and the commands.
+struct Overlay {
+  bool detected = false;
+  FaceBox box;
+  double si = 0.0;
+  std::string mode;
+  double v = 0.0, w = 0.0, w_t = 0.0;
+};
+void draw_overlay(cv::Mat& frame, const CameraModel& camera, const Eigen::Vector3d& desired, const Overlay& o);
 
 // The image-in-the-loop source: a background photo, and the face photo as a planar billboard of
 // width face_extent at the head, turned with the person's heading, perspective-projected through
