@@ -206,6 +206,11 @@ TEST(DetectCommand, PrintsJsonLinesAndASummary) {
   EXPECT_NE(r.output.find("{\"frame\": 0, \"ms\": "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("{\"summary\": {\"detector\": \"lbp\", \"frames\": 1, \"frames_with_face\": 1"),
             std::string::npos) << r.output;
+  const ft::ProcessResult tracked =
+      ft::run_facetrack({"detect", data("Megamind.avi"), "--detector", "blazeface", "--track", "--json"}, 120);
+  EXPECT_EQ(tracked.exit_code, 0);
+  EXPECT_NE(tracked.output.find("\"track_id\": 1, \"faces\": [{"), std::string::npos);
+  EXPECT_NE(tracked.output.find("\"frames\": 270"), std::string::npos) << tracked.output.substr(tracked.output.size() - 300);
   const ft::ProcessResult bad = ft::run_facetrack({"detect", "/nonexistent/face.png"}, 60);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_EQ(bad.output, "facetrack: /nonexistent/face.png: no such file\n");

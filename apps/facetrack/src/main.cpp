@@ -93,6 +93,8 @@ const char* kDetectUsage =
     "  --cascade FILE      the cascade file instead of the installed one\n"
     "  --model FILE        the BlazeFace .onnx (default $FACETRACK_DATA/face_detection_front_128x128_\n"
     "                      barracuda.onnx)\n"
+    "  --track             follow one face with the tracker (ROI search, sticky id): each line\n"
+    "                      holds the tracked face and its track id\n"
     "  --json              JSON lines\n"
     "  -h, --help          show this text\n";
 
@@ -121,6 +123,7 @@ struct Args {
   std::string detector = "haar";
   std::string cascade;
   bool json = false;
+  bool track = false;
   std::vector<std::string> overrides;
   bool help = false;
 };
@@ -157,6 +160,8 @@ Args parse(int argc, char** argv) {
       a.cascade = value("--cascade");
     } else if (arg == "--json" && a.command == "detect") {
       a.json = true;
+    } else if (arg == "--track" && a.command == "detect") {
+      a.track = true;
     } else if (arg == "--link" && a.command == "emulate") {
       a.out_dir = value("--link");
     } else if (arg == "--out" && a.command == "report") {
@@ -206,17 +211,30 @@ int detect(const Args& a) {
   }
   cf::Frame frame;
   std::vector<cf::FaceBox> faces;
-  std::uint64_t frames = 0, with_face = 0;
+  std::uint64_t frames = 0, with_face = 0, switches = 0;
+  std::int32_t last_id = -1;
   double total_ms = 0.0;
+  cf::FirstOfDetector full(*detector, *detector);
+  cf::FaceTracker tracker(cf::TrackerConfig{}, full, *detector);
   while (source->next(frame)) {
     const auto t0 = std::chrono::steady_clock::now();
-    detector->detect(frame.image, faces);
+    std::int32_t id = -1;
+    if (a.track) {
+      const cf::TrackResult r = tracker.update(frame.image, frame.seq / 30.0);
+      faces.clear();
+      if (r.measured) faces.push_back(r.box);
+      id = r.measured ? r.track_id : -1;
+      if (r.tracking && last_id >= 0 && r.track_id != last_id) ++switches;
+      if (r.tracking) last_id = r.track_id;
+    } else {
+      detector->detect(frame.image, faces);
+    }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     total_ms += ms;
     ++frames;
     if (!faces.empty()) ++with_face;
     if (a.json) {
-      std::printf("{\"frame\": %u, \"ms\": %.3f, \"faces\": [", frame.seq, ms);
+      std::printf("{\"frame\": %u, \"ms\": %.3f, \"track_id\": %d, \"faces\": [", frame.seq, ms, id);
       for (std::size_t i = 0; i < faces.size(); ++i)
         std::printf("%s{\"left\": %.1f, \"top\": %.1f, \"width\": %.1f, \"height\": %.1f, \"score\": %.3f}",
                     i ? ", " : "", faces[i].left, faces[i].top, faces[i].width, faces[i].height, faces[i].confidence);
@@ -226,9 +244,10 @@ int detect(const Args& a) {
     }
   }
   if (a.json)
-    std::printf("{\"summary\": {\"detector\": \"%s\", \"frames\": %llu, \"frames_with_face\": %llu, \"mean_ms\": %.3f}}\n",
+    std::printf("{\"summary\": {\"detector\": \"%s\", \"frames\": %llu, \"frames_with_face\": %llu, \"mean_ms\": %.3f, "
+                "\"track_switches\": %llu}}\n",
                 a.detector.c_str(), static_cast<unsigned long long>(frames), static_cast<unsigned long long>(with_face),
-                frames ? total_ms / static_cast<double>(frames) : 0.0);
+                frames ? total_ms / static_cast<double>(frames) : 0.0, static_cast<unsigned long long>(switches));
   else
     std::printf("summary: %s, %llu frames, a face in %llu, %.2f ms per frame\n", a.detector.c_str(),
                 static_cast<unsigned long long>(frames), static_cast<unsigned long long>(with_face),
