@@ -265,8 +265,7 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
   const double period = 1.0 / d.camera.rate;
   // Frames times the period: stamps are capture times, which a camera delay shifts.
   s.sim_time = static_cast<double>(s.frames) * period;
-  s.final_mode = s.frames == 0 ? "NONE"
-                               : tracking_controller::mode_name(static_cast<tracking_controller::Mode>(mode));
+  s.final_mode = s.frames == 0 ? "NONE" : runtime::controller_mode_name(mode);
 
   std::ofstream out(run_dir + "/summary.json");
   out.precision(12);

@@ -77,10 +77,7 @@ void CameraFaceDetectorNode::show(const FaceMeasurement& m) {
   o.detected = m.detected;
   o.box = {m.left, m.top, m.width, m.height, m.confidence};
   o.si = last_command_.si();
-  static const char* modes[] = {"STARTING", "TRACKING", "PID_FALLBACK", "HOLD", "SEARCH",
-                                "STOPPED",  "NO_FACE",  "INVALID_INPUT", "SINGULAR"};
-  const int mode = static_cast<int>(last_command_.mode());
-  o.mode = mode >= 0 && mode < 9 ? modes[mode] : "?";
+  o.mode = runtime::controller_mode_name(static_cast<int>(last_command_.mode()));
   o.v = last_command_.v(), o.w = last_command_.w(), o.w_t = last_command_.w_t();
   draw_overlay(canvas_, config_.camera, config_.desired, o);
   if (video_.isOpened()) video_.write(canvas_);

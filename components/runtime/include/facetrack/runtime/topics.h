@@ -18,6 +18,9 @@ struct TopicNames {
 // "facetrack/<robot>/<topic>".
 TopicNames topic_names(const std::string& robot);
 
+// The name of a facetrack::msg::ControllerMode value, for logs and overlays.
+const char* controller_mode_name(int mode);
+
 // Robot names go into topic names: letters, digits and '_' only, 1 to 32 characters.
 bool valid_robot_name(const std::string& robot);
 
