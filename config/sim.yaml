@@ -20,6 +20,8 @@ camera:                     # the one camera, shared by the detector and the con
   cx: 160.0                 # px, principal point column
   cy: 120.0                 # px, principal point row
   face_width: 0.15          # m, F: the user's face width (Table I)
+  calibration: ""           # an OpenCV calibration file (camera_matrix, image_width/height): it then
+                            # sets fx, fy, cx, cy, width and height, which must be unset (null)
 
 geometry:
   wheel_base: 0.40          # m, D (Table I)

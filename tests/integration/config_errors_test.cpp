@@ -92,6 +92,32 @@ TEST(ConfigRefused, SetOverridesAreCheckedAndNamed) {
   EXPECT_EQ(r.output, "facetrack: --set camera.fx: expected key.path=value\n");
 }
 
+// Intrinsics from an OpenCV calibration file (camera_matrix, image size) instead of the config.
+TEST(Calibration, IntrinsicsComeFromTheFileAndClashesAreRefused) {
+  const std::string dir = ft::fresh_dir("cal");
+  ft::write_file(dir, "cam.yaml",
+                 "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+                 "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 600., 0., 330., 0., 610., 235., 0., 0., 1. ]\n");
+  const std::string base = ft::write_file(dir, "base.yaml", ft::sim_config_with({}));
+  const std::string ok = ft::write_file(dir, "ok.yaml",
+                                        "extends: base.yaml\ncamera:\n  fx: null\n  fy: null\n  cx: null\n  cy: null\n"
+                                        "  width: null\n  height: null\n  calibration: cam.yaml\nduration: 1\n");
+  ft::ProcessResult r = ft::run_facetrack({"run", ok, "--run-dir", dir + "/run", "--set", "domain=67"}, 60);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const ft::Csv obs = ft::read_csv(dir + "/run/face_observation.csv");
+  // The person 1.5 m ahead, 20 cm left: x_i = -f_x x_c / z_c with the file's f_x = 600.
+  EXPECT_NEAR(obs["x_i"].front(), -600.0 * 0.2 / 1.5, 1e-6);
+  const std::string clash = ft::write_file(dir, "clash.yaml", "extends: base.yaml\ncamera:\n  calibration: cam.yaml\n");
+  r = ft::run_facetrack({"run", clash}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + base + ":18: camera.fx: is set by the calibration file " + dir + "/cam.yaml; remove it\n");
+  const std::string missing = ft::write_file(dir, "missing.yaml", "extends: base.yaml\ncamera:\n  calibration: none.yaml\n");
+  r = ft::run_facetrack({"run", missing}, 30);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "facetrack: " + missing + ":3: camera.calibration: cannot read the OpenCV calibration file " +
+                          dir + "/none.yaml\n");
+}
+
 // A scenario file that extends another: errors name the file the key is in.
 TEST(ConfigRefused, ExtendsNamesTheFileOfTheKey) {
   const std::string dir = ft::fresh_dir("cfg");

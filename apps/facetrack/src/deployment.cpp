@@ -1,5 +1,8 @@
 #include "facetrack/app/deployment.h"
 
+#include <opencv2/core/persistence.hpp>
+#include <opencv2/core/utils/logger.hpp>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -22,8 +25,52 @@ namespace {
 Eigen::Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// f_x, f_y, c_x, c_y (and the image size, when present) from an OpenCV calibration file, such as
+// the one calibrateCamera's sample writes: camera_matrix is the 3x3 K.
+void read_calibration(ConfigNode& n, const std::string& path, camera_face_detector::CameraModel& c) {
+  cv::FileStorage fs;
+  if (std::filesystem::is_regular_file(path)) {
+    // OpenCV logs its own parse errors; the one-line error below is ours.
+    const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    try {
+      fs.open(path, cv::FileStorage::READ);
+    } catch (const cv::Exception&) {
+    }
+    cv::utils::logging::setLogLevel(level);
+  }
+  if (!fs.isOpened()) n.fail("calibration", "cannot read the OpenCV calibration file " + path);
+  cv::Mat k;
+  fs["camera_matrix"] >> k;
+  if (k.rows != 3 || k.cols != 3) n.fail("calibration", path + " has no 3x3 camera_matrix");
+  k.convertTo(k, CV_64F);
+  if (!(k.at<double>(0, 0) > 0 && k.at<double>(1, 1) > 0))
+    n.fail("calibration", path + ": camera_matrix needs f_x, f_y > 0");
+  int w = 0, h = 0;
+  if (!fs["image_width"].empty()) fs["image_width"] >> w;
+  if (!fs["image_height"].empty()) fs["image_height"] >> h;
+  if (w > 0 && h > 0) c.width = w, c.height = h;
+  c.intrinsics.fx = k.at<double>(0, 0);
+  c.intrinsics.fy = k.at<double>(1, 1);
+  c.cx = k.at<double>(0, 2);
+  c.cy = k.at<double>(1, 2);
+}
+
 camera_face_detector::CameraModel load_camera_model(ConfigNode n) {
   camera_face_detector::CameraModel c;
+  const std::string calibration = n.string("calibration", "");
+  if (!calibration.empty()) {
+    const std::filesystem::path p = std::filesystem::path(calibration).is_absolute()
+                                        ? std::filesystem::path(calibration)
+                                        : std::filesystem::path(n.file_of("calibration")).parent_path() / calibration;
+    read_calibration(n, p.string(), c);
+    // The calibration file decides; the same values in the config as well would be ambiguous.
+    for (const char* key : {"fx", "fy", "cx", "cy", "width", "height"}) {
+      if (n.has(key)) n.fail(key, "is set by the calibration file " + p.string() + "; remove it");
+      n.number(key, 0.0);  // null (unset by an extends: file) is read as absent
+    }
+    c.intrinsics.face_width = n.number("face_width", c.intrinsics.face_width, positive());
+    return c;
+  }
   c.width = static_cast<int>(n.integer("width", c.width, positive()));
   c.height = static_cast<int>(n.integer("height", c.height, positive()));
   c.intrinsics.fx = n.number("fx", c.intrinsics.fx, positive());
