@@ -95,26 +95,30 @@ CameraFaceDetectorNode::~CameraFaceDetectorNode() {
 
 void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns,
                                         std::int64_t run_time_ns, const model::RobotPose& pose) {
-  const PersonSample p = sim_->person(run_time_ns);
-  msg::PersonState ps;
-  ps.stamp_ns(stamp_ns);
-  ps.seq(seq);
-  ps.x(p.position.x());
-  ps.y(p.position.y());
-  ps.z(p.position.z());
-  ps.v_x(p.velocity.x());
-  ps.v_y(p.velocity.y());
-  ps.v_z(p.velocity.z());
-  ps.heading(p.heading);
-  person_writer_.write(ps);
-  person_csv_.write(ps);
-  last_person_ = ps;
+  // Ground truth exists only where the person is simulated (sim and render sources).
+  if (source_ == nullptr || source_->needs_pose()) {
+    const PersonSample p = sim_->person(run_time_ns);
+    msg::PersonState ps;
+    ps.stamp_ns(stamp_ns);
+    ps.seq(seq);
+    ps.x(p.position.x());
+    ps.y(p.position.y());
+    ps.z(p.position.z());
+    ps.v_x(p.velocity.x());
+    ps.v_y(p.velocity.y());
+    ps.v_z(p.velocity.z());
+    ps.heading(p.heading);
+    person_writer_.write(ps);
+    person_csv_.write(ps);
+    last_person_ = ps;
+  }
 
   FaceMeasurement m = source_ ? source_->observe(run_time_ns, pose) : sim_->observe(run_time_ns, pose);
   if (auto* capture = dynamic_cast<CaptureSource*>(source_.get())) {
     if (!capture->error().empty()) {
+      // Into ComponentStatus once per new error; repeats go to the throttled warning only.
+      if (capture->error() != last_error()) report_error(capture->error());
       warn_throttled(fault_throttle_, "{}; publishing no face", capture->error());
-      report_error(capture->error());
     }
     device_errors_.store(capture->skipped());
   } else if (auto* render = dynamic_cast<RenderSource*>(source_.get())) {
