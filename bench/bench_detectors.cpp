@@ -1,5 +1,6 @@
 // Per-frame time of each detector and of the tracking mode, on Megamind.avi frames at 320x240 and
-// 640x480, one thread. Reports the median and p99 per frame, and each median as a ratio to
+// 640x480, one thread. The tracking modes run over the whole clip three times (the restart is a
+// cut the tracker must recover from). Reports the median and p99 per frame, and each median as a ratio to
 // full-frame Haar measured in the same run. Usage: facetrack_bench_detectors [DATA_DIR].
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +15,7 @@
 
 #include "facetrack/camera_face_detector/blazeface.h"
 #include "facetrack/camera_face_detector/cascade.h"
+#include "facetrack/camera_face_detector/pipeline.h"
 #include "facetrack/camera_face_detector/tracker.h"
 
 namespace cf = facetrack::camera_face_detector;
@@ -46,7 +48,7 @@ int main(int argc, char** argv) {
   cf::FileSource clip(data + "/Megamind.avi", false);
   std::vector<cv::Mat> raw;
   cf::Frame f;
-  while (clip.next(f) && raw.size() < 120) raw.push_back(f.image.clone());
+  while (clip.next(f)) raw.push_back(f.image.clone());
   cf::CascadeDetector haar("haar"), lbp("lbp");
   cf::BlazeFaceDetector front({data + "/face_detection_front_128x128_barracuda.onnx"});
   cf::BlazeFaceDetector back({data + "/face_detection_back_256x256_barracuda.onnx"});
@@ -58,20 +60,63 @@ int main(int argc, char** argv) {
       cv::resize(r, m, size);
       frames.push_back(m);
     }
+    // The detectors on the first 120 frames; the tracking modes on the whole clip, three times over.
+    const std::vector<cv::Mat> first(frames.begin(), frames.begin() + std::min<std::ptrdiff_t>(120, static_cast<std::ptrdiff_t>(frames.size())));
     std::vector<cf::FaceBox> faces;
-    const Stats h = time_frames(frames, 1, [&](const cv::Mat& m, int) { haar.detect(m, faces); });
-    const Stats l = time_frames(frames, 1, [&](const cv::Mat& m, int) { lbp.detect(m, faces); });
-    const Stats b = time_frames(frames, 2, [&](const cv::Mat& m, int) { front.detect(m, faces); });
+    const Stats h = time_frames(first, 1, [&](const cv::Mat& m, int) { haar.detect(m, faces); });
+    const Stats l = time_frames(first, 1, [&](const cv::Mat& m, int) { lbp.detect(m, faces); });
+    const Stats b = time_frames(first, 2, [&](const cv::Mat& m, int) { front.detect(m, faces); });
     cf::FirstOfDetector full(front, back);
-    cf::FaceTracker tracker({}, full, front);
-    const Stats t = time_frames(frames, 3, [&](const cv::Mat& m, int k) { tracker.update(m, k / 24.0); });
+    const auto tracking = [&](const cf::TrackerConfig& config, double& detector_share) {
+      cf::FaceTracker tracker(config, full, front);
+      int ran = 0, n = 0;
+      const Stats s = time_frames(frames, 3, [&](const cv::Mat& m, int k) {
+        ran += tracker.update(m, k / 23.98).detector_ran ? 1 : 0;
+        ++n;
+      });
+      detector_share = static_cast<double>(ran) / n;
+      return s;
+    };
+    cf::TrackerConfig roi_config;
+    roi_config.flow = false;
+    roi_config.redetect_every = 15;
+    double flow_share = 0, roi_share = 0;
+    const Stats t = tracking(cf::TrackerConfig{}, flow_share);
+    const Stats r = tracking(roi_config, roi_share);
     const auto row = [&](const char* name, const Stats& s) {
       std::printf("| %dx%d | %s | %.2f | %.2f | %.3f |\n", size.width, size.height, name, s.median, s.p99, s.median / h.median);
     };
     row("Haar, full frame", h);
     row("LBP, full frame", l);
     row("BlazeFace front, full frame", b);
-    row("tracking (ROI + re-detect every 15)", t);
+    char name[120];
+    std::snprintf(name, sizeof name, "tracking: flow, detector on %.1f%% of frames", 100 * flow_share);
+    row(name, t);
+    std::snprintf(name, sizeof name, "tracking: ROI detector every frame (%.0f%%), full every 15", 100 * roi_share);
+    row(name, r);
   }
+  // A continuous camera, which Megamind's cuts are not: 20 s of rendered frames (the astronaut's
+  // face on the stadium background) of a person walking across in front of the robot and back.
+  cf::PersonConfig walk;
+  walk.motion = cf::PersonMotion::Waypoints;
+  walk.waypoints = {{0.0, 0.25, 1.6, 1.3}, {10.0, -0.15, 1.55, 2.0}, {20.0, 0.25, 1.6, 1.3}};
+  cf::RenderConfig render;
+  render.background = data + "/messi5.jpg";
+  render.background_crop = {0, 230, 200, 112};
+  render.face = data + "/astronaut.png";
+  cf::DetectorConfig detector;
+  detector.data_dir = data;
+  cf::RenderSource source(cf::CameraModel{}, {}, walk, render, detector);
+  std::vector<cv::Mat> rendered;
+  for (int k = 0; k < 600; ++k) {
+    source.render(k / 30.0, {});
+    rendered.push_back(source.frame().clone());
+  }
+  cf::FirstOfDetector full(front, back);
+  cf::FaceTracker tracker({}, full, front);
+  int ran = 0;
+  const Stats w = time_frames(rendered, 1, [&](const cv::Mat& m, int k) { ran += tracker.update(m, k / 30.0).detector_ran ? 1 : 0; });
+  std::printf("\nRendered walk, 320x240, %zu frames: tracking median %.2f ms, p99 %.2f ms, detector on %.1f%% of frames\n",
+              rendered.size(), w.median, w.p99, 100.0 * ran / static_cast<double>(rendered.size()));
   return 0;
 }

@@ -44,6 +44,22 @@ components:
     delay: 0.0              # s from capture to delivery (lockstep, rounded to whole frames)
     occlusion_start: -1.0   # s; the face is hidden from here for occlusion_duration (< 0: never)
     occlusion_duration: 0.0 # s
+    detector:               # for the render, camera, video and image sources
+      kind: blazeface       # blazeface | haar | lbp
+      tracker:
+        redetect_every: 150 # frames between full-frame searches (5 s at 30 fps)
+        flow: true          # optical flow carries the face between detections; false: the
+                            # detector searches around it on every frame
+        roi_scale: 2.5      # search region around the face, times its box
+        stickiness: 0.15    # s a lost person is kept before another face may be picked
+        first_pick: confident  # confident | largest | central
+        min_confidence: 0.5
+        process_noise: 2000.0  # px²/s³: white acceleration of the box filter
+        measurement_noise: 2.0 # px per coordinate
+    render:                 # source render only
+      noise: 0.0            # Gaussian pixel noise, std on the 0-255 scale
+      blur: 0.0             # px, Gaussian blur sigma
+      brightness: 1.0       # gain on every pixel (0.5: a dim room)
 
   tracking_controller:
     desired: [0.0, 0.0, 40.0]   # px, X_f = (x̄_i, ȳ_i, d̄_x) (Table I)

@@ -80,14 +80,122 @@ TEST(BlazeFace, AFileThatIsNotTheModelIsRefusedNamingWhatWasExpected) {
   EXPECT_EQ(error_of([&] { cf::BlazeFaceDetector({junk}); }), junk + ": not a loadable ONNX model");
 }
 
+// A valid ONNX model of the wrong shape: one Relu from a 1x128x128x3 input to one output. Written
+// as protobuf bytes (ModelProto: ir_version 1, graph 7, opset_import 8).
+std::string relu_onnx() {
+  const auto varint = [](std::uint64_t v) {
+    std::string out;
+    do {
+      out += static_cast<char>((v & 0x7F) | (v > 0x7F ? 0x80 : 0));
+      v >>= 7;
+    } while (v != 0);
+    return out;
+  };
+  const auto field = [&](int number, const std::string& bytes) {  // length-delimited
+    return varint(static_cast<std::uint64_t>(number) << 3 | 2) + varint(bytes.size()) + bytes;
+  };
+  const auto integer = [&](int number, std::uint64_t v) { return varint(static_cast<std::uint64_t>(number) << 3) + varint(v); };
+  const auto value_info = [&](const std::string& name) {
+    std::string shape;
+    for (int d : {1, 128, 128, 3}) shape += field(1, integer(1, static_cast<std::uint64_t>(d)));
+    const std::string tensor = integer(1, 1) + field(2, shape);  // elem_type FLOAT
+    return field(1, name) + field(2, field(1, tensor));
+  };
+  const std::string node = field(1, "x") + field(2, "y") + field(3, "relu") + field(4, "Relu");
+  const std::string graph = field(1, node) + field(2, "g") + field(11, value_info("x")) + field(12, value_info("y"));
+  return integer(1, 7) + field(7, graph) + field(8, field(1, "") + integer(2, 11));
+}
+
+TEST(BlazeFace, AModelOfTheWrongShapeIsRefusedNamingWhatWasExpected) {
+  const std::string dir = ft::fresh_dir("model_shape");
+  const std::string path = ft::write_file(dir, "relu.onnx", relu_onnx());
+  EXPECT_EQ(error_of([&] { cf::BlazeFaceDetector({path}); }),
+            path + ": expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
+                   "1x512x16, 1x384x16 (896 anchors); this model has 1 output(s)");
+}
+
+// Counts the calls through to a detector, so a test can say how often the network ran.
+class Counting : public cf::FaceDetector {
+ public:
+  explicit Counting(cf::FaceDetector& inner) : inner_(inner) {}
+  void detect(const cv::Mat& image, std::vector<cf::FaceBox>& faces) override {
+    ++calls;
+    inner_.detect(image, faces);
+  }
+  std::string name() const override { return inner_.name(); }
+  int calls = 0;
+
+ private:
+  cf::FaceDetector& inner_;
+};
+
 // Full frames: the front model, then the back one (better at small faces) if it finds none.
 // Crops: the front model.
 struct Detectors {
-  cf::BlazeFaceDetector front{{data("face_detection_front_128x128_barracuda.onnx")}};
+  cf::BlazeFaceDetector front_model{{data("face_detection_front_128x128_barracuda.onnx")}};
   cf::BlazeFaceDetector back{{data("face_detection_back_256x256_barracuda.onnx")}};
+  Counting front{front_model};
   cf::FirstOfDetector full{front, back};
   cf::FaceDetector& roi = front;
 };
+
+// The astronaut walking toward the camera and sideways in a 320 x 240 frame: her face grows from
+// 33 to 52 px over 200 frames (6.7 s at 30 fps). Returns the frame and the true scale.
+cv::Mat approaching_astronaut(const cv::Mat& photo, int k, double& scale) {
+  scale = 0.35 * (1 + 0.003 * k);
+  const double dx = 25.0 * std::sin(k / 30.0);
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << scale, 0, 160 - 225 * scale + dx, 0, scale, 120 - 125 * scale);
+  cv::Mat frame;
+  cv::warpAffine(photo, frame, m, cv::Size(320, 240));
+  return frame;
+}
+
+TEST(Tracker, FlowCarriesTheFaceBetweenDetectionsAndFollowsItsSize) {
+  Detectors d;
+  cf::FaceTracker tracker({}, d.full, d.roi);
+  const cv::Mat photo = cv::imread(data("astronaut.png"));
+  ASSERT_FALSE(photo.empty());
+  std::vector<double> width(200), scales(200);
+  int by_flow = 0;
+  for (int k = 0; k < 200; ++k) {
+    const cv::Mat frame = approaching_astronaut(photo, k, scales[static_cast<std::size_t>(k)]);
+    const double scale = scales[static_cast<std::size_t>(k)];
+    const int calls = d.front.calls;
+    const cf::TrackResult r = tracker.update(frame, k / 30.0);
+    ASSERT_TRUE(r.measured) << "frame " << k;
+    ASSERT_LE(d.front.calls - calls, 1) << "frame " << k << ": the network ran twice";
+    if (r.by == cf::Measured::Flow) ++by_flow;
+    const cf::FaceBox truth{178 * scale + 160 - 225 * scale + 25.0 * std::sin(k / 30.0), 68 * scale + 120 - 125 * scale,
+                            94 * scale, 114 * scale, 1.0};
+    // Frame 0's box comes from the whole frame, where the face is 33 px of a 128 px input.
+    EXPECT_GE(cf::iou(r.box, truth), k == 0 ? 0.5 : 0.6) << "frame " << k;
+    width[static_cast<std::size_t>(k)] = r.box.width;
+  }
+  // Frame 0 searches the whole frame and frame 1 measures that coarse box again on a crop; the
+  // same at the periodic search (frame 150, which keeps flow's box). The network runs on 4 of 200.
+  EXPECT_EQ(d.front.calls, 4);
+  EXPECT_EQ(by_flow, 197);
+  // On flow alone (frames 30 to 149, once the box filter has settled) the box grows as the face
+  // does: by 33% here.
+  EXPECT_NEAR((width[149] / width[30]) / (scales[149] / scales[30]), 1.0, 0.03);
+}
+
+TEST(Tracker, WithoutFlowTheDetectorSearchesAroundTheFaceOnEveryFrame) {
+  Detectors d;
+  cf::TrackerConfig config;
+  config.flow = false;
+  config.redetect_every = 15;
+  cf::FaceTracker tracker(config, d.full, d.roi);
+  const cv::Mat photo = cv::imread(data("astronaut.png"));
+  for (int k = 0; k < 60; ++k) {
+    double scale = 0.0;
+    const cf::TrackResult r = tracker.update(approaching_astronaut(photo, k, scale), k / 30.0);
+    ASSERT_TRUE(r.measured) << "frame " << k;
+    EXPECT_EQ(r.by, cf::Measured::Detector);
+    EXPECT_EQ(r.full_frame, k % 15 == 0) << "frame " << k;
+  }
+  EXPECT_EQ(d.front.calls, 60);
+}
 
 // The player's face, labelled by hand in the 548 x 342 photo. Full-frame Haar also reports a
 // large box over his hair and the crowd: the tracker must not take it.
@@ -125,7 +233,9 @@ TEST(Tracker, FollowsMegamindThroughTheClip) {
   int frames = 0, measured = 0, switches = 0;
   std::int32_t last = -1;
   while (clip.next(frame)) {
+    const int calls = d.front.calls;
     const cf::TrackResult r = tracker.update(frame.image, frames / 23.98);
+    ASSERT_LE(d.front.calls - calls, 1) << "frame " << frames << ": the network ran twice";
     ++frames;
     if (r.measured) ++measured;
     if (r.tracking && last >= 0 && r.track_id != last) ++switches;
@@ -136,6 +246,8 @@ TEST(Tracker, FollowsMegamindThroughTheClip) {
   EXPECT_LE(switches, 2);
   RecordProperty("megamind_measured", std::to_string(measured));
   RecordProperty("megamind_switches", std::to_string(switches));
+  RecordProperty("megamind_network_calls", std::to_string(d.front.calls));
+  EXPECT_LT(d.front.calls, frames / 10) << "flow carries the face on most frames";
 }
 
 cf::DetectorConfig blazeface() {
@@ -172,6 +284,41 @@ TEST(Camera, OddFramesAreSkippedAndCounted) {
   EXPECT_LT(m.x_i.x(), 0.0);
   EXPECT_GT(m.x_i.y(), 0.0);
   EXPECT_NEAR(m.x_i.z(), m.width, 1e-9);
+}
+
+// The render source's sensor effects, each against the clean frame of the same pose.
+TEST(Render, SensorEffectsDimBlurAndAddNoise) {
+  const auto frame_with = [&](double brightness, double blur, double noise) {
+    cf::RenderConfig rc;
+    rc.background = data("messi5.jpg");
+    rc.face = data("astronaut.png");
+    rc.brightness = brightness, rc.blur = blur, rc.noise = noise;
+    cf::RenderSource source(cf::CameraModel{}, {}, cf::PersonConfig{}, rc, blazeface());
+    cv::setRNGSeed(3);
+    source.render(0.0, {});
+    cv::Mat grey;
+    cv::cvtColor(source.frame(), grey, cv::COLOR_BGR2GRAY);
+    return grey;
+  };
+  const cv::Mat clean = frame_with(1.0, 0.0, 0.0);
+  EXPECT_NEAR(cv::mean(frame_with(0.5, 0.0, 0.0))[0] / cv::mean(clean)[0], 0.5, 0.01);
+  const auto sharpness = [](const cv::Mat& m) {
+    cv::Mat lap;
+    cv::Laplacian(m, lap, CV_32F);
+    cv::Scalar mean, std;
+    cv::meanStdDev(lap, mean, std);
+    return std[0];
+  };
+  EXPECT_LT(sharpness(frame_with(1.0, 1.5, 0.0)), 0.5 * sharpness(clean));
+  cv::Mat diff;
+  cv::Mat(frame_with(1.0, 0.0, 8.0)).convertTo(diff, CV_32F);
+  cv::Mat c32;
+  clean.convertTo(c32, CV_32F);
+  cv::Scalar mean, std;
+  cv::meanStdDev(diff - c32, mean, std);
+  EXPECT_NEAR(mean[0], 0.0, 0.5);
+  // Independent noise per channel, seen through the grey weights (0.299, 0.587, 0.114).
+  EXPECT_NEAR(std[0], 8.0 * std::sqrt(0.299 * 0.299 + 0.587 * 0.587 + 0.114 * 0.114), 0.3);
 }
 
 TEST(Detector, EmptyOrOddFramesAreSkippedNotACrash) {

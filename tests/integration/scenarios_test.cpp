@@ -212,6 +212,26 @@ TEST(Render, StaticPersonIsReachedThroughRenderedFrames) {
   EXPECT_GE(found, 0.95 * static_cast<double>(obs.rows));
 }
 
+// The same through a dim, blurred, noisy camera that delivers each frame 100 ms late.
+TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
+  const std::string dir = ft::run_config("run", scenario("render"), 68, "render_effects",
+                                         {"components.camera_face_detector.render.noise=6",
+                                          "components.camera_face_detector.render.blur=1.2",
+                                          "components.camera_face_detector.render.brightness=0.45",
+                                          "components.camera_face_detector.delay=0.1"});
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  ASSERT_EQ(cmd.rows, 900u);
+  EXPECT_LT(std::abs(cmd["x_e"].back()), 3.0);
+  EXPECT_LT(std::abs(cmd["y_e"].back()), 3.0);
+  EXPECT_LT(std::abs(cmd["d_e"].back()), 2.0);
+  const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
+  double found = 0;
+  for (double d : obs["detected"]) found += d;
+  EXPECT_GE(found, 0.95 * static_cast<double>(obs.rows));
+  // Delivered 3 frames after capture: each observation is stamped with its capture time.
+  EXPECT_EQ(obs["stamp_ns"][10], 7 * 33333333.0);
+}
+
 // --record-video writes the overlay (boxes, error vector, SI, mode, commands) frame by frame.
 TEST(Render, RecordVideoWritesEveryFrameWithTheOverlay) {
   const std::string dir = ft::fresh_dir("rec");

@@ -122,6 +122,9 @@ camera_face_detector::CameraConfig load_camera(ConfigNode n,
   c.detector.tracker.min_confidence = tr.number("min_confidence", c.detector.tracker.min_confidence, in_range(0.0, 1.0));
   c.detector.tracker.measurement_noise = tr.number("measurement_noise", c.detector.tracker.measurement_noise, positive());
   c.detector.tracker.process_noise = tr.number("process_noise", c.detector.tracker.process_noise, positive());
+  c.detector.tracker.flow = tr.boolean("flow", c.detector.tracker.flow);
+  c.detector.tracker.flow_face_width = tr.number("flow_face_width", c.detector.tracker.flow_face_width, in_range(16.0, 400.0));
+  c.detector.tracker.flow_max_error = tr.number("flow_max_error", c.detector.tracker.flow_max_error, positive());
   ConfigNode rn = n.child("render");
   auto data_file = [&](const std::string& f) {
     return f.empty() || std::filesystem::path(f).is_absolute() ? f : c.detector.data_dir + "/" + f;
@@ -141,6 +144,7 @@ camera_face_detector::CameraConfig load_camera(ConfigNode n,
                                 static_cast<int>(bc[0][3])};
   c.render.noise = rn.number("noise", c.render.noise, non_negative());
   c.render.blur = rn.number("blur", c.render.blur, non_negative());
+  c.render.brightness = rn.number("brightness", c.render.brightness, in_range(0.05, 4.0));
   c.rate = n.number("rate", c.rate, in_range(1.0, 1000.0));
   c.pixel_noise = n.number("pixel_noise", c.pixel_noise, non_negative());
   c.seed = static_cast<std::uint64_t>(n.integer("seed", 1, non_negative()));

@@ -25,7 +25,9 @@ BlazeFaceDetector::BlazeFaceDetector(const BlazeFaceConfig& config) : config_(co
   net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   for (const auto& n : net_.getUnconnectedOutLayersNames()) outputs_.push_back(n);
-  if (!probe(128) && !probe(256)) throw DetectorError(config.model + ": " + kExpected);
+  if (!probe(128) && !probe(256))
+    throw DetectorError(config.model + ": " + kExpected + "; this model has " + std::to_string(outputs_.size()) +
+                        " output(s)");
 }
 
 bool BlazeFaceDetector::probe(int size) {

@@ -139,6 +139,20 @@ RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry
   extent_h_ = crop.height * m_per_px;
 }
 
+void RenderSource::draw_face(const std::vector<cv::Point2f>& dst) {
+  // Image x grows with -x_c (left in the world is left in the image when facing the camera), so
+  // the photo's left edge goes to the billboard corner with the larger world x.
+  const std::vector<cv::Point2f> src{{0.f, 0.f}, {static_cast<float>(face_.cols), 0.f},
+                                     {static_cast<float>(face_.cols), static_cast<float>(face_.rows)},
+                                     {0.f, static_cast<float>(face_.rows)}};
+  std::vector<cv::Point2f> d2{dst[1], dst[0], dst[3], dst[2]};
+  const cv::Mat hmat = cv::getPerspectiveTransform(src, d2);
+  cv::Mat warped, mask;
+  cv::warpPerspective(face_, warped, hmat, frame_.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::warpPerspective(cv::Mat(face_.size(), CV_8UC1, cv::Scalar(255)), mask, hmat, frame_.size(), cv::INTER_NEAREST);
+  warped.copyTo(frame_, mask);
+}
+
 void RenderSource::render(double t, const model::RobotPose& pose) {
   background_.copyTo(frame_);
   const PersonSample p = person_at(person_, t);
@@ -157,23 +171,14 @@ void RenderSource::render(double t, const model::RobotPose& pose) {
   std::vector<cv::Point2f> dst;
   for (const auto& w : corners) {
     const Eigen::Vector3d xc = model::camera_point(w, pose, geometry_);
-    if (xc.z() < 0.05) return;  // behind the camera: nothing to draw
+    if (xc.z() < 0.05) break;  // behind the camera: no face to draw
     const double u = camera_.cx - camera_.intrinsics.fx * xc.x() / xc.z();
     const double v = camera_.cy - camera_.intrinsics.fy * xc.y() / xc.z();
     dst.emplace_back(static_cast<float>(u), static_cast<float>(v));
   }
-  // Image x grows with -x_c (left in the world is left in the image when facing the camera), so
-  // the photo's left edge goes to the billboard corner with the larger world x.
-  const std::vector<cv::Point2f> src{{0.f, 0.f}, {static_cast<float>(face_.cols), 0.f},
-                                     {static_cast<float>(face_.cols), static_cast<float>(face_.rows)},
-                                     {0.f, static_cast<float>(face_.rows)}};
-  std::vector<cv::Point2f> d2{dst[1], dst[0], dst[3], dst[2]};
-  const cv::Mat hmat = cv::getPerspectiveTransform(src, d2);
-  cv::Mat warped, mask;
-  cv::warpPerspective(face_, warped, hmat, frame_.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-  cv::warpPerspective(cv::Mat(face_.size(), CV_8UC1, cv::Scalar(255)), mask, hmat, frame_.size(), cv::INTER_NEAREST);
-  warped.copyTo(frame_, mask);
+  if (dst.size() == 4) draw_face(dst);
   if (config_.blur > 0) cv::GaussianBlur(frame_, frame_, cv::Size(), config_.blur);
+  if (config_.brightness != 1.0) frame_.convertTo(frame_, -1, config_.brightness, 0.0);
   if (config_.noise > 0) {
     cv::Mat n(frame_.size(), CV_16SC3);
     cv::randn(n, 0, config_.noise);

@@ -1,6 +1,7 @@
 #include "facetrack/camera_face_detector/tracker.h"
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include <Eigen/Cholesky>
 
@@ -67,14 +68,14 @@ int FaceTracker::pick(const std::vector<FaceBox>& faces, const cv::Size& frame) 
   return best;
 }
 
-int FaceTracker::match(const std::vector<FaceBox>& faces) const {
-  const FaceBox predicted = box();
+int FaceTracker::match(const std::vector<FaceBox>& faces, const FaceBox& predicted) const {
+  const double px = predicted.left + predicted.width / 2, py = predicted.top + predicted.height / 2;
   int best = -1;
   double best_cost = 1e300;
   for (std::size_t i = 0; i < faces.size(); ++i) {
     const FaceBox& f = faces[i];
     if (f.confidence < config_.min_confidence) continue;
-    const double d = std::hypot(f.left + f.width / 2 - x_(0), f.top + f.height / 2 - x_(1));
+    const double d = std::hypot(f.left + f.width / 2 - px, f.top + f.height / 2 - py);
     const double size_ratio = f.width / std::max(1.0, predicted.width);
     // The same person: near the prediction and of a similar size.
     if (d > 0.8 * std::max(predicted.width, 20.0) || size_ratio < 0.5 || size_ratio > 2.0) continue;
@@ -87,45 +88,142 @@ int FaceTracker::match(const std::vector<FaceBox>& faces) const {
   return best;
 }
 
+void FaceTracker::search_roi(const cv::Mat& frame, const FaceBox& p) {
+  // A region around the box, resized so a small face fills the ROI detector.
+  const double side = config_.roi_scale * std::max(p.width, p.height);
+  cv::Rect roi(static_cast<int>(p.left + p.width / 2 - side / 2), static_cast<int>(p.top + p.height / 2 - side / 2),
+               static_cast<int>(side), static_cast<int>(side));
+  roi &= cv::Rect(0, 0, frame.cols, frame.rows);
+  faces_.clear();
+  if (roi.width < 8 || roi.height < 8) return;
+  const double up = std::max(1.0, 256.0 / std::max(roi.width, roi.height));
+  cv::resize(frame(roi), crop_, cv::Size(), up, up, cv::INTER_LINEAR);
+  roi_.detect(crop_, faces_);
+  for (auto& f : faces_) {
+    f.left = roi.x + f.left / up;
+    f.top = roi.y + f.top / up;
+    f.width /= up;
+    f.height /= up;
+  }
+}
+
+void FaceTracker::keep_for_flow(const cv::Mat& frame, const FaceBox& b) {
+  const double side = config_.roi_scale * std::max(b.width, b.height);
+  cv::Rect roi(static_cast<int>(b.left + b.width / 2 - side / 2), static_cast<int>(b.top + b.height / 2 - side / 2),
+               static_cast<int>(side), static_cast<int>(side));
+  roi &= cv::Rect(0, 0, frame.cols, frame.rows);
+  flow_scale_ = std::min(1.0, config_.flow_face_width / std::max(1.0, b.width));
+  const cv::Size size(static_cast<int>(roi.width * flow_scale_), static_cast<int>(roi.height * flow_scale_));
+  flow_ready_ = size.width >= 16 && size.height >= 16;
+  if (!flow_ready_) return;
+  cv::cvtColor(frame(roi), grey_, cv::COLOR_BGR2GRAY);
+  cv::resize(grey_, prev_grey_, size, 0, 0, cv::INTER_AREA);
+  flow_roi_ = roi;
+  flow_box_ = b;
+}
+
+namespace {
+float median_of(std::vector<float>& v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+}  // namespace
+
+bool FaceTracker::flow(const cv::Mat& frame, FaceBox& moved) {
+  if ((flow_roi_ & cv::Rect(0, 0, frame.cols, frame.rows)) != flow_roi_) return false;
+  cv::cvtColor(frame(flow_roi_), grey_, cv::COLOR_BGR2GRAY);
+  cv::resize(grey_, small_, prev_grey_.size(), 0, 0, cv::INTER_AREA);
+  const double s = flow_scale_;
+  const double bx = (flow_box_.left - flow_roi_.x) * s, by = (flow_box_.top - flow_roi_.y) * s;
+  const double bw = flow_box_.width * s, bh = flow_box_.height * s;
+  constexpr int kGrid = 10;
+  points_.clear();
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j)  // inside the box, clear of its edges (hair, background)
+      points_.emplace_back(static_cast<float>(bx + bw * (0.15 + 0.7 * (j + 0.5) / kGrid)),
+                           static_cast<float>(by + bh * (0.15 + 0.7 * (i + 0.5) / kGrid)));
+  const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03);
+  cv::calcOpticalFlowPyrLK(prev_grey_, small_, points_, forward_, status_, errors_, cv::Size(9, 9), 2, stop);
+  cv::calcOpticalFlowPyrLK(small_, prev_grey_, forward_, backward_, status_back_, errors_, cv::Size(9, 9), 2, stop);
+  // Forward-backward error: a point that does not come back to where it started slid off.
+  values_.clear();
+  for (std::size_t k = 0; k < points_.size(); ++k)
+    if (status_[k] && status_back_[k]) values_.push_back(static_cast<float>(cv::norm(backward_[k] - points_[k])));
+  if (values_.size() < points_.size() / 4) return false;
+  const float fb_median = median_of(values_);
+  if (fb_median > config_.flow_max_error) return false;
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < points_.size(); ++k)
+    if (status_[k] && status_back_[k] && cv::norm(backward_[k] - points_[k]) <= fb_median) {
+      points_[kept] = points_[k];
+      forward_[kept] = forward_[k];
+      ++kept;
+    }
+  if (kept < 8) return false;
+  values_.clear();
+  for (std::size_t k = 0; k < kept; ++k) values_.push_back(forward_[k].x - points_[k].x);
+  const double dx = median_of(values_);
+  values_.clear();
+  for (std::size_t k = 0; k < kept; ++k) values_.push_back(forward_[k].y - points_[k].y);
+  const double dy = median_of(values_);
+  // Scale: how much the distances between pairs of points grew, robust to a few bad pairs.
+  values_.clear();
+  for (std::size_t a = 0; a < kept; ++a)
+    for (std::size_t b = a + 1; b < kept; ++b) {
+      const double before = cv::norm(points_[a] - points_[b]);
+      if (before > 2.0) values_.push_back(static_cast<float>(cv::norm(forward_[a] - forward_[b]) / before));
+    }
+  if (values_.size() < 8) return false;
+  const double scale = median_of(values_);
+  if (scale < 0.8 || scale > 1.25) return false;
+  const double cx = flow_roi_.x + (bx + bw / 2 + dx) / s, cy = flow_roi_.y + (by + bh / 2 + dy) / s;
+  if (cx < 0 || cy < 0 || cx >= frame.cols || cy >= frame.rows) return false;
+  const double w = flow_box_.width * scale, h = flow_box_.height * scale;
+  moved = {cx - w / 2, cy - h / 2, w, h, confidence_};
+  return true;
+}
+
 TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   TrackResult out;
   if (frame.empty() || frame.type() != CV_8UC3) return out;
-  // A miss searches the whole next frame: the face may have moved beyond the region (a cut).
-  const bool full = !has_track_ || missed_ ||
-                    frame_ % static_cast<std::uint32_t>(std::max(1, config_.redetect_every)) == 0;
   ++frame_;
-  out.full_frame = full;
+  ++since_full_;
   if (has_track_) predict(t);
 
+  // A miss searches the whole next frame: the face may have moved beyond the region (a cut).
+  const bool full = !has_track_ || missed_ || since_full_ >= static_cast<std::uint32_t>(std::max(1, config_.redetect_every));
+  // Flow first on other frames; on full frames only if the detector does not find the track.
+  FaceBox flowed;
+  bool flow_tried = false, flow_ok = false;
+  const auto try_flow = [&] {
+    if (!flow_tried) flow_ok = has_track_ && config_.flow && flow_ready_ && flow(frame, flowed);
+    flow_tried = true;
+    return flow_ok;
+  };
+  const bool roi = !full && (refine_ || !try_flow());
+  refine_ = false;
+  out.full_frame = full;
+  out.detector_ran = full || roi;
+  faces_.clear();
   if (full) {
+    since_full_ = 0;
     full_.detect(frame, faces_);
     face_count_ = static_cast<std::uint32_t>(
         std::count_if(faces_.begin(), faces_.end(), [&](const FaceBox& f) { return f.confidence >= config_.min_confidence; }));
-  } else {
-    // Search a region around the prediction, resized so a small face fills the ROI detector.
-    const FaceBox p = box();
-    const double side = config_.roi_scale * std::max(p.width, p.height);
-    cv::Rect roi(static_cast<int>(p.left + p.width / 2 - side / 2), static_cast<int>(p.top + p.height / 2 - side / 2),
-                 static_cast<int>(side), static_cast<int>(side));
-    roi &= cv::Rect(0, 0, frame.cols, frame.rows);
-    faces_.clear();
-    if (roi.width >= 8 && roi.height >= 8) {
-      const double up = std::max(1.0, 256.0 / std::max(roi.width, roi.height));
-      cv::resize(frame(roi), crop_, cv::Size(), up, up, cv::INTER_LINEAR);
-      roi_.detect(crop_, faces_);
-      for (auto& f : faces_) {
-        f.left = roi.x + f.left / up;
-        f.top = roi.y + f.top / up;
-        f.width /= up;
-        f.height /= up;
-      }
-    }
+  } else if (roi) {
+    search_roi(frame, box());
   }
 
-  int found = has_track_ ? match(faces_) : -1;
-  if (found < 0 && has_track_ && t - last_seen_ > config_.stickiness) has_track_ = false;
+  int found = has_track_ && out.detector_ran ? match(faces_, box()) : -1;
+  // Flow alone carries a track the detector cannot find for stickiness s at most.
+  if (found < 0 && out.detector_ran && has_track_ && unconfirmed_since_ < 0) unconfirmed_since_ = t;
+  const bool carried = found < 0 && has_track_ && try_flow() && (unconfirmed_since_ < 0 || t - unconfirmed_since_ <= config_.stickiness);
+  if (found < 0 && !carried && has_track_ && t - last_seen_ > config_.stickiness) has_track_ = false;
+  bool picked = false;
   if (!has_track_ && full) {
     found = pick(faces_, frame.size());
+    picked = found >= 0;
     if (found >= 0) {
       const FaceBox& f = faces_[static_cast<std::size_t>(found)];
       x_.setZero();
@@ -137,15 +235,31 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
       has_track_ = true;
     }
   }
-  if (found >= 0 && has_track_) {
-    correct(faces_[static_cast<std::size_t>(found)]);
+  // A face in a whole frame is small in the network's input and its box is coarse (its width off
+  // by 10-30% at 320x240), and flow would carry that error: the next frame measures it again on
+  // a crop. Meanwhile a track flow still follows keeps flow's box.
+  const bool coarse = full && found >= 0, detected = found >= 0;
+  const bool use_flow = (!detected && carried) || (coarse && !picked && try_flow());
+  if (has_track_ && (detected || carried)) {
+    const FaceBox raw = use_flow ? flowed : faces_[static_cast<std::size_t>(found)];
+    if (detected) {
+      confidence_ = faces_[static_cast<std::size_t>(found)].confidence;
+      unconfirmed_since_ = -1.0;
+    }
+    correct(raw);
+    if (config_.flow) keep_for_flow(frame, raw);
     last_seen_ = t;
     out.measured = true;
+    out.by = use_flow ? Measured::Flow : Measured::Detector;
+    refine_ = coarse;
     out.box = box();
-    out.box.confidence = faces_[static_cast<std::size_t>(found)].confidence;
-  } else if (has_track_) {
-    out.box = box();
-    out.box.confidence = 0.0;
+    out.box.confidence = confidence_;
+  } else {
+    flow_ready_ = false;
+    if (has_track_) {
+      out.box = box();
+      out.box.confidence = 0.0;
+    }
   }
   missed_ = !out.measured;
   out.tracking = has_track_;

@@ -86,7 +86,8 @@ void draw_overlay(cv::Mat& frame, const CameraModel& camera, const Eigen::Vector
 
 // The image-in-the-loop source: a background photo, and the face photo as a planar billboard of
 // width face_extent at the head, turned with the person's heading, perspective-projected through
-// the intrinsics; optional pixel noise and blur, with a fixed seed.
+// the intrinsics; optional blur, brightness and pixel noise (seeded), in that order, as a lens,
+// an exposure and a sensor would add them. Frame delay is the node's `delay`.
 struct RenderConfig {
   std::string background;     // photo path (any size; resized to the frame)
   std::array<int, 4> background_crop{0, 0, 0, 0};  // px [x, y, w, h] of the photo to use; w = 0: all
@@ -95,6 +96,7 @@ struct RenderConfig {
   double face_left = 178, face_top = 68, face_width = 94, face_height = 114;  // the face in it, px
   double noise = 0.0;         // px std of Gaussian pixel noise (0-255 scale)
   double blur = 0.0;          // px, Gaussian blur sigma
+  double brightness = 1.0;    // gain on every pixel, saturating (0.5: a dim room)
   std::uint64_t seed = 1;
 };
 
@@ -110,6 +112,7 @@ class RenderSource : public ObservationSource {
   void render(double t, const model::RobotPose& pose);
 
  private:
+  void draw_face(const std::vector<cv::Point2f>& corners);  // image corners of the billboard
   CameraModel camera_;
   model::RobotGeometry geometry_;
   PersonConfig person_;

@@ -1,14 +1,28 @@
-// Follows one person's face between detections, so the detector can run at frame rate on a slow
+// Follows one person's face between detections, so the participant runs at frame rate on a slow
 // PC and the robot keeps the person it has.
 //
-// Inputs:  frames, with their time (s).
-// Outputs: the tracked box (px, smoothed), whether it was measured this frame, its confidence,
-//          a track id that changes only when a new person is picked, and the faces seen.
+// Inputs:  frames (BGR8), with their capture time (s).
+// Outputs: the tracked box (px, smoothed), whether it was measured this frame and how (detector or
+//          optical flow), its confidence, a track id that changes only when a new person is
+//          picked, and the number of faces seen in the last full-frame search.
 //
-// Each frame either searches the whole frame (every redetect_every frames, and after any frame
-// that missed the face) or a region roi_scale times the predicted box, resized up to the ROI detector's input, so
-// small faces become big enough for it. A constant-velocity Kalman filter on (cx, cy, w) smooths
-// the box: white-acceleration process noise q (px²/s³) and measurement noise r (px) per coordinate.
+// Three kinds of frame, cheapest first:
+// - flow: the box is carried from the previous frame by pyramidal Lucas-Kanade optical flow on a
+//   grid of points inside it, checked forward and backward (the forward-backward error rejects
+//   points that slid off the face); the median displacement moves it and the median ratio of
+//   point-pair distances scales it. About 0.3 ms, where one BlazeFace call costs about 3.7 ms.
+// - ROI search: the detector on a region roi_scale times the predicted box, resized up to the
+//   ROI detector's input so a small face fills it; when flow fails, and on the frame after a
+//   full-frame search found the face, since a small face's box from a whole frame is coarse.
+// - full frame: every redetect_every frames, with no track, and after a frame with no
+//   measurement; this also counts the faces in view.
+// No frame runs the network more than once (the back model aside, when the front one finds no
+// face at all in a full frame).
+// A detection always wins over flow, so flow drift lasts at most redetect_every frames; a track
+// the detector cannot find is carried by flow alone for stickiness s at most.
+//
+// A constant-velocity Kalman filter on (cx, cy, w) smooths the box: white-acceleration process
+// noise q (px²/s³) and measurement noise r (px) per coordinate, for detector and flow alike.
 // Identity is sticky: while the track is found, a bigger face elsewhere never replaces it; only
 // after it has been missing for stickiness s may a new face be picked. The first pick weighs
 // confidence and plausibility (size not more than max_width_fraction of the frame), or takes the
@@ -16,6 +30,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include <cstdint>
 #include <string>
@@ -28,7 +43,8 @@ namespace facetrack::camera_face_detector {
 enum class FirstPick { Confident, Largest, Central };
 
 struct TrackerConfig {
-  int redetect_every = 15;           // frames between full-frame searches
+  int redetect_every = 150;          // frames between full-frame searches (5 s at 30 fps)
+  bool flow = true;                  // false: the ROI detector on every frame between full searches
   double roi_scale = 2.5;            // search region, times the predicted box
   double stickiness = 0.15;          // s a lost track is kept before another face may be picked
   double max_width_fraction = 0.45;  // a "face" wider than this share of the frame is implausible
@@ -36,15 +52,21 @@ struct TrackerConfig {
   FirstPick first_pick = FirstPick::Confident;
   double process_noise = 2000.0;     // px²/s³
   double measurement_noise = 2.0;    // px
+  double flow_face_width = 40.0;     // px: larger faces are tracked on a scaled-down crop
+  double flow_max_error = 1.0;       // px (at flow scale): median forward-backward error allowed
 };
+
+enum class Measured { None, Detector, Flow };
 
 struct TrackResult {
   bool tracking = false;   // a track exists (measured now, or coasting within stickiness)
   bool measured = false;   // the face was found this frame
+  Measured by = Measured::None;
   FaceBox box;             // smoothed
   std::int32_t track_id = -1;
   std::uint32_t face_count = 0;
   bool full_frame = false; // this frame searched the whole image
+  bool detector_ran = false;
 };
 
 // The first of two detectors that finds anything: BlazeFace's front model for most frames, and
@@ -54,7 +76,7 @@ class FirstOfDetector : public FaceDetector {
   FirstOfDetector(FaceDetector& first, FaceDetector& second) : first_(first), second_(second) {}
   void detect(const cv::Mat& image, std::vector<FaceBox>& faces) override {
     first_.detect(image, faces);
-    if (faces.empty()) second_.detect(image, faces);
+    if (faces.empty() && &second_ != &first_) second_.detect(image, faces);
   }
   std::string name() const override { return first_.name() + "+" + second_.name(); }
 
@@ -71,7 +93,10 @@ class FaceTracker {
 
  private:
   int pick(const std::vector<FaceBox>& faces, const cv::Size& frame) const;
-  int match(const std::vector<FaceBox>& faces) const;
+  int match(const std::vector<FaceBox>& faces, const FaceBox& predicted) const;
+  void search_roi(const cv::Mat& frame, const FaceBox& around);
+  bool flow(const cv::Mat& frame, FaceBox& moved);
+  void keep_for_flow(const cv::Mat& frame, const FaceBox& b);
   void predict(double t);
   void correct(const FaceBox& b);
   FaceBox box() const;
@@ -81,14 +106,24 @@ class FaceTracker {
   FaceDetector& roi_;
   bool has_track_ = false;
   std::int32_t next_id_ = 1, id_ = -1;
-  double t_ = 0.0, last_seen_ = 0.0;
-  std::uint32_t frame_ = 0, face_count_ = 0;
-  bool missed_ = false;
+  double t_ = 0.0, last_seen_ = 0.0, confidence_ = 0.0;
+  double unconfirmed_since_ = -1.0;  // s: when the detector first failed to find the track
+  std::uint32_t frame_ = 0, face_count_ = 0, since_full_ = 0;
+  bool missed_ = false, refine_ = false;
   double aspect_ = 1.0;
   Eigen::Matrix<double, 6, 1> x_ = Eigen::Matrix<double, 6, 1>::Zero();  // cx, cy, w, and rates
   Eigen::Matrix<double, 6, 6> p_ = Eigen::Matrix<double, 6, 6>::Identity();
   std::vector<FaceBox> faces_;
   cv::Mat crop_;
+  // Flow state: the previous frame's grey crop, where it came from, and the raw box in it.
+  bool flow_ready_ = false;
+  cv::Rect flow_roi_;
+  double flow_scale_ = 1.0;
+  FaceBox flow_box_;
+  cv::Mat prev_grey_, grey_, small_;
+  std::vector<cv::Point2f> points_, forward_, backward_;
+  std::vector<unsigned char> status_, status_back_;
+  std::vector<float> errors_, values_;
 };
 
 }  // namespace facetrack::camera_face_detector
