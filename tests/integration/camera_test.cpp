@@ -267,6 +267,29 @@ TEST(Camera, AMissingCameraMeansNoFaceAndAnError) {
   EXPECT_FALSE(camera.error().empty());
 }
 
+// The whole loop with the camera missing: the camera participant is DEGRADED with the device
+// named in ComponentStatus, it publishes "no face", and nothing moves.
+TEST(Camera, AMissingCameraDegradesTheParticipantAndTheRobotStaysStill) {
+  const std::string dir = ft::run_config("run", ft::source_dir() + "/config/sim.yaml", 69, "camera_missing",
+                                         {"clock=realtime", "duration=2.5",
+                                          "components.camera_face_detector.source=camera",
+                                          "components.camera_face_detector.input=/dev/video99"});
+  const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
+  ASSERT_GT(obs.rows, 30u);
+  for (double d : obs["detected"]) ASSERT_EQ(d, 0.0);
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  ASSERT_GT(cmd.rows, 30u);
+  for (const char* c : {"v", "w", "w_t"})
+    for (double x : cmd[c]) ASSERT_EQ(x, 0.0) << c;
+  const ft::Csv wheels = ft::read_csv(dir + "/wheel_command.csv");
+  for (const char* c : {"left_steps", "right_steps", "tilt_steps"})
+    for (double x : wheels[c]) ASSERT_EQ(x, 0.0) << c;
+  const std::string status = ft::read_file(dir + "/component_status_camera_face_detector.csv");
+  EXPECT_NE(status.find(",4,"), std::string::npos) << "COMPONENT_DEGRADED (4) while the camera is missing\n" << status;
+  EXPECT_NE(status.find("\"camera /dev/video99: cannot open (missing, or busy in another program)\""), std::string::npos)
+      << status;
+}
+
 // Frames the pipeline cannot use are skipped and counted, never a crash.
 TEST(Camera, OddFramesAreSkippedAndCounted) {
   cf::FramePipeline pipeline(blazeface(), cf::CameraModel{});  // 320 x 240

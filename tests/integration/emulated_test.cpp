@@ -246,10 +246,13 @@ TEST(EmulatedHardware, UnpluggedBaseFaultsReconnectsAndWaitsForAFreshCommand) {
   devices.base.unplug();
   ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_FAULT; }));
   EXPECT_EQ(states.all.back().v(), 0.0);
+  EXPECT_EQ(node.state(), msg::COMPONENT_DEGRADED);
+  EXPECT_NE(node.last_error().find(devices.base.port()), std::string::npos) << node.last_error();
   const std::size_t before_replug = devices.base.drives().size();
   devices.base.replug();
   ASSERT_TRUE(devices.base.wait_for_mode(2, std::chrono::seconds(10))) << "the driver did not reconnect";
   ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_IDLE; }));
+  EXPECT_EQ(node.state(), msg::COMPONENT_RUNNING) << "the device is back";
   // Half a second of RobotState after the reconnection: nothing moves on the old command.
   const std::size_t seen = states.all.size();
   ASSERT_TRUE(states.wait([&](const auto& s) { return s.size() >= seen + 25; }));

@@ -251,6 +251,17 @@ TEST(Render, RecordVideoWritesEveryFrameWithTheOverlay) {
   }
 }
 
+// --view on a virtual X display (Xvfb, installed by scripts/setup): every frame goes to the window.
+TEST(Render, ViewShowsEveryFrameInAWindow) {
+  const std::string dir = ft::fresh_dir("view");
+  const ft::ProcessResult r = ft::run_facetrack_under(
+      {"xvfb-run", "-a", "-s", "-screen 0 640x480x24 -nolisten tcp"},
+      {"run", scenario("render"), "--run-dir", dir + "/run", "--set", "domain=75", "--set", "duration=2", "--view"}, 120);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("view: showing the frames in the window 'facetrack render'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("view: 60 frames shown"), std::string::npos) << r.output;
+}
+
 TEST(Render, TheWalkingPersonsFaceStaysInViewAndIsDetected) {
   const std::string dir = ft::run_config("run", scenario("render"), 64, "render_circle",
                                          {"components.camera_face_detector.person.motion=circle", "duration=72",

@@ -22,9 +22,16 @@ std::string quote(const std::string& s) {
 }  // namespace
 
 ProcessResult run_facetrack(const std::vector<std::string>& args, int timeout_s) {
+  return run_facetrack_under({}, args, timeout_s);
+}
+
+ProcessResult run_facetrack_under(const std::vector<std::string>& wrapper, const std::vector<std::string>& args,
+                                  int timeout_s) {
   // The camera's data (photos, model) live in the repository's cache unless said otherwise.
   setenv("FACETRACK_DATA", (source_dir() + "/.cache/data").c_str(), 0);
-  std::string cmd = "timeout -s KILL " + std::to_string(timeout_s) + " " + quote(FACETRACK_BIN);
+  std::string cmd = "timeout -s KILL " + std::to_string(timeout_s);
+  for (const auto& w : wrapper) cmd += " " + quote(w);
+  cmd += " " + quote(FACETRACK_BIN);
   for (const auto& a : args) cmd += " " + quote(a);
   cmd += " 2>&1";
   ProcessResult r;

@@ -14,6 +14,9 @@ struct ProcessResult {
 
 // Runs FACETRACK_BIN with `args`, killed after `timeout_s`.
 ProcessResult run_facetrack(const std::vector<std::string>& args, int timeout_s = 120);
+// The same, started through `wrapper` (e.g. xvfb-run -a).
+ProcessResult run_facetrack_under(const std::vector<std::string>& wrapper, const std::vector<std::string>& args,
+                                  int timeout_s = 120);
 
 // The repository's folders.
 std::string source_dir();

@@ -136,6 +136,7 @@ void BaseTiltDriverNode::run_realtime() {
           core_.reset();
           faulted = false;
           reconnected_ns = now_ns_;
+          clear_device_fault();
           log_->warn("{}: reconnected; waiting for a fresh command", hardware_->describe());
         } catch (const SerialError& e) {
           warn_throttled(reconnect_throttle_, "reconnecting: {}", e.what());
@@ -174,7 +175,7 @@ void BaseTiltDriverNode::run_realtime() {
       faulted = true;
       last_attempt = now_tp;
       const std::string why = hardware_->safety_event().empty() ? "device gone" : hardware_->safety_event();
-      report_error(hardware_->describe() + ": " + why + "; speeds zeroed, reconnecting");
+      set_device_fault(hardware_->describe() + ": " + why + "; speeds zeroed, reconnecting");
     }
     device_errors_.store(hardware_->device_errors());
     publish_state(seq++, now_ns_, hw);

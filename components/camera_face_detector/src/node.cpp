@@ -84,7 +84,15 @@ void CameraFaceDetectorNode::show(const FaceMeasurement& m) {
   if (config_.view) {
     cv::imshow("facetrack " + ctx_.dds.robot, canvas_);
     cv::waitKey(1);
+    if (shown_++ == 0) log_->info("view: showing the frames in the window 'facetrack {}'", ctx_.dds.robot);
   }
+}
+
+void CameraFaceDetectorNode::on_exit() {
+  // The window belongs to the GUI toolkit of this thread: close it here, not at process exit.
+  if (!config_.view || shown_ == 0) return;
+  cv::destroyAllWindows();
+  log_->info("view: {} frames shown", shown_);
 }
 
 CameraFaceDetectorNode::~CameraFaceDetectorNode() {
@@ -117,8 +125,10 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
   if (auto* capture = dynamic_cast<CaptureSource*>(source_.get())) {
     if (!capture->error().empty()) {
       // Into ComponentStatus once per new error; repeats go to the throttled warning only.
-      if (capture->error() != last_error()) report_error(capture->error());
+      set_device_fault(capture->error());
       warn_throttled(fault_throttle_, "{}; publishing no face", capture->error());
+    } else {
+      clear_device_fault();
     }
     device_errors_.store(capture->skipped());
   } else if (auto* render = dynamic_cast<RenderSource*>(source_.get())) {

@@ -101,6 +101,18 @@ void Component::report_error(const std::string& message) {
   log_->error("{}", message);
 }
 
+void Component::set_device_fault(const std::string& why) {
+  if (state_.load() == msg::COMPONENT_DEGRADED && why == last_error()) return;
+  report_error(why);
+  set_state(msg::COMPONENT_DEGRADED);
+}
+
+void Component::clear_device_fault() {
+  if (state_.load() != msg::COMPONENT_DEGRADED) return;
+  log_->info("device fault cleared");
+  set_state(msg::COMPONENT_RUNNING);
+}
+
 void Component::publish_status_if_due() {
   const auto now = std::chrono::steady_clock::now();
   if (now - last_status_ >= std::chrono::seconds(1)) publish_status();

@@ -41,6 +41,7 @@ class CameraFaceDetectorNode : public runtime::Component {
 
  private:
   void run() override;
+  void on_exit() override;
   void take_frame(std::uint32_t seq, std::int64_t stamp_ns, std::int64_t run_time_ns,
                   const model::RobotPose& pose);
 
@@ -60,6 +61,7 @@ class CameraFaceDetectorNode : public runtime::Component {
   msg::TrackingCommand last_command_{};
   cv::VideoWriter video_;
   cv::Mat canvas_;
+  std::uint64_t shown_ = 0;  // frames shown in the --view window
   std::unique_ptr<runtime::Reader<msg::TrackingCommandPubSubType>> command_reader_;
   msg::FaceObservation last_observation_{};
   msg::PersonState last_person_{};

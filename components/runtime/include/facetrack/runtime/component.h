@@ -57,6 +57,7 @@ class Component {
 
   bool finished() const { return finished_.load(); }
   bool failed() const { return state_.load() == msg::COMPONENT_FAULT; }
+  msg::ComponentState state() const { return static_cast<msg::ComponentState>(state_.load()); }
   const std::string& name() const { return name_; }
   std::string last_error() const;
 
@@ -88,6 +89,10 @@ class Component {
 
   void set_state(msg::ComponentState s);
   void report_error(const std::string& message);
+  // A device fault the component survives (camera gone, serial port unplugged): DEGRADED with the
+  // reason in last_error while it lasts, RUNNING again once it clears. Reported once per change.
+  void set_device_fault(const std::string& why);
+  void clear_device_fault();
   void publish_status_if_due();
   void publish_status();
 
