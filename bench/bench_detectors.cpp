@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   cf::CascadeDetector haar("haar"), lbp("lbp");
   cf::BlazeFaceDetector front({data + "/face_detection_front_128x128_barracuda.onnx"});
   cf::BlazeFaceDetector back({data + "/face_detection_back_256x256_barracuda.onnx"});
-  std::printf("| size | detector | median ms | p99 ms | median / Haar |\n|---|---|---:|---:|---:|\n");
+  std::printf("| size | detector | frames detected on | median ms | p99 ms | median / Haar |\n|---|---|---:|---:|---:|---:|\n");
   for (const cv::Size size : {cv::Size(320, 240), cv::Size(640, 480)}) {
     std::vector<cv::Mat> frames;
     for (const auto& r : raw) {
@@ -83,17 +83,15 @@ int main(int argc, char** argv) {
     double flow_share = 0, roi_share = 0;
     const Stats t = tracking(cf::TrackerConfig{}, flow_share);
     const Stats r = tracking(roi_config, roi_share);
-    const auto row = [&](const char* name, const Stats& s) {
-      std::printf("| %dx%d | %s | %.2f | %.2f | %.3f |\n", size.width, size.height, name, s.median, s.p99, s.median / h.median);
+    const auto row = [&](const char* name, double share, const Stats& s) {
+      std::printf("| %dx%d | %s | %.1f%% | %.2f | %.2f | %.3f |\n", size.width, size.height, name, 100 * share, s.median,
+                  s.p99, s.median / h.median);
     };
-    row("Haar, full frame", h);
-    row("LBP, full frame", l);
-    row("BlazeFace front, full frame", b);
-    char name[120];
-    std::snprintf(name, sizeof name, "tracking: flow, detector on %.1f%% of frames", 100 * flow_share);
-    row(name, t);
-    std::snprintf(name, sizeof name, "tracking: ROI detector every frame (%.0f%%), full every 15", 100 * roi_share);
-    row(name, r);
+    row("Haar, full frame", 1, h);
+    row("LBP, full frame", 1, l);
+    row("BlazeFace front, full frame", 1, b);
+    row("tracking (default): flow, BlazeFace full frame every 150", flow_share, t);
+    row("tracking without flow: BlazeFace ROI every frame, full every 15", roi_share, r);
   }
   // A continuous camera, which Megamind's cuts are not: 20 s of rendered frames (the astronaut's
   // face on the stadium background) of a person walking across in front of the robot and back.

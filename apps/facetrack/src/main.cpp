@@ -93,7 +93,7 @@ const char* kDetectUsage =
     "  --cascade FILE      the cascade file instead of the installed one\n"
     "  --model FILE        the BlazeFace .onnx (default $FACETRACK_DATA/face_detection_front_128x128_\n"
     "                      barracuda.onnx)\n"
-    "  --track             follow one face with the tracker (ROI search, sticky id): each line\n"
+    "  --track             follow one face with the tracker (flow, sticky id): each line\n"
     "                      holds the tracked face and its track id\n"
     "  --json              JSON lines\n"
     "  -h, --help          show this text\n";
