@@ -88,12 +88,16 @@ int FaceTracker::match(const std::vector<FaceBox>& faces, const FaceBox& predict
   return best;
 }
 
+cv::Rect FaceTracker::region(const FaceBox& b, const cv::Size& frame) const {
+  const double side = config_.roi_scale * std::max(b.width, b.height);
+  const cv::Rect r(static_cast<int>(b.left + b.width / 2 - side / 2), static_cast<int>(b.top + b.height / 2 - side / 2),
+                   static_cast<int>(side), static_cast<int>(side));
+  return r & cv::Rect(0, 0, frame.width, frame.height);
+}
+
 void FaceTracker::search_roi(const cv::Mat& frame, const FaceBox& p) {
   // A region around the box, resized so a small face fills the ROI detector.
-  const double side = config_.roi_scale * std::max(p.width, p.height);
-  cv::Rect roi(static_cast<int>(p.left + p.width / 2 - side / 2), static_cast<int>(p.top + p.height / 2 - side / 2),
-               static_cast<int>(side), static_cast<int>(side));
-  roi &= cv::Rect(0, 0, frame.cols, frame.rows);
+  const cv::Rect roi = region(p, frame.size());
   faces_.clear();
   if (roi.width < 8 || roi.height < 8) return;
   const double up = std::max(1.0, 256.0 / std::max(roi.width, roi.height));
@@ -108,10 +112,7 @@ void FaceTracker::search_roi(const cv::Mat& frame, const FaceBox& p) {
 }
 
 void FaceTracker::keep_for_flow(const cv::Mat& frame, const FaceBox& b) {
-  const double side = config_.roi_scale * std::max(b.width, b.height);
-  cv::Rect roi(static_cast<int>(b.left + b.width / 2 - side / 2), static_cast<int>(b.top + b.height / 2 - side / 2),
-               static_cast<int>(side), static_cast<int>(side));
-  roi &= cv::Rect(0, 0, frame.cols, frame.rows);
+  const cv::Rect roi = region(b, frame.size());
   flow_scale_ = std::min(1.0, config_.flow_face_width / std::max(1.0, b.width));
   const cv::Size size(static_cast<int>(roi.width * flow_scale_), static_cast<int>(roi.height * flow_scale_));
   flow_ready_ = size.width >= 16 && size.height >= 16;

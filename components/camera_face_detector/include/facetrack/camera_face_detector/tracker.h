@@ -10,7 +10,8 @@
 // - flow: the box is carried from the previous frame by pyramidal Lucas-Kanade optical flow on a
 //   grid of points inside it, checked forward and backward (the forward-backward error rejects
 //   points that slid off the face); the median displacement moves it and the median ratio of
-//   point-pair distances scales it. About 0.3 ms, where one BlazeFace call costs about 3.7 ms.
+//   point-pair distances scales it. About 0.4 ms at 320x240, where one BlazeFace call costs
+//   2.5-3.9 ms (docs/performance.md).
 // - ROI search: the detector on a region roi_scale times the predicted box, resized up to the
 //   ROI detector's input so a small face fills it; when flow fails, and on the frame after a
 //   full-frame search found the face, since a small face's box from a whole frame is coarse.
@@ -94,6 +95,7 @@ class FaceTracker {
  private:
   int pick(const std::vector<FaceBox>& faces, const cv::Size& frame) const;
   int match(const std::vector<FaceBox>& faces, const FaceBox& predicted) const;
+  cv::Rect region(const FaceBox& b, const cv::Size& frame) const;  // roi_scale times b, in the frame
   void search_roi(const cv::Mat& frame, const FaceBox& around);
   bool flow(const cv::Mat& frame, FaceBox& moved);
   void keep_for_flow(const cv::Mat& frame, const FaceBox& b);
