@@ -76,6 +76,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadConfig{"robust_mode_unknown", {{"    mode: none", "    mode: magic"}}, "    mode:", " components.quantizer_robust_law.mode: must be one of none, round, robust, got 'magic'"},
         BadConfig{"waypoints_not_rows", {{"      motion: static", "      motion: waypoints\n      waypoints: [1, 2]"}}, "      waypoints:", " components.camera_face_detector.person.waypoints[0]: must be a list of rows of 4 numbers"},
         BadConfig{"waypoints_missing", {{"      motion: static", "      motion: waypoints"}}, "", " components.camera_face_detector.person.waypoints: motion waypoints needs at least one waypoint [t, x, y, z]"},
+        BadConfig{"brightness_zero", {{"      brightness:", "      brightness: 0"}}, "      brightness:", " components.camera_face_detector.render.brightness: must be in [0.05, 4], got 0"},
+        BadConfig{"flow_not_boolean", {{"        flow:", "        flow: maybe"}}, "        flow:", " components.camera_face_detector.detector.tracker.flow: must be true or false, got 'maybe'"},
+        BadConfig{"redetect_every_zero", {{"        redetect_every:", "        redetect_every: 0"}}, "        redetect_every:", " components.camera_face_detector.detector.tracker.redetect_every: must be in [1, 1000], got 0"},
         BadConfig{"missing_profile_file", {{"  profile:", "  profile: /nonexistent/profile.xml"}}, "  profile:", " dds.profile: file not found: /nonexistent/profile.xml"}),
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
