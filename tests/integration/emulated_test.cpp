@@ -173,17 +173,30 @@ TEST(HardwareRefused, PermissionDeniedNamesThePortAndTheFix) {
     GTEST_SKIP() << "needs root and runuser to try the port as another user";
   Devices devices(ft::fresh_dir("dev"));
   const std::string slave = std::filesystem::read_symlink(devices.base.port()).string();
-  const std::string cmd = "runuser -u nobody -- " + std::string(FACETRACK_BIN) + " run " + emulated() +
+  // nobody may not be able to enter the checkout (a clone in a private temporary folder): give it
+  // its own copy of the binary and the configs, in a folder anyone can read.
+  namespace fs = std::filesystem;
+  const fs::path mine = fs::temp_directory_path() / "facetrack-tests-nobody";
+  fs::remove_all(mine);
+  fs::create_directories(mine / "run");
+  fs::copy_file(FACETRACK_BIN, mine / "facetrack");
+  fs::copy(ft::source_dir() + "/config", mine / "config", fs::copy_options::recursive);
+  for (const auto& e : fs::recursive_directory_iterator(mine))
+    fs::permissions(e.path(), fs::perms::others_read | fs::perms::group_read | fs::perms::owner_read,
+                    fs::perm_options::add);
+  for (const fs::path& d : {mine, mine / "config", mine / "config" / "scenarios", mine / "run"})
+    fs::permissions(d, fs::perms::all, fs::perm_options::add);
+  fs::permissions(mine / "facetrack", fs::perms::others_exec, fs::perm_options::add);
+  const std::string cmd = "runuser -u nobody -- " + (mine / "facetrack").string() + " run " +
+                          (mine / "config" / "scenarios" / "emulated.yaml").string() +
                           " --only base_tilt_driver --set domain=74 --set components.base_tilt_driver.create2.port=" +
-                          slave + " --run-dir /tmp/facetrack-tests-nobody 2>&1";
+                          slave + " --run-dir " + (mine / "run" / "r").string() + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
   std::string out;
   char buf[512];
   while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
   const int status = pclose(p);
-  if (out.find("Permission denied") != std::string::npos && out.find(FACETRACK_BIN) != std::string::npos)
-    GTEST_SKIP() << "nobody cannot run the test binary from this folder: " << out;
   EXPECT_EQ(WEXITSTATUS(status), 2) << out;
   EXPECT_EQ(out, "facetrack: " + slave + ": Create 2 base: permission denied (is the user in the dialout group?)\n");
 }

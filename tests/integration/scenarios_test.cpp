@@ -251,15 +251,24 @@ TEST(Render, RecordVideoWritesEveryFrameWithTheOverlay) {
   }
 }
 
-// --view on a virtual X display (Xvfb, installed by scripts/setup): every frame goes to the window.
-TEST(Render, ViewShowsEveryFrameInAWindow) {
+// --view on a virtual X display (Xvfb, installed by scripts/setup), in real time: the main thread
+// shows the frames as they come (a slow window drops frames; it never slows the loop).
+TEST(Render, ViewShowsTheFramesInAWindow) {
   const std::string dir = ft::fresh_dir("view");
   const ft::ProcessResult r = ft::run_facetrack_under(
       {"xvfb-run", "-a", "-s", "-screen 0 640x480x24 -nolisten tcp"},
-      {"run", scenario("render"), "--run-dir", dir + "/run", "--set", "domain=75", "--set", "duration=2", "--view"}, 120);
+      {"run", scenario("render"), "--run-dir", dir + "/run", "--set", "domain=75", "--set", "clock=realtime", "--set",
+       "duration=3", "--view"},
+      120);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("view: showing the frames in the window 'facetrack render'"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("view: 60 frames shown"), std::string::npos) << r.output;
+  const std::size_t shown_at = r.output.find(" frames shown");
+  ASSERT_NE(shown_at, std::string::npos) << r.output;
+  const std::size_t start = r.output.rfind("view: ", shown_at) + 6;
+  const int shown = std::stoi(r.output.substr(start, shown_at - start));
+  EXPECT_GE(shown, 20) << "of 90 frames in 3 s";
+  EXPECT_LE(shown, 91);
+  EXPECT_EQ(r.output.find("QObject"), std::string::npos) << "the GUI is driven from the main thread only\n" << r.output;
 }
 
 TEST(Render, TheWalkingPersonsFaceStaysInViewAndIsDetected) {

@@ -101,11 +101,19 @@ int run_components(const Deployment& d, const std::string& run_dir,
       stopping = true;
       for (auto& c : components) c->request_stop();
     }
-    wake.wait(seen, std::chrono::milliseconds(200));
+    bool gui = false;
+    for (auto& c : components) {
+      if (!c->has_gui()) continue;
+      c->pump_gui();
+      gui = true;
+    }
+    wake.wait(seen, gui ? std::chrono::milliseconds(runtime::Component::gui_period)
+                        : std::chrono::milliseconds(200));
   }
   int code = 0;
   for (auto& c : components) {
     c->join();
+    c->close_gui();
     if (c->failed()) {
       std::cerr << "facetrack: " << c->name() << " failed: " << c->last_error() << "\n";
       code = 1;

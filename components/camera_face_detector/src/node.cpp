@@ -82,15 +82,27 @@ void CameraFaceDetectorNode::show(const FaceMeasurement& m) {
   draw_overlay(canvas_, config_.camera, config_.desired, o);
   if (video_.isOpened()) video_.write(canvas_);
   if (config_.view) {
-    cv::imshow("facetrack " + ctx_.dds.robot, canvas_);
-    cv::waitKey(1);
-    if (shown_++ == 0) log_->info("view: showing the frames in the window 'facetrack {}'", ctx_.dds.robot);
+    std::lock_guard<std::mutex> lock(view_mutex_);
+    canvas_.copyTo(view_frame_);
+    ++view_seq_;
   }
 }
 
-void CameraFaceDetectorNode::on_exit() {
-  // The window belongs to the GUI toolkit of this thread: close it here, not at process exit.
-  if (!config_.view || shown_ == 0) return;
+void CameraFaceDetectorNode::pump_gui() {
+  {
+    std::lock_guard<std::mutex> lock(view_mutex_);
+    if (view_seq_ == shown_seq_) return;
+    shown_seq_ = view_seq_;
+    view_frame_.copyTo(shown_frame_);
+  }
+  cv::imshow("facetrack " + ctx_.dds.robot, shown_frame_);
+  cv::waitKey(1);
+  if (shown_++ == 0) log_->info("view: showing the frames in the window 'facetrack {}'", ctx_.dds.robot);
+}
+
+void CameraFaceDetectorNode::close_gui() {
+  if (shown_ == 0) return;
+  pump_gui();  // the last frame
   cv::destroyAllWindows();
   log_->info("view: {} frames shown", shown_);
 }

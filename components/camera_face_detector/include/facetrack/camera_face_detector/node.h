@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 
 #include "facetrack/camera_face_detector/pipeline.h"
 #include "facetrack/camera_face_detector/source.h"
@@ -41,7 +42,9 @@ class CameraFaceDetectorNode : public runtime::Component {
 
  private:
   void run() override;
-  void on_exit() override;
+  bool has_gui() const override { return config_.view; }
+  void pump_gui() override;
+  void close_gui() override;
   void take_frame(std::uint32_t seq, std::int64_t stamp_ns, std::int64_t run_time_ns,
                   const model::RobotPose& pose);
 
@@ -61,7 +64,10 @@ class CameraFaceDetectorNode : public runtime::Component {
   msg::TrackingCommand last_command_{};
   cv::VideoWriter video_;
   cv::Mat canvas_;
-  std::uint64_t shown_ = 0;  // frames shown in the --view window
+  // --view: the loop leaves each overlaid frame here; the main thread shows it (pump_gui).
+  std::mutex view_mutex_;
+  cv::Mat view_frame_, shown_frame_;
+  std::uint64_t view_seq_ = 0, shown_seq_ = 0, shown_ = 0;
   std::unique_ptr<runtime::Reader<msg::TrackingCommandPubSubType>> command_reader_;
   msg::FaceObservation last_observation_{};
   msg::PersonState last_person_{};

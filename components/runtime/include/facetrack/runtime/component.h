@@ -61,6 +61,14 @@ class Component {
   const std::string& name() const { return name_; }
   std::string last_error() const;
 
+  // A window (--view). GUI toolkits such as Qt must be driven from the main thread, so the
+  // runner calls pump_gui() there, at least every gui_period while the run lasts, and close_gui()
+  // once after the thread has ended. Components without a window do nothing.
+  virtual bool has_gui() const { return false; }
+  virtual void pump_gui() {}
+  virtual void close_gui() {}
+  static constexpr std::chrono::milliseconds gui_period{15};
+
  protected:
   // The loop: returns when the run is complete or stopping() is true. May throw; the thread
   // catches everything, logs it and reports COMPONENT_FAULT.
