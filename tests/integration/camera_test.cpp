@@ -381,6 +381,15 @@ TEST(DetectCommand, PrintsJsonLinesAndASummary) {
   EXPECT_EQ(tracked.exit_code, 0);
   EXPECT_NE(tracked.output.find("\"track_id\": 1, \"faces\": [{"), std::string::npos);
   EXPECT_NE(tracked.output.find("\"frames\": 270"), std::string::npos) << tracked.output.substr(tracked.output.size() - 300);
+  // The player's face in messi5 is 38 px of 548: the front model alone misses it, the back one
+  // (tried when the front one finds nothing, as in the camera participant) finds it.
+  const ft::ProcessResult small = ft::run_facetrack({"detect", data("messi5.jpg"), "--detector", "blazeface", "--json"}, 60);
+  EXPECT_EQ(small.exit_code, 0) << small.output;
+  EXPECT_NE(small.output.find("\"frames\": 1, \"frames_with_face\": 1"), std::string::npos) << small.output;
+  const ft::ProcessResult front = ft::run_facetrack(
+      {"detect", data("messi5.jpg"), "--model", data("face_detection_front_128x128_barracuda.onnx"), "--detector",
+       "blazeface", "--json"}, 60);
+  EXPECT_NE(front.output.find("\"frames\": 1, \"frames_with_face\": 0"), std::string::npos) << front.output;
   const ft::ProcessResult bad = ft::run_facetrack({"detect", "/nonexistent/face.png"}, 60);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_EQ(bad.output, "facetrack: /nonexistent/face.png: no such file\n");

@@ -82,7 +82,8 @@ const char* kEmulateUsage =
     "  -h, --help          show this text\n";
 
 const char* kDetectUsage =
-    "usage: facetrack detect INPUT [--detector haar|lbp] [--cascade FILE] [--json]\n"
+    "usage: facetrack detect INPUT [--detector haar|lbp|blazeface] [--cascade FILE] [--model FILE]\n"
+    "                        [--track] [--json]\n"
     "\n"
     "Runs a face detector over INPUT (an image, a comma-separated list of images, or a video) and\n"
     "prints one line per frame (boxes in px, scores, and the time per frame) and a summary.\n"
@@ -91,8 +92,9 @@ const char* kDetectUsage =
     "  --detector NAME     haar (default) or lbp (OpenCV's frontal-face cascades, opencv-data), or\n"
     "                      blazeface (MediaPipe's model, fetched by scripts/fetch-data)\n"
     "  --cascade FILE      the cascade file instead of the installed one\n"
-    "  --model FILE        the BlazeFace .onnx (default $FACETRACK_DATA/face_detection_front_128x128_\n"
-    "                      barracuda.onnx)\n"
+    "  --model FILE        the BlazeFace .onnx; by default the front model, and the back one\n"
+    "                      (better at small faces) on frames where the front one finds none, as\n"
+    "                      the camera participant does (both in $FACETRACK_DATA)\n"
     "  --track             follow one face with the tracker (flow, sticky id): each line\n"
     "                      holds the tracked face and its track id\n"
     "  --json              JSON lines\n"
@@ -157,7 +159,7 @@ Args parse(int argc, char** argv) {
     } else if (arg == "--detector" && a.command == "detect") {
       a.detector = value("--detector");
     } else if ((arg == "--cascade" || arg == "--model") && a.command == "detect") {
-      a.cascade = value("--cascade");
+      a.cascade = value(arg.c_str());
     } else if (arg == "--json" && a.command == "detect") {
       a.json = true;
     } else if (arg == "--track" && a.command == "detect") {
@@ -192,15 +194,17 @@ Args parse(int argc, char** argv) {
 // Offline detection: one line per frame and a summary.
 int detect(const Args& a) {
   namespace cf = facetrack::camera_face_detector;
-  std::unique_ptr<cf::FaceDetector> detector;
+  std::unique_ptr<cf::FaceDetector> detector, second;
   std::unique_ptr<cf::FileSource> source;
   try {
     if (a.detector == "blazeface") {
-      cf::BlazeFaceConfig bc;
-      const char* data = std::getenv("FACETRACK_DATA");
-      bc.model = !a.cascade.empty() ? a.cascade
-                                    : std::string(data ? data : ".cache/data") + "/face_detection_front_128x128_barracuda.onnx";
-      detector = std::make_unique<cf::BlazeFaceDetector>(bc);
+      const char* env = std::getenv("FACETRACK_DATA");
+      const std::string data = env ? env : ".cache/data";
+      detector = std::make_unique<cf::BlazeFaceDetector>(cf::BlazeFaceConfig{
+          !a.cascade.empty() ? a.cascade : data + "/face_detection_front_128x128_barracuda.onnx"});
+      if (a.cascade.empty())
+        second = std::make_unique<cf::BlazeFaceDetector>(
+            cf::BlazeFaceConfig{data + "/face_detection_back_256x256_barracuda.onnx"});
     } else {
       detector = std::make_unique<cf::CascadeDetector>(a.detector, a.cascade);
     }
@@ -214,7 +218,7 @@ int detect(const Args& a) {
   std::uint64_t frames = 0, with_face = 0, switches = 0;
   std::int32_t last_id = -1;
   double total_ms = 0.0;
-  cf::FirstOfDetector full(*detector, *detector);
+  cf::FirstOfDetector full(*detector, second ? *second : *detector);
   cf::FaceTracker tracker(cf::TrackerConfig{}, full, *detector);
   while (source->next(frame)) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -227,7 +231,7 @@ int detect(const Args& a) {
       if (r.tracking && last_id >= 0 && r.track_id != last_id) ++switches;
       if (r.tracking) last_id = r.track_id;
     } else {
-      detector->detect(frame.image, faces);
+      full.detect(frame.image, faces);
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     total_ms += ms;
