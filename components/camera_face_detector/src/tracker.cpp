@@ -12,6 +12,17 @@
 
 namespace facetrack::camera_face_detector {
 
+namespace {
+const cv::Size kWindow(9, 9);  // Lucas-Kanade window, px at flow scale
+constexpr int kLevels = 2;     // pyramid levels above the crop: motion up to about 4 * 9 px
+
+float median_of(std::vector<float>& v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+}  // namespace
+
 FaceTracker::FaceTracker(const TrackerConfig& config, FaceDetector& full, FaceDetector& roi)
     : config_(config), full_(full), roi_(roi) {}
 
@@ -112,29 +123,26 @@ void FaceTracker::search_roi(const cv::Mat& frame, const FaceBox& p) {
 }
 
 void FaceTracker::keep_for_flow(const cv::Mat& frame, const FaceBox& b) {
+  // A new crop around the face for the next flow step, every frame: a face off the crop's centre
+  // tracked worse (RMS d_e 8 px instead of 1.3 px on the render scenario with a turning face).
   const cv::Rect roi = region(b, frame.size());
-  flow_scale_ = std::min(1.0, config_.flow_face_width / std::max(1.0, b.width));
-  const cv::Size size(static_cast<int>(roi.width * flow_scale_), static_cast<int>(roi.height * flow_scale_));
+  const double scale = std::min(1.0, config_.flow_face_width / std::max(1.0, b.width));
+  const cv::Size size(static_cast<int>(roi.width * scale), static_cast<int>(roi.height * scale));
   flow_ready_ = size.width >= 16 && size.height >= 16;
   if (!flow_ready_) return;
   cv::cvtColor(frame(roi), grey_, cv::COLOR_BGR2GRAY);
-  cv::resize(grey_, prev_grey_, size, 0, 0, cv::INTER_AREA);
+  cv::resize(grey_, small_, size, 0, 0, cv::INTER_AREA);
+  cv::buildOpticalFlowPyramid(small_, prev_pyramid_, kWindow, kLevels);
   flow_roi_ = roi;
+  flow_scale_ = scale;
   flow_box_ = b;
 }
-
-namespace {
-float median_of(std::vector<float>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-}  // namespace
 
 bool FaceTracker::flow(const cv::Mat& frame, FaceBox& moved) {
   if ((flow_roi_ & cv::Rect(0, 0, frame.cols, frame.rows)) != flow_roi_) return false;
   cv::cvtColor(frame(flow_roi_), grey_, cv::COLOR_BGR2GRAY);
-  cv::resize(grey_, small_, prev_grey_.size(), 0, 0, cv::INTER_AREA);
+  cv::resize(grey_, small_, prev_pyramid_[0].size(), 0, 0, cv::INTER_AREA);
+  cv::buildOpticalFlowPyramid(small_, pyramid_, kWindow, kLevels);
   const double s = flow_scale_;
   const double bx = (flow_box_.left - flow_roi_.x) * s, by = (flow_box_.top - flow_roi_.y) * s;
   const double bw = flow_box_.width * s, bh = flow_box_.height * s;
@@ -145,8 +153,8 @@ bool FaceTracker::flow(const cv::Mat& frame, FaceBox& moved) {
       points_.emplace_back(static_cast<float>(bx + bw * (0.15 + 0.7 * (j + 0.5) / kGrid)),
                            static_cast<float>(by + bh * (0.15 + 0.7 * (i + 0.5) / kGrid)));
   const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03);
-  cv::calcOpticalFlowPyrLK(prev_grey_, small_, points_, forward_, status_, errors_, cv::Size(9, 9), 2, stop);
-  cv::calcOpticalFlowPyrLK(small_, prev_grey_, forward_, backward_, status_back_, errors_, cv::Size(9, 9), 2, stop);
+  cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid_, points_, forward_, status_, errors_, kWindow, kLevels, stop);
+  cv::calcOpticalFlowPyrLK(pyramid_, prev_pyramid_, forward_, backward_, status_back_, errors_, kWindow, kLevels, stop);
   // Forward-backward error: a point that does not come back to where it started slid off.
   values_.clear();
   for (std::size_t k = 0; k < points_.size(); ++k)

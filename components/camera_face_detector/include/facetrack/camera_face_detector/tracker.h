@@ -11,7 +11,7 @@
 //   grid of points inside it, checked forward and backward (the forward-backward error rejects
 //   points that slid off the face); the median displacement moves it and the median ratio of
 //   point-pair distances scales it. About 0.4 ms at 320x240, where one BlazeFace call costs
-//   2.5-3.9 ms (docs/performance.md).
+//   2.5-4 ms (docs/performance.md).
 // - ROI search: the detector on a region roi_scale times the predicted box, resized up to the
 //   ROI detector's input so a small face fills it; when flow fails, and on the frame after a
 //   full-frame search found the face, since a small face's box from a whole frame is coarse.
@@ -117,12 +117,14 @@ class FaceTracker {
   Eigen::Matrix<double, 6, 6> p_ = Eigen::Matrix<double, 6, 6>::Identity();
   std::vector<FaceBox> faces_;
   cv::Mat crop_;
-  // Flow state: the previous frame's grey crop, where it came from, and the raw box in it.
+  // Flow state: the previous frame's grey crop (as an image pyramid), where it came from, and the
+  // raw box in it.
   bool flow_ready_ = false;
   cv::Rect flow_roi_;
   double flow_scale_ = 1.0;
   FaceBox flow_box_;
-  cv::Mat prev_grey_, grey_, small_;
+  cv::Mat grey_, small_;
+  std::vector<cv::Mat> prev_pyramid_, pyramid_;
   std::vector<cv::Point2f> points_, forward_, backward_;
   std::vector<unsigned char> status_, status_back_;
   std::vector<float> errors_, values_;
