@@ -198,10 +198,11 @@ TEST(Singularity, FallbackTakesOverAndHandsBackWithinTheLimits) {
 }
 
 // Image in the loop: the real detector and tracker (BlazeFace) on rendered frames of a real face.
-TEST(Render, StaticPersonIsReachedThroughRenderedFrames) {
-  const std::string dir = ft::run_config("run", scenario("render"), 63, "render_static");
+// The static person's acceptance: within 30 s, |x_e| and |y_e| < 3 px and |d_e| < 2 px, with the
+// face found in at least 95% of the frames. Returns the observations.
+ft::Csv expect_static_person_reached(const std::string& dir) {
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
-  ASSERT_EQ(cmd.rows, 900u);
+  EXPECT_EQ(cmd.rows, 900u);
   EXPECT_GE(std::abs(cmd["x_e"].front()), 30.0);
   EXPECT_LT(std::abs(cmd["x_e"].back()), 3.0);
   EXPECT_LT(std::abs(cmd["y_e"].back()), 3.0);
@@ -210,6 +211,11 @@ TEST(Render, StaticPersonIsReachedThroughRenderedFrames) {
   double found = 0;
   for (double d : obs["detected"]) found += d;
   EXPECT_GE(found, 0.95 * static_cast<double>(obs.rows));
+  return obs;
+}
+
+TEST(Render, StaticPersonIsReachedThroughRenderedFrames) {
+  expect_static_person_reached(ft::run_config("run", scenario("render"), 63, "render_static"));
 }
 
 // The same through a dim, blurred, noisy camera that delivers each frame 100 ms late.
@@ -219,15 +225,8 @@ TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
                                           "components.camera_face_detector.render.blur=1.2",
                                           "components.camera_face_detector.render.brightness=0.45",
                                           "components.camera_face_detector.delay=0.1"});
-  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
-  ASSERT_EQ(cmd.rows, 900u);
-  EXPECT_LT(std::abs(cmd["x_e"].back()), 3.0);
-  EXPECT_LT(std::abs(cmd["y_e"].back()), 3.0);
-  EXPECT_LT(std::abs(cmd["d_e"].back()), 2.0);
-  const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
-  double found = 0;
-  for (double d : obs["detected"]) found += d;
-  EXPECT_GE(found, 0.95 * static_cast<double>(obs.rows));
+  const ft::Csv obs = expect_static_person_reached(dir);
+  ASSERT_GT(obs.rows, 10u);
   // Delivered 3 frames after capture: each observation is stamped with its capture time.
   EXPECT_EQ(obs["stamp_ns"][10], 7 * 33333333.0);
 }
