@@ -18,6 +18,7 @@
 
 namespace cf = facetrack::camera_face_detector;
 namespace ft = facetrack::test;
+using facetrack::test::error_of;
 
 namespace {
 
@@ -29,31 +30,31 @@ std::string data(const std::string& name) {
   return path;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
 // Labelled by hand: the skin of the face, cheek to cheek and hairline to chin, in the 512 x 512 image.
 const cf::FaceBox kAstronautFace{178, 68, 94, 114, 1.0};
 
 class AstronautFace : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(AstronautFace, ExactlyOneFaceWhereTheLabelIs) {
-  cf::CascadeDetector detector(GetParam());
+// The faces `detector` finds in astronaut.png, read as a one-frame image source.
+std::vector<cf::FaceBox> astronaut_faces(cf::FaceDetector& detector) {
   cf::FileSource source(data("astronaut.png"), false);
   cf::Frame frame;
-  ASSERT_TRUE(source.next(frame));
   std::vector<cf::FaceBox> faces;
+  if (!source.next(frame)) {
+    ADD_FAILURE() << "astronaut.png gave no frame";
+    return faces;
+  }
   detector.detect(frame.image, faces);
+  EXPECT_FALSE(source.next(frame)) << "an image without looping is one frame";
+  return faces;
+}
+
+TEST_P(AstronautFace, ExactlyOneFaceWhereTheLabelIs) {
+  cf::CascadeDetector detector(GetParam());
+  const std::vector<cf::FaceBox> faces = astronaut_faces(detector);
   ASSERT_EQ(faces.size(), 1u);
   EXPECT_GE(cf::iou(faces[0], kAstronautFace), 0.5) << faces[0].left << "," << faces[0].top << " " << faces[0].width;
   EXPECT_GT(faces[0].confidence, 0.5);
-  EXPECT_FALSE(source.next(frame)) << "an image without looping is one frame";
 }
 
 INSTANTIATE_TEST_SUITE_P(Detectors, AstronautFace, ::testing::Values("haar", "lbp"));
@@ -61,11 +62,7 @@ INSTANTIATE_TEST_SUITE_P(Detectors, AstronautFace, ::testing::Values("haar", "lb
 TEST(BlazeFace, TheAstronautsFaceWithTheFrontModel) {
   cf::BlazeFaceDetector detector({data("face_detection_front_128x128_barracuda.onnx")});
   EXPECT_EQ(detector.input_size(), 128) << "read from the model";
-  cf::FileSource source(data("astronaut.png"), false);
-  cf::Frame frame;
-  ASSERT_TRUE(source.next(frame));
-  std::vector<cf::FaceBox> faces;
-  detector.detect(frame.image, faces);
+  const std::vector<cf::FaceBox> faces = astronaut_faces(detector);
   ASSERT_EQ(faces.size(), 1u);
   EXPECT_GE(cf::iou(faces[0], kAstronautFace), 0.5);
   cf::BlazeFaceDetector back({data("face_detection_back_256x256_barracuda.onnx")});

@@ -18,6 +18,13 @@ struct BadConfig {
   std::string expected;  // after "<file>:<line>:", or after "<file>:" when marker is ""
 };
 
+// Runs facetrack with `args`, which must be refused with exit code 2; returns what it printed.
+std::string refused(const std::vector<std::string>& args) {
+  const ft::ProcessResult r = ft::run_facetrack(args, 30);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  return r.output;
+}
+
 // 1-based number of the first line of `text` starting with `marker`.
 int line_of(const std::string& text, const std::string& marker) {
   std::istringstream in(text);
@@ -41,10 +48,7 @@ TEST_P(ConfigRefused, WithOneLineNamingFileKeyAndRule) {
     ASSERT_GT(line, 0) << GetParam().marker;
     where += std::to_string(line) + ":";
   }
-  const ft::ProcessResult r =
-      ft::run_facetrack({"run", file, "--run-dir", dir + "/run"}, 30);
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_EQ(r.output, "facetrack: " + where + GetParam().expected + "\n");
+  EXPECT_EQ(refused({"run", file, "--run-dir", dir + "/run"}), "facetrack: " + where + GetParam().expected + "\n");
   EXPECT_FALSE(std::filesystem::exists(dir + "/run")) << "nothing may start on a bad config";
 }
 
@@ -84,15 +88,9 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ConfigRefused, SetOverridesAreCheckedAndNamed) {
   const std::string cfg = ft::config_path("sim.yaml");
-  ft::ProcessResult r = ft::run_facetrack({"run", cfg, "--set", "camera.fx=-1"}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: --set camera.fx: must be > 0, got -1\n");
-  r = ft::run_facetrack({"run", cfg, "--set", "camera.fxx=1"}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: --set camera.fxx: unknown key\n");
-  r = ft::run_facetrack({"run", cfg, "--set", "camera.fx"}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: --set camera.fx: expected key.path=value\n");
+  EXPECT_EQ(refused({"run", cfg, "--set", "camera.fx=-1"}), "facetrack: --set camera.fx: must be > 0, got -1\n");
+  EXPECT_EQ(refused({"run", cfg, "--set", "camera.fxx=1"}), "facetrack: --set camera.fxx: unknown key\n");
+  EXPECT_EQ(refused({"run", cfg, "--set", "camera.fx"}), "facetrack: --set camera.fx: expected key.path=value\n");
 }
 
 // Intrinsics from an OpenCV calibration file (camera_matrix, image size) instead of the config.
@@ -111,14 +109,12 @@ TEST(Calibration, IntrinsicsComeFromTheFileAndClashesAreRefused) {
   // The person 1.5 m ahead, 20 cm left: x_i = -f_x x_c / z_c with the file's f_x = 600.
   EXPECT_NEAR(obs["x_i"].front(), -600.0 * 0.2 / 1.5, 1e-6);
   const std::string clash = ft::write_file(dir, "clash.yaml", "extends: base.yaml\ncamera:\n  calibration: cam.yaml\n");
-  r = ft::run_facetrack({"run", clash}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + base + ":18: camera.fx: is set by the calibration file " + dir + "/cam.yaml; remove it\n");
+  EXPECT_EQ(refused({"run", clash}),
+            "facetrack: " + base + ":18: camera.fx: is set by the calibration file " + dir + "/cam.yaml; remove it\n");
   const std::string missing = ft::write_file(dir, "missing.yaml", "extends: base.yaml\ncamera:\n  calibration: none.yaml\n");
-  r = ft::run_facetrack({"run", missing}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + missing + ":3: camera.calibration: cannot read the OpenCV calibration file " +
-                          dir + "/none.yaml\n");
+  EXPECT_EQ(refused({"run", missing}), "facetrack: " + missing +
+                                           ":3: camera.calibration: cannot read the OpenCV calibration file " + dir +
+                                           "/none.yaml\n");
 }
 
 // A scenario file that extends another: errors name the file the key is in.
@@ -126,34 +122,24 @@ TEST(ConfigRefused, ExtendsNamesTheFileOfTheKey) {
   const std::string dir = ft::fresh_dir("cfg");
   const std::string base = ft::write_file(dir, "base.yaml", ft::sim_config_with({{"  fy:", "  fy: -1"}}));
   const std::string child = ft::write_file(dir, "child.yaml", "extends: base.yaml\nduration: 5\nbogus: 1\n");
-  ft::ProcessResult r = ft::run_facetrack({"run", child}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + base + ":19: camera.fy: must be > 0, got -1\n");
+  EXPECT_EQ(refused({"run", child}), "facetrack: " + base + ":19: camera.fy: must be > 0, got -1\n");
   const std::string good_base = ft::write_file(dir, "good.yaml", ft::sim_config_with({}));
   const std::string child2 = ft::write_file(dir, "child2.yaml", "extends: good.yaml\nduration: 5\nbogus: 1\n");
-  r = ft::run_facetrack({"run", child2}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + child2 + ":3: bogus: unknown key\n");
+  EXPECT_EQ(refused({"run", child2}), "facetrack: " + child2 + ":3: bogus: unknown key\n");
   const std::string orphan = ft::write_file(dir, "orphan.yaml", "extends: nowhere.yaml\n");
-  r = ft::run_facetrack({"run", orphan}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + orphan + ":1: extends: file not found: " + dir + "/nowhere.yaml\n");
+  EXPECT_EQ(refused({"run", orphan}), "facetrack: " + orphan + ":1: extends: file not found: " + dir + "/nowhere.yaml\n");
   const std::string loop = ft::write_file(dir, "loop.yaml", "extends: loop.yaml\n");
-  r = ft::run_facetrack({"run", loop}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("more than 8 files deep (a cycle?)"), std::string::npos) << r.output;
+  const std::string cycle = refused({"run", loop});
+  EXPECT_NE(cycle.find("more than 8 files deep (a cycle?)"), std::string::npos) << cycle;
 }
 
 TEST(ConfigRefused, MissingOrBrokenFile) {
   const std::string dir = ft::fresh_dir("cfg");
-  ft::ProcessResult r = ft::run_facetrack({"run", dir + "/absent.yaml"}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + dir + "/absent.yaml: cannot open config file\n");
+  EXPECT_EQ(refused({"run", dir + "/absent.yaml"}), "facetrack: " + dir + "/absent.yaml: cannot open config file\n");
   const std::string broken = ft::write_file(dir, "broken.yaml", "robot: [unclosed\n");
-  r = ft::run_facetrack({"run", broken}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output.rfind("facetrack: " + broken + ":", 0), 0u) << r.output;
-  EXPECT_NE(r.output.find("not valid YAML"), std::string::npos) << r.output;
+  const std::string yaml = refused({"run", broken});
+  EXPECT_EQ(yaml.rfind("facetrack: " + broken + ":", 0), 0u) << yaml;
+  EXPECT_NE(yaml.find("not valid YAML"), std::string::npos) << yaml;
 }
 
 struct BadCli {
@@ -168,9 +154,7 @@ TEST_P(CommandLineRefused, WithOneLineAndExitCode2) {
   std::vector<std::string> args = GetParam().args;
   for (auto& a : args)
     if (a == "CONFIG") a = ft::config_path("sim.yaml");
-  const ft::ProcessResult r = ft::run_facetrack(args, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + GetParam().expected + "\n");
+  EXPECT_EQ(refused(args), "facetrack: " + GetParam().expected + "\n");
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -193,19 +177,11 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Report, RefusesWhatIsNotARunFolder) {
   const std::string dir = ft::fresh_dir("report");
-  ft::ProcessResult r = ft::run_facetrack({"report", dir + "/absent"}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + dir + "/absent: not a folder\n");
-  r = ft::run_facetrack({"report", dir}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + dir + "/summary.json: cannot read (is this a facetrack run folder?)\n");
+  EXPECT_EQ(refused({"report", dir + "/absent"}), "facetrack: " + dir + "/absent: not a folder\n");
+  EXPECT_EQ(refused({"report", dir}), "facetrack: " + dir + "/summary.json: cannot read (is this a facetrack run folder?)\n");
   ft::write_file(dir, "summary.json", "{\"rho_beta\": [0.4, 1.5, 0.2], \"si_threshold_px\": 30}\n");
-  r = ft::run_facetrack({"report", dir}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: " + dir + "/tracking_command.csv: missing\n");
-  r = ft::run_facetrack({"report"}, 30);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "facetrack: missing RUN_DIR (see facetrack report --help)\n");
+  EXPECT_EQ(refused({"report", dir}), "facetrack: " + dir + "/tracking_command.csv: missing\n");
+  EXPECT_EQ(refused({"report"}), "facetrack: missing RUN_DIR (see facetrack report --help)\n");
 }
 
 TEST(CommandLine, HelpWorksOnEveryCommand) {

@@ -51,6 +51,15 @@ struct Inbox {
   }
 };
 
+// An Inbox fed by its own reader of `topic` (pipeline QoS).
+template <class PubSub>
+struct Subscription : Inbox<typename rt::Reader<PubSub>::Sample> {
+  using Sample = typename rt::Reader<PubSub>::Sample;
+  Subscription(rt::Participant& p, const std::string& topic)
+      : reader(p, topic, rt::TopicKind::Pipeline, [this](const Sample& s) { this->push(s); }) {}
+  rt::Reader<PubSub> reader;
+};
+
 msg::FaceObservation observation(std::uint32_t seq, std::int64_t stamp, double xi, double yi, double dx) {
   msg::FaceObservation o;
   o.seq(seq);
@@ -76,10 +85,7 @@ TEST(TrackingControllerNode, DropsBadObservationsAndCommandsZeroWithAReason) {
 
   rt::Participant test(ctx.dds, "test");
   const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Inbox<msg::TrackingCommand> commands;
-  rt::Reader<msg::TrackingCommandPubSubType> reader(
-      test, topics.tracking_command, rt::TopicKind::Pipeline,
-      [&](const msg::TrackingCommand& c) { commands.push(c); });
+  Subscription<msg::TrackingCommandPubSubType> commands(test, topics.tracking_command);
   rt::Writer<msg::FaceObservationPubSubType> obs(test, topics.face_observation, rt::TopicKind::Pipeline);
   rt::Writer<msg::RobotStatePubSubType> states(test, topics.robot_state, rt::TopicKind::Pipeline);
 
@@ -116,9 +122,7 @@ TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {
   node.start();
   rt::Participant test(ctx.dds, "test");
   const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Inbox<msg::WheelCommand> wheels;
-  rt::Reader<msg::WheelCommandPubSubType> reader(test, topics.wheel_command, rt::TopicKind::Pipeline,
-                                                 [&](const msg::WheelCommand& w) { wheels.push(w); });
+  Subscription<msg::WheelCommandPubSubType> wheels(test, topics.wheel_command);
   rt::Writer<msg::TrackingCommandPubSubType> writer(test, topics.tracking_command, rt::TopicKind::Pipeline);
   msg::TrackingCommand bad;
   bad.seq(0);
@@ -147,9 +151,7 @@ TEST(BaseTiltDriverNode, LockstepReSendsTheStateItWaitsOn) {
   ctx.run_dir = facetrack::test::fresh_dir("run");
   rt::Participant test(ctx.dds, "test");
   const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Inbox<msg::RobotState> states;
-  rt::Reader<msg::RobotStatePubSubType> reader(test, topics.robot_state, rt::TopicKind::Pipeline,
-                                               [&](const msg::RobotState& s) { states.push(s); });
+  Subscription<msg::RobotStatePubSubType> states(test, topics.robot_state);
   {
     facetrack::base_tilt_driver::BaseTiltDriverNode node(ctx, {});
     node.start();
@@ -170,9 +172,7 @@ TEST(QuantizerNode, AnswersARepeatedCommandAgainAndRecordsItOnce) {
   ctx.run_dir = facetrack::test::fresh_dir("run");
   rt::Participant test(ctx.dds, "test");
   const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Inbox<msg::WheelCommand> wheels;
-  rt::Reader<msg::WheelCommandPubSubType> reader(test, topics.wheel_command, rt::TopicKind::Pipeline,
-                                                 [&](const msg::WheelCommand& w) { wheels.push(w); });
+  Subscription<msg::WheelCommandPubSubType> wheels(test, topics.wheel_command);
   rt::Writer<msg::TrackingCommandPubSubType> writer(test, topics.tracking_command, rt::TopicKind::Pipeline);
   {
     facetrack::quantizer_robust_law::QuantizerNode node(ctx, {});
@@ -204,9 +204,7 @@ TEST(BaseTiltDriverNode, WatchdogStopsTheRobotWhenCommandsStop) {
   facetrack::base_tilt_driver::BaseTiltDriverNode node(ctx, config);
   rt::Participant test(ctx.dds, "test");
   const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Inbox<msg::RobotState> states;
-  rt::Reader<msg::RobotStatePubSubType> reader(test, topics.robot_state, rt::TopicKind::Pipeline,
-                                               [&](const msg::RobotState& s) { states.push(s); });
+  Subscription<msg::RobotStatePubSubType> states(test, topics.robot_state);
   rt::Writer<msg::WheelCommandPubSubType> writer(test, topics.wheel_command, rt::TopicKind::Pipeline);
   node.start();
   ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));

@@ -1,6 +1,7 @@
 // Helpers for tests that run the facetrack binary and read its run folder.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -28,6 +29,8 @@ std::string fresh_dir(const std::string& name);
 // Writes `text` to a file in a fresh folder and returns its path.
 std::string write_file(const std::string& dir, const std::string& name, const std::string& text);
 std::string read_file(const std::string& path);
+// What `f` throws (its what()), or "no error".
+std::string error_of(const std::function<void()>& f);
 
 // sim.yaml with line replacements (whole lines matching `from` at their start are replaced).
 std::string sim_config_with(const std::vector<std::pair<std::string, std::string>>& replacements);

@@ -10,18 +10,11 @@ namespace fc = facetrack::config;
 
 namespace {
 
+using facetrack::test::error_of;
+
 fc::ConfigNode load(const std::string& text, const std::vector<std::string>& overrides = {}) {
   const std::string dir = facetrack::test::fresh_dir("yaml");
   return fc::ConfigNode::load(facetrack::test::write_file(dir, "c.yaml", text), overrides);
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const fc::ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(ConfigReader, ReadsTypedValuesWithDefaults) {
