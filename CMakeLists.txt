@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.22)
+cmake_minimum_required(VERSION 3.24)
 project(facetrack VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -18,8 +18,12 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
-# Warnings apply to our own code only; generated IDL code is compiled without them.
-set(FACETRACK_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# Warnings apply to our own code only (every target links facetrack_warnings); generated IDL code
+# is compiled without them. CI builds with FACETRACK_WERROR=ON: a warning fails the build.
+option(FACETRACK_WERROR "Treat warnings as errors" OFF)
+add_library(facetrack_warnings INTERFACE)
+target_compile_options(facetrack_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  $<$<BOOL:${FACETRACK_WERROR}>:-Werror>)
 
 include(cmake/FacetrackIdl.cmake)
 

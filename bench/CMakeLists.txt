@@ -1,8 +1,8 @@
 find_package(benchmark REQUIRED)
 add_executable(facetrack_bench bench_steps.cpp)
 target_link_libraries(facetrack_bench PRIVATE facetrack_tracking_controller_core facetrack_quantizer_core benchmark::benchmark)
-target_compile_options(facetrack_bench PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_bench PRIVATE facetrack_warnings)
 
 add_executable(facetrack_bench_detectors bench_detectors.cpp)
-target_link_libraries(facetrack_bench_detectors PRIVATE facetrack_camera_core)
-target_compile_options(facetrack_bench_detectors PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_bench_detectors PRIVATE facetrack::camera_core)
+target_link_libraries(facetrack_bench_detectors PRIVATE facetrack_warnings)

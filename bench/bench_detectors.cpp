@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
   std::vector<cv::Mat> rendered;
   for (int k = 0; k < 600; ++k) {
     source.render(k / 30.0, {});
-    rendered.push_back(source.frame().clone());
+    rendered.push_back(source.frame()->clone());
   }
   cf::FirstOfDetector full(front, back);
   cf::FaceTracker tracker({}, full, front);

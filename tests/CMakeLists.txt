@@ -8,7 +8,12 @@ target_compile_definitions(facetrack_test_support PUBLIC
   FACETRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FACETRACK_BIN="$<TARGET_FILE:facetrack>")
 add_dependencies(facetrack_test_support facetrack)
-target_compile_options(facetrack_test_support PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_test_support PRIVATE facetrack_warnings)
+
+# DDS tests: test participants, probes and RunContexts.
+add_library(facetrack_dds_test_support STATIC support/dds_support.cpp)
+target_link_libraries(facetrack_dds_test_support PUBLIC facetrack_test_support facetrack_runtime)
+target_link_libraries(facetrack_dds_test_support PRIVATE facetrack_warnings)
 
 # facetrack_test(NAME LABEL sources... LIBS libs...): one gtest binary, every TEST its own ctest
 # test with the label.
@@ -17,27 +22,29 @@ function(facetrack_test name label)
   cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE facetrack_test_support GTest::gtest_main ${ARG_LIBS})
-  target_compile_options(${name} PRIVATE ${FACETRACK_WARNINGS})
+  target_link_libraries(${name} PRIVATE facetrack_warnings)
   set(serial FALSE)
   if(ARG_SERIAL)
     set(serial TRUE)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} RUN_SERIAL ${serial} DISCOVERY_TIMEOUT 60)
+  # Names are the test names only (NO_PRETTY_VALUES): stable across discoveries.
+  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS ${label} RUN_SERIAL ${serial} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 facetrack_test(unit_tests unit
   SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
           unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
           unit/runtime_test.cpp unit/protocols_test.cpp
-  LIBS facetrack_tracking_controller_core facetrack_quantizer_core facetrack_base_tilt_driver_core
-       facetrack_camera_core facetrack_config facetrack_runtime)
+  LIBS facetrack_tracking_controller_core facetrack_quantizer_core facetrack::base_tilt_driver_core
+       facetrack::camera_core facetrack_config facetrack_runtime)
 
 facetrack_test(config_errors_test integration
   SOURCES integration/config_errors_test.cpp)
 
 facetrack_test(nodes_test integration
   SOURCES integration/nodes_test.cpp
-  LIBS facetrack_tracking_controller facetrack_quantizer_robust_law facetrack_base_tilt_driver)
+  LIBS facetrack_tracking_controller facetrack_quantizer_robust_law facetrack_base_tilt_driver
+       facetrack_dds_test_support)
 
 facetrack_test(system_test integration
   SOURCES integration/system_test.cpp)
@@ -47,12 +54,12 @@ facetrack_test(scenarios_test slow
 
 facetrack_test(hardware_test integration
   SOURCES integration/hardware_test.cpp
-  LIBS facetrack_base_tilt_driver_core facetrack_emulators)
+  LIBS facetrack::base_tilt_driver_core facetrack_emulators)
 
 facetrack_test(emulated_test slow SERIAL
   SOURCES integration/emulated_test.cpp
-  LIBS facetrack_base_tilt_driver facetrack_emulators)
+  LIBS facetrack_base_tilt_driver facetrack_emulators facetrack_dds_test_support)
 
 facetrack_test(camera_test integration
   SOURCES integration/camera_test.cpp
-  LIBS facetrack_camera_core)
+  LIBS facetrack::camera_core)

@@ -1,10 +1,12 @@
-add_library(facetrack_app src/deployment.cpp src/runner.cpp src/report.cpp)
+add_library(facetrack_app src/deployment.cpp src/runner.cpp src/report.cpp src/cli.cpp src/commands.cpp
+  src/commands/run.cpp src/commands/config.cpp src/commands/report.cpp src/commands/emulate.cpp
+  src/commands/detect.cpp)
 target_include_directories(facetrack_app PUBLIC include)
 target_link_libraries(facetrack_app PUBLIC
   facetrack_camera_face_detector facetrack_tracking_controller
-  facetrack_quantizer_robust_law facetrack_base_tilt_driver facetrack_config)
-target_compile_options(facetrack_app PRIVATE ${FACETRACK_WARNINGS})
+  facetrack_quantizer_robust_law facetrack_base_tilt_driver facetrack_emulators facetrack_config)
+target_link_libraries(facetrack_app PRIVATE facetrack_warnings)
 
 add_executable(facetrack src/main.cpp)
-target_link_libraries(facetrack PRIVATE facetrack_app facetrack_emulators)
-target_compile_options(facetrack PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack PRIVATE facetrack_app)
+target_link_libraries(facetrack PRIVATE facetrack_warnings)

@@ -1,8 +1,8 @@
-add_library(facetrack_quantizer_core src/quantizer.cpp)
+add_library(facetrack_quantizer_core src/quantizer.cpp src/config.cpp)
 target_include_directories(facetrack_quantizer_core PUBLIC include)
-target_link_libraries(facetrack_quantizer_core PUBLIC Eigen3::Eigen)
-target_compile_options(facetrack_quantizer_core PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_quantizer_core PUBLIC Eigen3::Eigen facetrack_config)
+target_link_libraries(facetrack_quantizer_core PRIVATE facetrack_warnings)
 
-add_library(facetrack_quantizer_robust_law src/node.cpp)
+add_library(facetrack_quantizer_robust_law src/node.cpp src/convert.cpp)
 target_link_libraries(facetrack_quantizer_robust_law PUBLIC facetrack_quantizer_core facetrack_runtime)
-target_compile_options(facetrack_quantizer_robust_law PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_quantizer_robust_law PRIVATE facetrack_warnings)

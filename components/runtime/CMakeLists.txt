@@ -1,11 +1,11 @@
-# Config reading: no DDS, so every component's config can be unit-tested alone.
-add_library(facetrack_config src/config_reader.cpp)
+# Config reading and schemas: no DDS, so every component's config can be unit-tested alone.
+add_library(facetrack_config src/config_reader.cpp src/config_schema.cpp)
 target_include_directories(facetrack_config PUBLIC include)
-target_link_libraries(facetrack_config PUBLIC yaml-cpp)
-target_compile_options(facetrack_config PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_config PUBLIC yaml-cpp Eigen3::Eigen)
+target_link_libraries(facetrack_config PRIVATE facetrack_warnings)
 
-# The DDS runtime all components share: participant, QoS, topics, hand-over, status, recording.
+# The DDS runtime all components share: participant, QoS, topic table, ports, status, recording.
 add_library(facetrack_runtime src/dds.cpp src/topics.cpp src/log.cpp src/recorder.cpp src/component.cpp)
 target_include_directories(facetrack_runtime PUBLIC include)
 target_link_libraries(facetrack_runtime PUBLIC facetrack_idl facetrack_config spdlog::spdlog Threads::Threads)
-target_compile_options(facetrack_runtime PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_runtime PRIVATE facetrack_warnings)

@@ -1,8 +1,8 @@
-add_library(facetrack_tracking_controller_core src/controller.cpp src/estimator.cpp src/limits.cpp)
+add_library(facetrack_tracking_controller_core src/controller.cpp src/estimator.cpp src/limits.cpp src/config.cpp)
 target_include_directories(facetrack_tracking_controller_core PUBLIC include)
-target_link_libraries(facetrack_tracking_controller_core PUBLIC facetrack_model)
-target_compile_options(facetrack_tracking_controller_core PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_tracking_controller_core PUBLIC facetrack_model facetrack_config)
+target_link_libraries(facetrack_tracking_controller_core PRIVATE facetrack_warnings)
 
-add_library(facetrack_tracking_controller src/node.cpp)
+add_library(facetrack_tracking_controller src/node.cpp src/convert.cpp)
 target_link_libraries(facetrack_tracking_controller PUBLIC facetrack_tracking_controller_core facetrack_runtime)
-target_compile_options(facetrack_tracking_controller PRIVATE ${FACETRACK_WARNINGS})
+target_link_libraries(facetrack_tracking_controller PRIVATE facetrack_warnings)

@@ -267,7 +267,7 @@ TEST(Camera, AMissingCameraMeansNoFaceAndAnError) {
 // The whole loop with the camera missing: the camera participant is DEGRADED with the device
 // named in ComponentStatus, it publishes "no face", and nothing moves.
 TEST(Camera, AMissingCameraDegradesTheParticipantAndTheRobotStaysStill) {
-  const std::string dir = ft::run_config("run", ft::source_dir() + "/config/sim.yaml", 69, "camera_missing",
+  const std::string dir = ft::run_config("run", ft::source_dir() + "/config/sim.yaml", "camera_missing",
                                          {"clock=realtime", "duration=2.5",
                                           "components.camera_face_detector.source=camera",
                                           "components.camera_face_detector.input=/dev/video99"});
@@ -317,7 +317,7 @@ TEST(Render, SensorEffectsDimBlurAndAddNoise) {
     cv::setRNGSeed(3);
     source.render(0.0, {});
     cv::Mat grey;
-    cv::cvtColor(source.frame(), grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(*source.frame(), grey, cv::COLOR_BGR2GRAY);
     return grey;
   };
   const cv::Mat clean = frame_with(1.0, 0.0, 0.0);

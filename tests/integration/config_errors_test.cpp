@@ -103,7 +103,7 @@ TEST(Calibration, IntrinsicsComeFromTheFileAndClashesAreRefused) {
   const std::string ok = ft::write_file(dir, "ok.yaml",
                                         "extends: base.yaml\ncamera:\n  fx: null\n  fy: null\n  cx: null\n  cy: null\n"
                                         "  width: null\n  height: null\n  calibration: cam.yaml\nduration: 1\n");
-  ft::ProcessResult r = ft::run_facetrack({"run", ok, "--run-dir", dir + "/run", "--set", "domain=67"}, 60);
+  ft::ProcessResult r = ft::run_facetrack({"run", ok, "--run-dir", dir + "/run", "--set", ft::domain_setting()}, 60);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   const ft::Csv obs = ft::read_csv(dir + "/run/face_observation.csv");
   // The person 1.5 m ahead, 20 cm left: x_i = -f_x x_c / z_c with the file's f_x = 600.

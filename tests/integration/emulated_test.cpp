@@ -20,6 +20,7 @@
 #include "facetrack/emulators/create2_emulator.h"
 #include "facetrack/emulators/dynamixel_emulator.h"
 #include "spawn.h"
+#include "dds_support.h"
 #include "test_support.h"
 
 namespace ft = facetrack::test;
@@ -49,7 +50,7 @@ TEST(EmulatedHardware, StaticPersonIsReachedThroughBothDevices) {
   std::vector<std::string> extra{"components.base_tilt_driver.create2.port=" + devices.base.port(),
                                  "components.base_tilt_driver.dynamixel.port=" + devices.tilt.port(),
                                  "duration=25"};
-  const std::string run = ft::run_config("launch", emulated(), 70, "launched", extra);
+  const std::string run = ft::run_config("launch", emulated(), "launched", extra);
   const ft::Csv cmd = ft::read_csv(run + "/tracking_command.csv");
   ASSERT_GT(cmd.rows, 600u);
   std::size_t first = 0;  // real time: the first frames may come before the first RobotState
@@ -65,9 +66,17 @@ TEST(EmulatedHardware, StaticPersonIsReachedThroughBothDevices) {
     EXPECT_LT(last[last.size() / 2], 1.0) << e << ": median |error| over the last second";
     RecordProperty(std::string("median_abs_") + e, std::to_string(last[last.size() / 2]));
   }
+  // The quantizer's grid is the devices' own: ε from the Create 2's 1 mm/s units and the servo's
+  // 0.229 rpm.
+  const ft::Csv wheel = ft::read_csv(run + "/wheel_command.csv");
+  std::size_t moving = 0;
+  for (std::size_t i = 0; i < wheel.rows; ++i) {
+    ASSERT_NEAR(wheel["v_left"][i], wheel["left_steps"][i] * 0.001, 1e-12) << i;
+    ASSERT_NEAR(wheel["w_t"][i], wheel["tilt_steps"][i] * dx::kVelocityUnit, 1e-12) << i;
+    if (wheel["left_steps"][i] != 0.0) ++moving;
+  }
+  EXPECT_GT(moving, 10u);
   const ft::Csv state = ft::read_csv(run + "/robot_state.csv");
-  EXPECT_EQ(state["wheel_step"].back(), 0.001) << "ε from the Create 2's 1 mm/s units";
-  EXPECT_NEAR(state["tilt_step"].back(), dx::kVelocityUnit, 1e-12) << "ε from the servo's 0.229 rpm";
   EXPECT_GT(state.rows, 50u * 20u) << "RobotState at 50 Hz";
   // The driver has exited: the servo's own Bus Watchdog, armed by the driver, stopped it.
   EXPECT_TRUE(devices.tilt.wait_for_trip(std::chrono::seconds(2)));
@@ -81,7 +90,7 @@ TEST(EmulatedHardware, DriverStopsTheRobotWhenTheControllerIsKilled) {
   Devices devices(ft::fresh_dir("dev"));
   std::vector<std::unique_ptr<ft::Spawned>> procs;
   for (const char* name : {"base_tilt_driver", "quantizer_robust_law", "camera_face_detector", "tracking_controller"}) {
-    std::vector<std::string> args{"run", emulated(), "--only", name, "--run-dir", run, "--set", "domain=71",
+    std::vector<std::string> args{"run", emulated(), "--only", name, "--run-dir", run, "--set", ft::domain_setting(),
                                   "--set", "duration=60"};
     for (const auto& o : devices.overrides()) args.push_back(o);
     procs.push_back(std::make_unique<ft::Spawned>(args));
@@ -138,7 +147,7 @@ TEST_P(HardwareRefused, WithOneLineAndExitCode2) {
       for (auto at = s.find(key); at != std::string::npos; at = s.find(key)) s.replace(at, key.size(), value);
     return s;
   };
-  std::vector<std::string> args{"run", emulated(), "--only", "base_tilt_driver", "--set", "domain=73"};
+  std::vector<std::string> args{"run", emulated(), "--only", "base_tilt_driver", "--set", ft::domain_setting()};
   for (const auto& o : devices.overrides()) args.push_back(o);
   for (const auto& s : GetParam().sets) {
     args.push_back("--set");
@@ -189,7 +198,7 @@ TEST(HardwareRefused, PermissionDeniedNamesThePortAndTheFix) {
   fs::permissions(mine / "facetrack", fs::perms::others_exec, fs::perm_options::add);
   const std::string cmd = "runuser -u nobody -- " + (mine / "facetrack").string() + " run " +
                           (mine / "config" / "scenarios" / "emulated.yaml").string() +
-                          " --only base_tilt_driver --set domain=74 --set components.base_tilt_driver.create2.port=" +
+                          " --only base_tilt_driver --set " + ft::domain_setting() + " --set components.base_tilt_driver.create2.port=" +
                           slave + " --run-dir " + (mine / "run" / "r").string() + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
@@ -201,49 +210,22 @@ TEST(HardwareRefused, PermissionDeniedNamesThePortAndTheFix) {
   EXPECT_EQ(out, "facetrack: " + slave + ": Create 2 base: permission denied (is the user in the dialout group?)\n");
 }
 
-// Collects RobotState samples; tests wait on the condition.
-struct States {
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<msg::RobotState> all;
-  void push(const msg::RobotState& s) {
-    {
-      std::lock_guard<std::mutex> l(m);
-      all.push_back(s);
-    }
-    cv.notify_all();
-  }
-  template <class Pred>
-  bool wait(Pred p) {
-    std::unique_lock<std::mutex> l(m);
-    return cv.wait_for(l, std::chrono::seconds(20), [&] { return p(all); });
-  }
-};
 
 // The base's USB adapter is pulled and put back: FAULT with zero speeds, reconnection without a
 // restart, and no motion until a fresh command; the stale one is never acted on.
 TEST(EmulatedHardware, UnpluggedBaseFaultsReconnectsAndWaitsForAFreshCommand) {
   Devices devices(ft::fresh_dir("dev"));
-  rt::RunContext ctx;
-  ctx.dds.domain = 72;
-  ctx.dds.profile_file = ft::config_path("fastdds_loopback.xml");
-  ctx.dds.robot = "hw";
-  ctx.clock = rt::ClockMode::Realtime;
-  facetrack::base_tilt_driver::DriverConfig config;
-  config.base = "create2";
-  config.tilt = "dynamixel";
-  config.wheel_base = 0.235;
-  config.create2.port = devices.base.port();
-  config.dynamixel.port = devices.tilt.port();
-  config.command_timeout = 5.0;  // long: this test is about the reconnection, not the watchdog
-  facetrack::base_tilt_driver::BaseTiltDriverNode node(ctx, config);
-  rt::Participant test(ctx.dds, "test");
-  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  States states;
-  rt::Reader<msg::RobotStatePubSubType> reader(test, topics.robot_state, rt::TopicKind::Pipeline,
-                                               [&](const msg::RobotState& s) { states.push(s); });
-  rt::Writer<msg::WheelCommandPubSubType> writer(test, topics.wheel_command, rt::TopicKind::Pipeline);
-  node.start();
+  const rt::RunContext ctx = ft::test_context(ft::test_domain(), rt::ClockMode::Realtime, 0);
+  // command_timeout long: this test is about the reconnection, not the watchdog.
+  auto config = ft::config_from_yaml<facetrack::base_tilt_driver::DriverConfig>(
+      "base: create2\ntilt: dynamixel\ncommand_timeout: 5.0\ncreate2:\n  port: " + devices.base.port() +
+      "\ndynamixel:\n  port: " + devices.tilt.port() + "\n");
+  config.context.wheel_base = 0.235;
+  auto node = rt::make_component<facetrack::base_tilt_driver::BaseTiltDriverNode>(ctx, config);
+  rt::Participant test(ctx.dds, "test", false);
+  ft::Probe<msg::RobotState> states(test);
+  rt::Writer<msg::WheelCommand> writer(test);
+  node->start();
   ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));
   auto send = [&](std::uint32_t seq) {
     msg::WheelCommand c;
@@ -258,16 +240,16 @@ TEST(EmulatedHardware, UnpluggedBaseFaultsReconnectsAndWaitsForAFreshCommand) {
 
   devices.base.unplug();
   ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_FAULT; }));
-  EXPECT_EQ(states.all.back().v(), 0.0);
-  EXPECT_EQ(node.state(), msg::COMPONENT_DEGRADED);
-  EXPECT_NE(node.last_error().find(devices.base.port()), std::string::npos) << node.last_error();
+  EXPECT_EQ(states.samples.back().v(), 0.0);
+  EXPECT_EQ(node->state(), msg::COMPONENT_DEGRADED);
+  EXPECT_NE(node->last_error().find(devices.base.port()), std::string::npos) << node->last_error();
   const std::size_t before_replug = devices.base.drives().size();
   devices.base.replug();
   ASSERT_TRUE(devices.base.wait_for_mode(2, std::chrono::seconds(10))) << "the driver did not reconnect";
   ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_IDLE; }));
-  EXPECT_EQ(node.state(), msg::COMPONENT_RUNNING) << "the device is back";
+  EXPECT_EQ(node->state(), msg::COMPONENT_RUNNING) << "the device is back";
   // Half a second of RobotState after the reconnection: nothing moves on the old command.
-  const std::size_t seen = states.all.size();
+  const std::size_t seen = states.samples.size();
   ASSERT_TRUE(states.wait([&](const auto& s) { return s.size() >= seen + 25; }));
   const auto drives = devices.base.drives();
   ASSERT_GT(drives.size(), before_replug) << "the reconnection must stop the base explicitly";
@@ -275,11 +257,11 @@ TEST(EmulatedHardware, UnpluggedBaseFaultsReconnectsAndWaitsForAFreshCommand) {
     EXPECT_EQ(drives[i].right_mm_s, 0) << "moved on a stale command";
     EXPECT_EQ(drives[i].left_mm_s, 0) << "moved on a stale command";
   }
-  EXPECT_EQ(states.all.back().v(), 0.0);
+  EXPECT_EQ(states.samples.back().v(), 0.0);
   send(2);  // a fresh command: the robot moves again
   ASSERT_TRUE(devices.base.wait_for_drive(100, 100, std::chrono::seconds(10)));
-  node.request_stop();
-  node.join();
+  node->request_stop();
+  node->join();
   EXPECT_TRUE(devices.base.wait_for_drive(0, 0, std::chrono::seconds(5))) << "stopped on exit";
 }
 

@@ -27,7 +27,7 @@ template <class Pred>
 bool read_until(bd::Create2Base& base, bd::BaseReading& r, Pred done) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (std::chrono::steady_clock::now() < deadline) {
-    if (!base.read(r)) return false;
+    if (!base.read(0, r)) return false;
     if (done(r)) return true;
   }
   return false;
@@ -46,7 +46,7 @@ TEST(Create2Backend, DrivesAndFollowsItsOdometry) {
   em::Create2Emulator robot;
   bd::Create2Base base(config_for(robot));
   base.configure();
-  base.write(0.1, 0.1);
+  base.write(0, 0.1, 0.1);
   ASSERT_TRUE(robot.wait_for_drive(100, 100, std::chrono::seconds(5)));
   bd::BaseReading r;
   ASSERT_TRUE(read_until(base, r, [](const bd::BaseReading& s) { return s.pose.z >= 0.03; }));
@@ -55,7 +55,7 @@ TEST(Create2Backend, DrivesAndFollowsItsOdometry) {
   EXPECT_NEAR(r.pose.theta, 0.0, 1e-9);
   EXPECT_NEAR(r.pose.x, 0.0, 1e-9);
   // A spin: right forward, left back.
-  base.write(-0.1, 0.1);
+  base.write(0, -0.1, 0.1);
   const double theta0 = r.pose.theta;
   ASSERT_TRUE(read_until(base, r, [&](const bd::BaseReading& s) { return s.pose.theta - theta0 > 0.2; }));
 }
@@ -64,13 +64,13 @@ TEST(Create2Backend, ABumpStopsTheBase) {
   em::Create2Emulator robot;
   bd::Create2Base base(config_for(robot));
   base.configure();
-  base.write(0.2, 0.2);
+  base.write(0, 0.2, 0.2);
   robot.set_bump(true);
   bd::BaseReading r;
   ASSERT_TRUE(read_until(base, r, [](const bd::BaseReading& s) { return s.safety_stop; }));
   EXPECT_EQ(r.event, "bump");
   EXPECT_TRUE(robot.wait_for_drive(0, 0, std::chrono::seconds(5))) << "the base sent no zero";
-  base.write(0.2, 0.2);  // refused while the event holds: zero goes out instead
+  base.write(0, 0.2, 0.2);  // refused while the event holds: zero goes out instead
   EXPECT_TRUE(robot.wait_for_drive(0, 0, std::chrono::seconds(5)));
   EXPECT_EQ(robot.drives().back().right_mm_s, 0);
 }
@@ -108,7 +108,7 @@ TEST(Create2Backend, AnUnpluggedRobotIsNoticed) {
   bd::BaseReading r;
   bool gone = false;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (!gone && std::chrono::steady_clock::now() < deadline) gone = !base.read(r);
+  while (!gone && std::chrono::steady_clock::now() < deadline) gone = !base.read(0, r);
   EXPECT_TRUE(gone);
   robot.replug();
   bd::Create2Base again(config_for(robot));
@@ -120,7 +120,7 @@ TEST(Create2Backend, DeactivateSendsZeroThenStop) {
   em::Create2Emulator robot;
   bd::Create2Base base(config_for(robot));
   base.configure();
-  base.write(0.1, -0.1);
+  base.write(0, 0.1, -0.1);
   base.deactivate();
   EXPECT_TRUE(robot.wait_for_mode(0, std::chrono::seconds(5)));
   EXPECT_EQ(robot.drives().back().right_mm_s, 0);
@@ -169,13 +169,13 @@ TEST(DynamixelBackend, GoalVelocityMovesTheTiltAndIsReadBack) {
   bd::DynamixelTilt tilt(servo_config(servo));
   tilt.configure();
   double phi0 = 0, w = 0;
-  ASSERT_TRUE(tilt.read(phi0, w));
+  ASSERT_TRUE(tilt.read(0, phi0, w));
   EXPECT_NEAR(phi0, 0.0, 1e-3) << "position 2048 is level";
-  ASSERT_TRUE(tilt.write(0.2, phi0));
+  ASSERT_TRUE(tilt.write(0, 0.2, phi0));
   EXPECT_TRUE(servo.wait_for_goal(8, std::chrono::seconds(5))) << "0.2 rad/s is 8 units of 0.229 rpm";
   double phi = phi0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (phi - phi0 < 0.02 && std::chrono::steady_clock::now() < deadline) ASSERT_TRUE(tilt.read(phi, w));
+  while (phi - phi0 < 0.02 && std::chrono::steady_clock::now() < deadline) ASSERT_TRUE(tilt.read(0, phi, w));
   EXPECT_GT(phi - phi0, 0.02);
   EXPECT_NEAR(w, 8 * dx::kVelocityUnit, 1e-9);
 }
@@ -184,10 +184,10 @@ TEST(DynamixelBackend, TheBusWatchdogStopsTheServoWhenTheHostFallsSilent) {
   em::DynamixelEmulator servo;
   bd::DynamixelTilt tilt(servo_config(servo));
   tilt.configure();
-  ASSERT_TRUE(tilt.write(0.3, 0.0));
+  ASSERT_TRUE(tilt.write(0, 0.3, 0.0));
   ASSERT_TRUE(servo.wait_for_trip(std::chrono::seconds(5)));  // no packet for 100 ms
   EXPECT_EQ(servo.reg32(dx::kGoalVelocity), 0);
-  EXPECT_FALSE(tilt.write(0.3, 0.0)) << "goal writes are refused until the watchdog is cleared";
+  EXPECT_FALSE(tilt.write(0, 0.3, 0.0)) << "goal writes are refused until the watchdog is cleared";
   EXPECT_FALSE(servo.goal_writes().back().accepted);
 }
 
@@ -196,9 +196,9 @@ TEST(DynamixelBackend, TheTiltLimitHoldsInSoftware) {
   bd::DynamixelConfig c = servo_config(servo);
   bd::DynamixelTilt tilt(c);
   tilt.configure();
-  ASSERT_TRUE(tilt.write(0.3, c.tilt_max));
+  ASSERT_TRUE(tilt.write(0, 0.3, c.tilt_max));
   EXPECT_TRUE(servo.wait_for_goal(0, std::chrono::seconds(5)));
-  ASSERT_TRUE(tilt.write(-0.3, c.tilt_max));  // away from the limit is fine
+  ASSERT_TRUE(tilt.write(0, -0.3, c.tilt_max));  // away from the limit is fine
   EXPECT_TRUE(servo.wait_for_goal(-13, std::chrono::seconds(5)));
 }
 
@@ -229,8 +229,8 @@ TEST(DynamixelBackend, GarbageAndBadCrcsAreCountedAndTheNextReadWorks) {
   servo.inject_garbage(300);
   servo.corrupt_next_status();
   double phi = 0, w = 0;
-  EXPECT_FALSE(tilt.read(phi, w)) << "the corrupted answer is dropped";
-  EXPECT_TRUE(tilt.read(phi, w));
+  EXPECT_FALSE(tilt.read(0, phi, w)) << "the corrupted answer is dropped";
+  EXPECT_TRUE(tilt.read(0, phi, w));
   EXPECT_GT(tilt.garbage_bytes(), 0u);
   EXPECT_GE(tilt.crc_errors(), 1u);
 }
@@ -240,10 +240,10 @@ TEST(DynamixelBackend, AServoThatStopsAnsweringCountsAsGone) {
   bd::DynamixelTilt tilt(servo_config(servo));
   tilt.configure();
   double phi = 0, w = 0;
-  ASSERT_TRUE(tilt.read(phi, w));
+  ASSERT_TRUE(tilt.read(0, phi, w));
   servo.set_mute(true);
-  EXPECT_FALSE(tilt.read(phi, w));
-  EXPECT_FALSE(tilt.write(0.1, 0.0));
+  EXPECT_FALSE(tilt.read(0, phi, w));
+  EXPECT_FALSE(tilt.write(0, 0.1, 0.0));
 }
 
 TEST(DynamixelBackend, AnUnpluggedServoIsNoticed) {
@@ -252,7 +252,7 @@ TEST(DynamixelBackend, AnUnpluggedServoIsNoticed) {
   tilt.configure();
   servo.unplug();
   double phi = 0, w = 0;
-  EXPECT_FALSE(tilt.read(phi, w));
+  EXPECT_FALSE(tilt.read(0, phi, w));
 }
 
 }  // namespace

@@ -5,13 +5,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <mutex>
 #include <vector>
 
 #include "facetrack/base_tilt_driver/node.h"
 #include "facetrack/quantizer_robust_law/node.h"
 #include "facetrack/tracking_controller/node.h"
+#include "dds_support.h"
 #include "test_support.h"
 
 namespace rt = facetrack::runtime;
@@ -19,46 +18,9 @@ namespace msg = facetrack::msg;
 
 namespace {
 
-rt::RunContext context(int domain, rt::ClockMode clock, std::uint32_t frames) {
-  rt::RunContext ctx;
-  ctx.dds.domain = domain;
-  ctx.dds.profile_file = facetrack::test::config_path("fastdds_loopback.xml");
-  ctx.dds.robot = "testbot";
-  ctx.dds.lockstep = clock == rt::ClockMode::Lockstep;
-  ctx.clock = clock;
-  ctx.frames = frames;
-  ctx.stall_timeout = 20.0;
-  return ctx;
-}
-
-// Collects samples from the listener thread; the test waits on the condition, never sleeps.
-template <class T>
-struct Inbox {
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<T> samples;
-  void push(const T& s) {
-    {
-      std::lock_guard<std::mutex> l(m);
-      samples.push_back(s);
-    }
-    cv.notify_all();
-  }
-  template <class Pred>
-  bool wait(Pred done, std::chrono::seconds timeout = std::chrono::seconds(30)) {
-    std::unique_lock<std::mutex> l(m);
-    return cv.wait_for(l, timeout, [&] { return done(samples); });
-  }
-};
-
-// An Inbox fed by its own reader of `topic` (pipeline QoS).
-template <class PubSub>
-struct Subscription : Inbox<typename rt::Reader<PubSub>::Sample> {
-  using Sample = typename rt::Reader<PubSub>::Sample;
-  Subscription(rt::Participant& p, const std::string& topic)
-      : reader(p, topic, rt::TopicKind::Pipeline, [this](const Sample& s) { this->push(s); }) {}
-  rt::Reader<PubSub> reader;
-};
+using facetrack::test::Probe;
+using facetrack::test::test_context;
+using facetrack::test::test_domain;
 
 msg::FaceObservation observation(std::uint32_t seq, std::int64_t stamp, double xi, double yi, double dx) {
   msg::FaceObservation o;
@@ -79,15 +41,15 @@ msg::RobotState state_at(std::uint32_t seq, std::int64_t stamp) {
 }
 
 TEST(TrackingControllerNode, DropsBadObservationsAndCommandsZeroWithAReason) {
-  const rt::RunContext ctx = context(40, rt::ClockMode::Lockstep, 4);
-  facetrack::tracking_controller::TrackingControllerNode node(ctx, {});
-  node.start();
+  const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Lockstep, 4);
+  auto node = rt::make_component<facetrack::tracking_controller::TrackingControllerNode>(
+      ctx, facetrack::tracking_controller::TrackingControllerConfig{});
+  node->start();
 
-  rt::Participant test(ctx.dds, "test");
-  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Subscription<msg::TrackingCommandPubSubType> commands(test, topics.tracking_command);
-  rt::Writer<msg::FaceObservationPubSubType> obs(test, topics.face_observation, rt::TopicKind::Pipeline);
-  rt::Writer<msg::RobotStatePubSubType> states(test, topics.robot_state, rt::TopicKind::Pipeline);
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::TrackingCommand> commands(test);
+  rt::Writer<msg::FaceObservation> obs(test);
+  rt::Writer<msg::RobotState> states(test);
 
   const double nan = std::nan("");
   const std::vector<msg::FaceObservation> sent{observation(0, 0, nan, 0, 40),
@@ -99,7 +61,7 @@ TEST(TrackingControllerNode, DropsBadObservationsAndCommandsZeroWithAReason) {
     obs.write(o);
   }
   ASSERT_TRUE(commands.wait([](const auto& s) { return s.size() >= 4; }));
-  node.join();
+  node->join();
   ASSERT_EQ(commands.samples.size(), 4u);
   for (int i = 0; i < 3; ++i) {
     const msg::TrackingCommand& c = commands.samples[static_cast<std::size_t>(i)];
@@ -113,17 +75,17 @@ TEST(TrackingControllerNode, DropsBadObservationsAndCommandsZeroWithAReason) {
   // A good observation after bad ones is answered normally.
   EXPECT_EQ(commands.samples[3].mode(), msg::CONTROLLER_TRACKING);
   EXPECT_GT(commands.samples[3].v(), 0.0);
-  EXPECT_FALSE(node.failed());
+  EXPECT_FALSE(node->failed());
 }
 
 TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {
-  const rt::RunContext ctx = context(41, rt::ClockMode::Lockstep, 2);
-  facetrack::quantizer_robust_law::QuantizerNode node(ctx, {});
-  node.start();
-  rt::Participant test(ctx.dds, "test");
-  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Subscription<msg::WheelCommandPubSubType> wheels(test, topics.wheel_command);
-  rt::Writer<msg::TrackingCommandPubSubType> writer(test, topics.tracking_command, rt::TopicKind::Pipeline);
+  const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Lockstep, 2);
+  auto node = rt::make_component<facetrack::quantizer_robust_law::QuantizerNode>(
+      ctx, facetrack::quantizer_robust_law::QuantizerConfig{});
+  node->start();
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::WheelCommand> wheels(test);
+  rt::Writer<msg::TrackingCommand> writer(test);
   msg::TrackingCommand bad;
   bad.seq(0);
   bad.v(0.2);
@@ -134,7 +96,7 @@ TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {
   good.v(0.2);
   writer.write(good);
   ASSERT_TRUE(wheels.wait([](const auto& s) { return s.size() >= 2; }));
-  node.join();
+  node->join();
   EXPECT_EQ(wheels.samples[0].reason(), msg::QUANTIZER_ZERO_INVALID_INPUT);
   EXPECT_EQ(wheels.samples[0].v_left(), 0.0);
   EXPECT_EQ(wheels.samples[0].v_right(), 0.0);
@@ -146,18 +108,18 @@ TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {
 // Lockstep never hangs on one lost sample. With nobody answering, the driver re-sends the state
 // it waits on; the run folder still holds it once.
 TEST(BaseTiltDriverNode, LockstepReSendsTheStateItWaitsOn) {
-  rt::RunContext ctx = context(43, rt::ClockMode::Lockstep, 3);
+  rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Lockstep, 3);
   ctx.lockstep_resend = 0.05;
   ctx.run_dir = facetrack::test::fresh_dir("run");
-  rt::Participant test(ctx.dds, "test");
-  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Subscription<msg::RobotStatePubSubType> states(test, topics.robot_state);
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::RobotState> states(test);
   {
-    facetrack::base_tilt_driver::BaseTiltDriverNode node(ctx, {});
-    node.start();
+    auto node = rt::make_component<facetrack::base_tilt_driver::BaseTiltDriverNode>(
+        ctx, facetrack::base_tilt_driver::DriverConfig{});
+    node->start();
     ASSERT_TRUE(states.wait([](const auto& s) { return s.size() >= 3; }));
-    node.request_stop();
-    node.join();
+    node->request_stop();
+    node->join();
   }
   for (const auto& s : states.samples) {
     EXPECT_EQ(s.seq(), 0u);
@@ -168,15 +130,15 @@ TEST(BaseTiltDriverNode, LockstepReSendsTheStateItWaitsOn) {
 
 // A command seen twice is answered twice with the same wheel command, and recorded once.
 TEST(QuantizerNode, AnswersARepeatedCommandAgainAndRecordsItOnce) {
-  rt::RunContext ctx = context(44, rt::ClockMode::Lockstep, 2);
+  rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Lockstep, 2);
   ctx.run_dir = facetrack::test::fresh_dir("run");
-  rt::Participant test(ctx.dds, "test");
-  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Subscription<msg::WheelCommandPubSubType> wheels(test, topics.wheel_command);
-  rt::Writer<msg::TrackingCommandPubSubType> writer(test, topics.tracking_command, rt::TopicKind::Pipeline);
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::WheelCommand> wheels(test);
+  rt::Writer<msg::TrackingCommand> writer(test);
   {
-    facetrack::quantizer_robust_law::QuantizerNode node(ctx, {});
-    node.start();
+    auto node = rt::make_component<facetrack::quantizer_robust_law::QuantizerNode>(
+        ctx, facetrack::quantizer_robust_law::QuantizerConfig{});
+    node->start();
     msg::TrackingCommand cmd;
     cmd.seq(0);
     cmd.v(0.1);
@@ -188,7 +150,7 @@ TEST(QuantizerNode, AnswersARepeatedCommandAgainAndRecordsItOnce) {
     cmd.seq(1);
     writer.write(cmd);
     ASSERT_TRUE(wheels.wait([](const auto& s) { return s.size() >= 3; }));
-    node.join();
+    node->join();
   }
   EXPECT_EQ(wheels.samples[0].seq(), 0u);
   EXPECT_EQ(wheels.samples[1].seq(), 0u);
@@ -199,14 +161,13 @@ TEST(QuantizerNode, AnswersARepeatedCommandAgainAndRecordsItOnce) {
 
 // Real time: one command, then silence. Within command_timeout the driver stops on its own.
 TEST(BaseTiltDriverNode, WatchdogStopsTheRobotWhenCommandsStop) {
-  const rt::RunContext ctx = context(42, rt::ClockMode::Realtime, 0);
+  const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Realtime, 0);
   facetrack::base_tilt_driver::DriverConfig config;  // command_timeout 0.3 s, 50 Hz
-  facetrack::base_tilt_driver::BaseTiltDriverNode node(ctx, config);
-  rt::Participant test(ctx.dds, "test");
-  const rt::TopicNames topics = rt::topic_names(ctx.dds.robot);
-  Subscription<msg::RobotStatePubSubType> states(test, topics.robot_state);
-  rt::Writer<msg::WheelCommandPubSubType> writer(test, topics.wheel_command, rt::TopicKind::Pipeline);
-  node.start();
+  auto node = rt::make_component<facetrack::base_tilt_driver::BaseTiltDriverNode>(ctx, config);
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::RobotState> states(test);
+  rt::Writer<msg::WheelCommand> writer(test);
+  node->start();
   ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));
   ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty(); }));
   EXPECT_EQ(states.samples.back().status(), msg::DRIVER_IDLE);
@@ -245,8 +206,8 @@ TEST(BaseTiltDriverNode, WatchdogStopsTheRobotWhenCommandsStop) {
     EXPECT_EQ(states.samples[i].v(), 0.0);
     EXPECT_EQ(states.samples[i].last_command_seq(), 7u);
   }
-  node.request_stop();
-  node.join();
+  node->request_stop();
+  node->join();
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ std::string scenario(const std::string& name) { return ft::config_path("scenario
 
 // Fig. 4: with the true V_h the errors decay as (20) while the person walks, and SI stays high.
 TEST(Fig4, ErrorsFollowEquation20AndSiStaysAboveItsThreshold) {
-  const std::string dir = ft::run_config("run", scenario("fig4"), 50, "fig4");
+  const std::string dir = ft::run_config("run", scenario("fig4"), "fig4");
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   ASSERT_EQ(cmd.rows, 2160u);
   // Fit while each error is well above the floor that holding commands for a frame leaves when
@@ -39,7 +39,7 @@ TEST(Fig4, ErrorsFollowEquation20AndSiStaysAboveItsThreshold) {
 
 // The report draws every plot of a run as a PNG.
 TEST(Report, DrawsEveryPlotOfARun) {
-  const std::string dir = ft::run_config("run", scenario("fig5"), 62, "report_run", {"duration=3"});
+  const std::string dir = ft::run_config("run", scenario("fig5"), "report_run", {"duration=3"});
   const std::string out = dir + "/plots";
   const ft::ProcessResult r = ft::run_facetrack({"report", dir, "--out", out}, 60);
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -52,7 +52,7 @@ TEST(Report, DrawsEveryPlotOfARun) {
 
 // Fig. 5: each error is inside its tolerance no later than 10% after (20) predicts, and stays.
 TEST(Fig5, ConvergesNoLaterThanEquation20PredictsAndStays) {
-  const std::string dir = ft::run_config("run", scenario("fig5"), 51, "fig5");
+  const std::string dir = ft::run_config("run", scenario("fig5"), "fig5");
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   const double tolerance[3] = {1.0, 1.0, 0.5};  // px
   for (int j = 0; j < 3; ++j) {
@@ -68,7 +68,7 @@ TEST(Fig5, ConvergesNoLaterThanEquation20PredictsAndStays) {
 
 // (17) term by term from what was logged: after the law, every term is ≥ 0 on every step.
 TEST(Fig5, EveryTermOfEquation17IsNonNegativeOnEveryStep) {
-  const std::string dir = ft::run_config("run", scenario("fig5"), 52, "fig5_terms");
+  const std::string dir = ft::run_config("run", scenario("fig5"), "fig5_terms");
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   const ft::Csv wheel = ft::read_csv(dir + "/wheel_command.csv");
   ASSERT_EQ(cmd.rows, wheel.rows);
@@ -94,7 +94,7 @@ TEST(Fig5, EveryTermOfEquation17IsNonNegativeOnEveryStep) {
 
 // The same set-up with plain rounding: the tilt error is left where rounding zeroes the command.
 TEST(Fig5Rounding, LeavesTheSteadyErrorTheRobustLawRemoves) {
-  const std::string dir = ft::run_config("run", scenario("fig5_rounding"), 53, "fig5_rounding");
+  const std::string dir = ft::run_config("run", scenario("fig5_rounding"), "fig5_rounding");
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   const double y_final = std::abs(cmd["y_e"].back());
   // Rounding zeroes w_t below ε_t / 2 = 0.014 rad/s, i.e. for |y_e| < 0.014 · f_y / ρ_2β_2 ≈ 2.9 px.
@@ -106,13 +106,13 @@ TEST(Fig5Rounding, LeavesTheSteadyErrorTheRobustLawRemoves) {
 
 // Walking person: law (11) with the estimated V_h against (22) with V_h = 0 (and the truth).
 TEST(Walking, EstimatedVelocityAtLeastHalvesTheErrorOfLaw22) {
-  auto rms_of = [](const std::string& source, int domain) {
-    const std::string dir = ft::run_config("run", scenario("walking"), domain, "walking_" + source,
+  auto rms_of = [](const std::string& source) {
+    const std::string dir = ft::run_config("run", scenario("walking"), "walking_" + source,
                                            {"components.tracking_controller.velocity_source=" + source});
     const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
     return std::make_pair(ft::rms(cmd, "x_e", 10.0, 72.0), ft::rms(cmd, "d_e", 10.0, 72.0));
   };
-  const auto zero = rms_of("zero", 54), estimate = rms_of("estimate", 55), truth = rms_of("truth", 56);
+  const auto zero = rms_of("zero"), estimate = rms_of("estimate"), truth = rms_of("truth");
   EXPECT_LE(estimate.first, 0.5 * zero.first);
   EXPECT_LE(estimate.second, 0.5 * zero.second);
   EXPECT_LT(truth.first, estimate.first) << "the truth is the bound the estimate approaches";
@@ -132,7 +132,7 @@ void expect_no_jumps(const ft::Csv& cmd) {
 }
 
 TEST(LostFace, ShortGapIsCoastedAndReacquiredWithoutAJump) {
-  const std::string dir = ft::run_config("run", scenario("lost_face"), 57, "lost_short");
+  const std::string dir = ft::run_config("run", scenario("lost_face"), "lost_short");
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   for (std::size_t i = 0; i < cmd.rows; ++i) {
     const double t = cmd["stamp_ns"][i] * 1e-9;
@@ -145,7 +145,7 @@ TEST(LostFace, ShortGapIsCoastedAndReacquiredWithoutAJump) {
 }
 
 TEST(LostFace, LongGapSearchesThenStopsWithZeroSpeeds) {
-  const std::string dir = ft::run_config("run", scenario("lost_face"), 58, "lost_long",
+  const std::string dir = ft::run_config("run", scenario("lost_face"), "lost_long",
                                          {"components.camera_face_detector.occlusion_duration=30"});
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   bool searched = false;
@@ -170,7 +170,7 @@ TEST(LostFace, LongGapSearchesThenStopsWithZeroSpeeds) {
 // The tilt is driven toward the singular surface (9) and back: the PID fallback takes over and
 // hands back, every command stays finite and inside the limits, and no switch jumps.
 TEST(Singularity, FallbackTakesOverAndHandsBackWithinTheLimits) {
-  const std::string dir = ft::run_config("run", scenario("singularity"), 61, "singularity");
+  const std::string dir = ft::run_config("run", scenario("singularity"), "singularity");
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   bool to_pid = false, back = false;
   for (std::size_t i = 1; i < cmd.rows; ++i) {
@@ -215,12 +215,12 @@ ft::Csv expect_static_person_reached(const std::string& dir) {
 }
 
 TEST(Render, StaticPersonIsReachedThroughRenderedFrames) {
-  expect_static_person_reached(ft::run_config("run", scenario("render"), 63, "render_static"));
+  expect_static_person_reached(ft::run_config("run", scenario("render"), "render_static"));
 }
 
 // The same through a dim, blurred, noisy camera that delivers each frame 100 ms late.
 TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
-  const std::string dir = ft::run_config("run", scenario("render"), 68, "render_effects",
+  const std::string dir = ft::run_config("run", scenario("render"), "render_effects",
                                          {"components.camera_face_detector.render.noise=6",
                                           "components.camera_face_detector.render.blur=1.2",
                                           "components.camera_face_detector.render.brightness=0.45",
@@ -234,7 +234,7 @@ TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
 // --record-video writes the overlay (boxes, error vector, SI, mode, commands) frame by frame.
 TEST(Render, RecordVideoWritesEveryFrameWithTheOverlay) {
   const std::string dir = ft::fresh_dir("rec");
-  const ft::ProcessResult r = ft::run_facetrack({"run", scenario("render"), "--run-dir", dir + "/run", "--set", "domain=65",
+  const ft::ProcessResult r = ft::run_facetrack({"run", scenario("render"), "--run-dir", dir + "/run", "--set", ft::domain_setting(),
                                                  "--set", "duration=3", "--record-video", dir + "/overlay.avi"},
                                                 120);
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -243,7 +243,7 @@ TEST(Render, RecordVideoWritesEveryFrameWithTheOverlay) {
   EXPECT_EQ(video.substr(0, 4), "RIFF");
   EXPECT_NE(video.find("MJPG"), std::string::npos);
   const ft::ProcessResult noview = ft::run_facetrack(
-      {"run", scenario("render"), "--run-dir", dir + "/run2", "--set", "domain=66", "--view"}, 60);
+      {"run", scenario("render"), "--run-dir", dir + "/run2", "--set", ft::domain_setting(), "--view"}, 60);
   if (std::getenv("DISPLAY") == nullptr) {
     EXPECT_EQ(noview.exit_code, 1);
     EXPECT_NE(noview.output.find("--view needs a display (DISPLAY is not set)"), std::string::npos) << noview.output;
@@ -256,7 +256,7 @@ TEST(Render, ViewShowsTheFramesInAWindow) {
   const std::string dir = ft::fresh_dir("view");
   const ft::ProcessResult r = ft::run_facetrack_under(
       {"xvfb-run", "-a", "-s", "-screen 0 640x480x24 -nolisten tcp"},
-      {"run", scenario("render"), "--run-dir", dir + "/run", "--set", "domain=75", "--set", "clock=realtime", "--set",
+      {"run", scenario("render"), "--run-dir", dir + "/run", "--set", ft::domain_setting(), "--set", "clock=realtime", "--set",
        "duration=3", "--view"},
       120);
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -271,7 +271,7 @@ TEST(Render, ViewShowsTheFramesInAWindow) {
 }
 
 TEST(Render, TheWalkingPersonsFaceStaysInViewAndIsDetected) {
-  const std::string dir = ft::run_config("run", scenario("render"), 64, "render_circle",
+  const std::string dir = ft::run_config("run", scenario("render"), "render_circle",
                                          {"components.camera_face_detector.person.motion=circle", "duration=72",
                                           "components.tracking_controller.velocity_source=estimate"});
   const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
@@ -296,8 +296,8 @@ double worst_overshoot(const ft::Csv& cmd) {
 }
 
 TEST(Latency, StaticPersonConvergesWithOvershootUnderTenPercent) {
-  const std::string with = ft::run_config("run", scenario("latency"), 59, "latency_interp");
-  const std::string without = ft::run_config("run", scenario("latency"), 60, "latency_latest",
+  const std::string with = ft::run_config("run", scenario("latency"), "latency_interp");
+  const std::string without = ft::run_config("run", scenario("latency"), "latency_latest",
                                              {"components.tracking_controller.interpolate_capture_time=false"});
   const ft::Csv a = ft::read_csv(with + "/tracking_command.csv");
   const ft::Csv b = ft::read_csv(without + "/tracking_command.csv");

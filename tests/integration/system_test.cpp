@@ -20,9 +20,9 @@ const char* kTrajectoryFiles[] = {"face_observation", "tracking_command", "wheel
                                   "robot_state", "person_state"};
 
 // Runs config/sim.yaml (static person, no quantization) with `extra` overrides.
-std::string run_sim(const std::string& command, int domain, const std::string& name,
+std::string run_sim(const std::string& command, const std::string& name,
                     const std::vector<std::string>& extra = {}) {
-  return ft::run_config(command, ft::config_path("sim.yaml"), domain, name, extra);
+  return ft::run_config(command, ft::config_path("sim.yaml"), name, extra);
 }
 
 void expect_static_person_reached(const std::string& dir) {
@@ -43,16 +43,16 @@ void expect_static_person_reached(const std::string& dir) {
 }
 
 TEST(StaticPerson, ReachedWithin30SecondsComposed) {
-  expect_static_person_reached(run_sim("run", 20, "composed"));
+  expect_static_person_reached(run_sim("run", "composed"));
 }
 
 TEST(StaticPerson, ReachedWithin30SecondsLaunched) {
-  expect_static_person_reached(run_sim("launch", 21, "launched"));
+  expect_static_person_reached(run_sim("launch", "launched"));
 }
 
 TEST(Lockstep, ComposedAndLaunchedRunsLogTheSameTrajectory) {
-  const std::string a = run_sim("run", 22, "composed", {"components.camera_face_detector.pixel_noise=0.5"});
-  const std::string b = run_sim("launch", 23, "launched", {"components.camera_face_detector.pixel_noise=0.5"});
+  const std::string a = run_sim("run", "composed", {"components.camera_face_detector.pixel_noise=0.5"});
+  const std::string b = run_sim("launch", "launched", {"components.camera_face_detector.pixel_noise=0.5"});
   for (const char* f : kTrajectoryFiles) {
     const std::string path_a = a + "/" + f + ".csv", path_b = b + "/" + f + ".csv";
     const std::string text_a = ft::read_file(path_a);
@@ -65,7 +65,6 @@ struct Channel {
   const char* column;
   double rate;      // ρβ of (20), 1/s
   double from, to;  // s: the fit window, while the error is well above numerical noise
-  int domain;
 };
 
 class DecayRate : public ::testing::TestWithParam<Channel> {};
@@ -73,7 +72,7 @@ class DecayRate : public ::testing::TestWithParam<Channel> {};
 // log|e(t)| is fitted by least squares; its slope must be within 10% of -ρβ.
 TEST_P(DecayRate, MatchesEquation20WithinTenPercent) {
   const Channel ch = GetParam();
-  const std::string dir = run_sim("run", ch.domain, ch.column,
+  const std::string dir = run_sim("run", ch.column,
                                   {"components.quantizer_robust_law.mode=none"});
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   const double slope = ft::log_slope(cmd, ch.column, ch.from, ch.to);
@@ -81,19 +80,19 @@ TEST_P(DecayRate, MatchesEquation20WithinTenPercent) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Errors, DecayRate,
-                         ::testing::Values(Channel{"x_e", 0.4, 0.0, 15.0, 24},
-                                           Channel{"y_e", 1.5, 0.0, 5.0, 25},
-                                           Channel{"d_e", 0.2, 0.0, 25.0, 26}),
+                         ::testing::Values(Channel{"x_e", 0.4, 0.0, 15.0},
+                                           Channel{"y_e", 1.5, 0.0, 5.0},
+                                           Channel{"d_e", 0.2, 0.0, 25.0}),
                          [](const auto& case_info) { return std::string(case_info.param.column); });
 
 TEST(TwoRobots, OnOneDomainNeitherSeesTheOther) {
   // alpha alone, then alpha and beta at once on one domain: alpha's run must not change at all.
-  const std::string alone = run_sim("run", 27, "alpha_alone", {"robot=alpha"});
+  const std::string alone = run_sim("run", "alpha_alone", {"robot=alpha"});
   auto alpha = std::async(std::launch::async, [] {
-    return run_sim("run", 28, "alpha_shared", {"robot=alpha"});
+    return run_sim("run", "alpha_shared", {"robot=alpha"});
   });
   auto beta = std::async(std::launch::async, [] {
-    return run_sim("launch", 28, "beta_shared",
+    return run_sim("launch", "beta_shared",
                    {"robot=beta", "components.camera_face_detector.person.start=[-0.3, 1.5, 2.0]"});
   });
   const std::string shared = alpha.get();
@@ -112,7 +111,7 @@ TEST(TwoRobots, OnOneDomainNeitherSeesTheOther) {
 TEST(Launch, ExitsNonZeroWhenAComponentDies) {
   const std::string dir = ft::fresh_dir("killed");
   ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
-                        "domain=29", "--set", "clock=realtime", "--set", "duration=120"});
+                        ft::domain_setting(), "--set", "clock=realtime", "--set", "duration=120"});
   ASSERT_TRUE(launcher.read_until("tracking_controller | ")) << launcher.output();
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
   const auto victim = ft::find_processes({"--only", "quantizer_robust_law", dir});
@@ -131,7 +130,7 @@ TEST(Launch, ExitsNonZeroWhenAComponentDies) {
 TEST(Launch, StopsEveryComponentOnSigterm) {
   const std::string dir = ft::fresh_dir("sigterm");
   ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
-                        "domain=30", "--set", "clock=realtime", "--set", "duration=120"});
+                        ft::domain_setting(), "--set", "clock=realtime", "--set", "duration=120"});
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
   kill(launcher.pid(), SIGTERM);
   EXPECT_EQ(launcher.finish(), 0) << launcher.output();

@@ -1,5 +1,14 @@
 #include "test_support.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -137,11 +146,34 @@ Csv read_csv(const std::string& path) {
   return csv;
 }
 
-std::string run_config(const std::string& command, const std::string& config, int domain,
-                       const std::string& name, const std::vector<std::string>& extra) {
+int test_domain(int slot) {
+  static std::mutex mutex;
+  static std::map<int, int> held;  // slot -> domain
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = held.find(slot); it != held.end()) return it->second;
+  const std::string dir = "/tmp/facetrack-test-domains";
+  ::mkdir(dir.c_str(), 0777);
+  for (int id = 1; id <= 232; ++id) {
+    bool mine = false;
+    for (const auto& [s, d] : held) mine = mine || d == id;
+    if (mine) continue;
+    const int fd = ::open((dir + "/" + std::to_string(id)).c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      held[slot] = id;  // fd stays open: the lock lasts as long as this process
+      return id;
+    }
+    ::close(fd);
+  }
+  throw std::runtime_error("no free DDS domain id for a test (all 232 held)");
+}
+
+std::string domain_setting() { return "domain=" + std::to_string(test_domain()); }
+
+std::string run_config(const std::string& command, const std::string& config, const std::string& name,
+                       const std::vector<std::string>& extra) {
   const std::string dir = fresh_dir(name);
-  std::vector<std::string> args{command, config, "--run-dir", dir, "--set",
-                                "domain=" + std::to_string(domain)};
+  std::vector<std::string> args{command, config, "--run-dir", dir, "--set", domain_setting()};
   for (const auto& e : extra) {
     args.push_back("--set");
     args.push_back(e);

@@ -44,10 +44,18 @@ struct Csv {
 };
 Csv read_csv(const std::string& path);
 
-// Runs `command` (run or launch) on `config` into a fresh run folder named `name`, on `domain`,
-// with extra --set overrides; expects exit 0 and returns the run folder.
-std::string run_config(const std::string& command, const std::string& config, int domain,
-                       const std::string& name, const std::vector<std::string>& extra = {});
+// A DDS domain id no other running test process holds: the first free one of 1..232, held (an
+// exclusive lock under /tmp/facetrack-test-domains) until this process exits. `slot` asks for
+// further ids in the same process: test_domain(0) != test_domain(1).
+int test_domain(int slot = 0);
+
+// "domain=<test_domain()>", for a --set.
+std::string domain_setting();
+
+// Runs `command` (run or launch) on `config` into a fresh run folder named `name`, on this test's
+// domain, with extra --set overrides; expects exit 0 and returns the run folder.
+std::string run_config(const std::string& command, const std::string& config, const std::string& name,
+                       const std::vector<std::string>& extra = {});
 
 // The least-squares slope of log|column| against time (s) over [from, to], from a
 // tracking_command.csv; -slope is the decay rate.

@@ -12,25 +12,36 @@ namespace {
 
 constexpr std::int64_t kMs = 1000000;
 
-TEST(SimBaseTilt, IntegratesWheelSpeedsIntoPoseAndTilt) {
-  bd::SimBaseTilt sim(0.40, {});
-  bd::HardwareState st;
-  sim.read(0, st);
-  sim.write(0, {0.1, 0.1, 0.05});
-  sim.read(1000 * kMs, st);
-  EXPECT_NEAR(st.pose.z, 0.1, 1e-12);
-  EXPECT_NEAR(st.pose.x, 0.0, 1e-12);
-  EXPECT_NEAR(st.pose.phi, 0.05, 1e-12);
-  sim.write(1000 * kMs, {-0.1, 0.1, 0.0});  // spin in place at w = 0.2 / 0.4 = 0.5 rad/s
-  sim.read(2000 * kMs, st);
-  EXPECT_NEAR(st.pose.theta, 0.5, 1e-12);
-  EXPECT_NEAR(st.pose.z, 0.1, 1e-12);
+// The sim base and sim tilt behind the driver core, as the deployment builds them.
+struct SimRobot {
+  bd::SimBase base{0.40, {}};
+  bd::SimTilt tilt{0.0};
+};
+
+TEST(SimBackends, IntegrateWheelSpeedsIntoPoseAndTilt) {
+  SimRobot sim;
+  bd::BaseReading r;
+  double phi = 0.0, w_t = 0.0;
+  sim.base.read(0, r);
+  sim.tilt.read(0, phi, w_t);
+  sim.base.write(0, 0.1, 0.1);
+  sim.tilt.write(0, 0.05, phi);
+  sim.base.read(1000 * kMs, r);
+  sim.tilt.read(1000 * kMs, phi, w_t);
+  EXPECT_NEAR(r.pose.z, 0.1, 1e-12);
+  EXPECT_NEAR(r.pose.x, 0.0, 1e-12);
+  EXPECT_NEAR(phi, 0.05, 1e-12);
+  EXPECT_EQ(w_t, 0.05);
+  sim.base.write(1000 * kMs, -0.1, 0.1);  // spin in place at w = 0.2 / 0.4 = 0.5 rad/s
+  sim.base.read(2000 * kMs, r);
+  EXPECT_NEAR(r.pose.theta, 0.5, 1e-12);
+  EXPECT_NEAR(r.pose.z, 0.1, 1e-12);
 }
 
 TEST(DriverCore, WatchdogZeroesSpeedsAfterCommandTimeout) {
   bd::DriverConfig c;  // command_timeout 0.3 s
-  bd::SimBaseTilt sim(c.wheel_base, {});
-  bd::DriverCore core(c, sim);
+  SimRobot sim;
+  bd::DriverCore core(c, sim.base, sim.tilt);
   bd::HardwareState st;
   EXPECT_EQ(core.update(0, st), bd::DriverStatus::Idle);
   core.command(0, {0.2, 0.2, 0.1});
@@ -51,8 +62,8 @@ TEST(DriverCore, WatchdogZeroesSpeedsAfterCommandTimeout) {
 
 TEST(DriverCore, CommandsBeyondTheDeviceLimitsAreClampedAndSaidSo) {
   bd::DriverConfig c;  // 0.5 m/s per wheel, 2 rad/s tilt
-  bd::SimBaseTilt sim(c.wheel_base, {});
-  bd::DriverCore core(c, sim);
+  SimRobot sim;
+  bd::DriverCore core(c, sim.base, sim.tilt);
   bd::HardwareState st;
   EXPECT_TRUE(core.command(0, {0.9, -0.7, 3.0}));
   core.update(kMs, st);
@@ -68,16 +79,19 @@ TEST(DriverCore, CommandsBeyondTheDeviceLimitsAreClampedAndSaidSo) {
 
 TEST(DriverCore, ShutdownLeavesTheHardwareStopped) {
   bd::DriverConfig c;
-  bd::SimBaseTilt sim(c.wheel_base, {});
-  bd::DriverCore core(c, sim);
+  SimRobot sim;
+  bd::DriverCore core(c, sim.base, sim.tilt);
   bd::HardwareState st;
   core.command(0, {0.3, 0.3, 0.3});
   core.shutdown(100 * kMs);
-  sim.read(5000 * kMs, st);
-  EXPECT_EQ(st.measured.v_left, 0.0);
-  EXPECT_EQ(st.measured.v_right, 0.0);
-  EXPECT_EQ(st.measured.w_t, 0.0);
-  EXPECT_NEAR(st.pose.z, 0.03, 1e-12);
+  bd::BaseReading r;
+  double phi = 0.0, w_t = 0.0;
+  sim.base.read(5000 * kMs, r);
+  sim.tilt.read(5000 * kMs, phi, w_t);
+  EXPECT_EQ(r.v_left, 0.0);
+  EXPECT_EQ(r.v_right, 0.0);
+  EXPECT_EQ(w_t, 0.0);
+  EXPECT_NEAR(r.pose.z, 0.03, 1e-12);
 }
 
 }  // namespace

@@ -35,6 +35,7 @@ TEST_P(QuantizerGrid, RoundingLandsOnTheGridWithinHalfAStep) {
   std::mt19937_64 rng(GetParam());
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   q::QuantizerConfig c;  // Table I steps
+  c.mode = q::QuantizationMode::Round;
   const q::Quantizer quant(c);
   for (int n = 0; n < 100000; ++n) {
     q::QuantizerInput in = input(0.4 * u(rng), 1.0 * u(rng), 0.5 * u(rng));
@@ -150,6 +151,7 @@ TEST(Quantizer, RobustLawRestsInsideItsDeadband) {
 
 TEST(Quantizer, ClampsToTheLimitsAndSaysSo) {
   q::QuantizerConfig c;
+  c.mode = q::QuantizationMode::Round;
   c.wheel_step = 0.03;  // 0.5 is not a whole number of steps: the grid point inside the limit wins
   const q::QuantizerOutput out = q::Quantizer(c).step(input(3.0, 0.0, -9.0));
   EXPECT_EQ(out.reason, q::Reason::Clamped);

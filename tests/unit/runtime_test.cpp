@@ -77,9 +77,9 @@ TEST(Throttle, OneMessagePerPeriodWithTheCountHeldBack) {
 }
 
 TEST(Topics, AreNamespacedByRobot) {
-  const rt::TopicNames a = rt::topic_names("alpha"), b = rt::topic_names("beta");
-  EXPECT_EQ(a.face_observation, "facetrack/alpha/face_observation");
-  EXPECT_NE(a.wheel_command, b.wheel_command);
+  EXPECT_EQ(rt::topic_name("alpha", rt::Topic<facetrack::msg::FaceObservation>::suffix),
+            "facetrack/alpha/face_observation");
+  EXPECT_NE(rt::topic_name("alpha", "wheel_command"), rt::topic_name("beta", "wheel_command"));
   EXPECT_TRUE(rt::valid_robot_name("robot_7"));
   EXPECT_FALSE(rt::valid_robot_name(""));
   EXPECT_FALSE(rt::valid_robot_name("a/b"));

@@ -66,7 +66,7 @@ int run_components(const Deployment& d, const std::string& run_dir,
 
   const runtime::RunContext ctx = d.context(run_dir);
   runtime::Wakeup wake;
-  std::vector<std::unique_ptr<runtime::Component>> components;
+  std::vector<runtime::ComponentPtr> components;
   for (const auto& entry : registry())
     if (!only || *only == entry.name) components.push_back(entry.make(d, ctx));
 
@@ -270,7 +270,7 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
       s.min_si = std::min(s.min_si, si);
   }
   if (!std::isfinite(s.min_si)) s.min_si = 0.0;
-  const double period = 1.0 / d.camera.rate;
+  const double period = 1.0 / d.camera_component.rate;
   // Frames times the period: stamps are capture times, which a camera delay shifts.
   s.sim_time = static_cast<double>(s.frames) * period;
   s.final_mode = s.frames == 0 ? "NONE" : runtime::controller_mode_name(mode);

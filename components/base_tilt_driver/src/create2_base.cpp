@@ -27,7 +27,7 @@ void Create2Base::configure() {
   send(stream.data(), stream.size());
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(config_.first_frame_timeout_ms);
   BaseReading r;
-  while (!have_frame_ && std::chrono::steady_clock::now() < deadline) read(r);
+  while (!have_frame_ && std::chrono::steady_clock::now() < deadline) read(0, r);
   if (!have_frame_)
     throw SerialError(config_.port + ": Create 2 base: no sensor stream within " +
                       std::to_string(config_.first_frame_timeout_ms) + " ms (powered on, and at " +
@@ -62,11 +62,11 @@ void Create2Base::on_frame(const create2::SensorFrame& f) {
   if (!event.empty() && !state_.safety_stop) {
     state_.safety_stop = true;
     state_.event = event;
-    write(0.0, 0.0);
+    write(0, 0.0, 0.0);
   }
 }
 
-bool Create2Base::read(BaseReading& out) {
+bool Create2Base::read(std::int64_t, BaseReading& out) {
   std::uint8_t buf[256];
   try {
     for (int i = 0; i < 8; ++i) {  // drain what is there, without waiting
@@ -84,7 +84,7 @@ bool Create2Base::read(BaseReading& out) {
   return true;
 }
 
-bool Create2Base::write(double v_left, double v_right) {
+bool Create2Base::write(std::int64_t, double v_left, double v_right) {
   if (state_.safety_stop) v_left = v_right = 0.0;
   const auto b = create2::drive_direct(static_cast<int>(std::lround(v_right * 1000.0)),
                                        static_cast<int>(std::lround(v_left * 1000.0)));
@@ -107,5 +107,35 @@ void Create2Base::deactivate() {
     // The device is gone: nothing left to stop.
   }
 }
+
+namespace {
+
+class Create2Options : public BackendOptions<BaseBackend> {
+ public:
+  void declare(config::Fields& f) override {
+    f.field("port", c_.port, "", {}, "the serial port");
+    f.field("baud", c_.baud, "baud", config::positive(), "");
+    f.field("full_mode", c_.full_mode, "", {}, "Full disables the robot's own cliff and wheel-drop protection");
+    f.field("effective_steps", effective_, "", {},
+            "ε = 28.5 mm/s (the speed controller's real steps) instead of 1 mm/s");
+  }
+  DeviceLimits limits() const override {
+    return {kCreate2MaxSpeed, effective_ ? kCreate2EffectiveStep : kCreate2CommandStep};
+  }
+  std::unique_ptr<BaseBackend> open(const BackendContext& ctx) const override {
+    Create2Config c = c_;
+    c.wheel_base = ctx.wheel_base;
+    return std::make_unique<Create2Base>(c);
+  }
+
+ private:
+  Create2Config c_;
+  bool effective_ = false;
+};
+
+const BaseRegistry::Registrar registrar("create2", "iRobot Create 2 Open Interface",
+                                        [] { return std::make_shared<Create2Options>(); });
+
+}  // namespace
 
 }  // namespace facetrack::base_tilt_driver

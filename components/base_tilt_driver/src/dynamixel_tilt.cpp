@@ -52,7 +52,7 @@ void DynamixelTilt::configure() {
   expect_ok(dx::write_u8(id, dx::kBusWatchdog, static_cast<std::uint8_t>(units)), "arm the bus watchdog");
 }
 
-bool DynamixelTilt::read(double& phi, double& w_t) {
+bool DynamixelTilt::read(std::int64_t, double& phi, double& w_t) {
   dx::Status s;
   try {
     if (!transact(dx::read(static_cast<std::uint8_t>(config_.id), dx::kPresentVelocity, 8), s) || s.size < 8) return false;
@@ -64,7 +64,7 @@ bool DynamixelTilt::read(double& phi, double& w_t) {
   return true;
 }
 
-bool DynamixelTilt::write(double w_t, double phi) {
+bool DynamixelTilt::write(std::int64_t, double w_t, double phi) {
   if ((phi >= config_.tilt_max && w_t > 0.0) || (phi <= config_.tilt_min && w_t < 0.0)) w_t = 0.0;
   const auto units = static_cast<std::int32_t>(std::lround(w_t / dx::kVelocityUnit));
   dx::Status s;
@@ -83,5 +83,34 @@ void DynamixelTilt::deactivate() {
   } catch (const SerialError&) {
   }
 }
+
+namespace {
+
+class DynamixelOptions : public BackendOptions<TiltBackend> {
+ public:
+  void declare(config::Fields& f) override {
+    f.field("port", c_.port, "", {}, "the serial port");
+    f.field("baud", c_.baud, "baud", config::positive(), "");
+    f.field("id", c_.id, "", config::in_range(0, 252), "the servo's ID");
+    f.field("zero_offset", c_.zero_offset, "rad", {}, "Present Position at level tilt (2048 pulses = π)");
+    f.field("watchdog_ms", c_.watchdog_ms, "ms", config::in_range(20, 2540),
+            "Bus Watchdog: the servo stops by itself this long after the host");
+  }
+  DeviceLimits limits() const override { return {DynamixelTilt::kMaxRate, DynamixelTilt::step()}; }
+  std::unique_ptr<TiltBackend> open(const BackendContext& ctx) const override {
+    DynamixelConfig c = c_;
+    c.tilt_min = ctx.tilt_min;
+    c.tilt_max = ctx.tilt_max;
+    return std::make_unique<DynamixelTilt>(c);
+  }
+
+ private:
+  DynamixelConfig c_;
+};
+
+const TiltRegistry::Registrar registrar("dynamixel", "X-series servo, Protocol 2.0, velocity mode",
+                                        [] { return std::make_shared<DynamixelOptions>(); });
+
+}  // namespace
 
 }  // namespace facetrack::base_tilt_driver

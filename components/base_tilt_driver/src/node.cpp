@@ -2,31 +2,19 @@
 
 #include <stdexcept>
 
+#include "facetrack/base_tilt_driver/convert.h"
+#include "facetrack/base_tilt_driver/serial.h"
+
 namespace facetrack::base_tilt_driver {
-
-static_assert(static_cast<int>(DriverStatus::WatchdogStop) == msg::DRIVER_WATCHDOG_STOP);
-static_assert(static_cast<int>(DriverStatus::Idle) == msg::DRIVER_IDLE);
-
-using runtime::TopicKind;
 
 BaseTiltDriverNode::BaseTiltDriverNode(const runtime::RunContext& ctx, const DriverConfig& config)
     : Component("base_tilt_driver", ctx),
       config_(config),
-      hardware_(std::make_unique<RobotHardware>(config)),
-      core_(config, *hardware_),
-      commands_(wakeup_),
-      state_writer_(participant_, topics_.robot_state, TopicKind::Pipeline),
-      state_csv_(ctx.run_dir, "robot_state") {
-  command_reader_ = std::make_unique<runtime::Reader<msg::WheelCommandPubSubType>>(
-      participant_, topics_.wheel_command, TopicKind::Pipeline,
-      [this](const msg::WheelCommand& s) { commands_.push(s); });
-}
-
-BaseTiltDriverNode::~BaseTiltDriverNode() {
-  request_stop();
-  join();
-  command_reader_.reset();
-}
+      base_(config.open_base()),
+      tilt_(config.open_tilt()),
+      core_(config, *base_, *tilt_),
+      commands_(input<msg::WheelCommand>()),
+      states_(output<msg::RobotState>()) {}
 
 void BaseTiltDriverNode::run() {
   if (ctx_.lockstep())
@@ -37,31 +25,12 @@ void BaseTiltDriverNode::run() {
 
 void BaseTiltDriverNode::on_exit() {
   core_.shutdown(now_ns_);
-  log_->info("stopped: zero speeds written to {}", hardware_->describe());
+  log_->info("stopped: zero speeds written to {}", core_.describe());
 }
 
 void BaseTiltDriverNode::publish_state(std::uint32_t seq, std::int64_t stamp_ns,
                                        const HardwareState& hw) {
-  msg::RobotState s;
-  s.stamp_ns(stamp_ns);
-  s.seq(seq);
-  s.z(hw.pose.z);
-  s.x(hw.pose.x);
-  s.theta(hw.pose.theta);
-  s.phi(hw.pose.phi);
-  s.v_left(hw.measured.v_left);
-  s.v_right(hw.measured.v_right);
-  s.v((hw.measured.v_left + hw.measured.v_right) / 2.0);
-  s.w((hw.measured.v_right - hw.measured.v_left) / config_.wheel_base);
-  s.w_t(hw.measured.w_t);
-  s.last_command_seq(last_command_seq_);
-  s.status(static_cast<msg::DriverStatus>(core_.status()));
-  s.wheel_step(config_.wheel_step);
-  s.tilt_step(config_.tilt_step);
-  state_writer_.write(s);
-  state_csv_.write(s);
-  last_state_ = s;
-  ++samples_out_;
+  states_.publish(to_msg(hw, config_.context.wheel_base, core_.status(), stamp_ns, seq, last_command_seq_));
 }
 
 void BaseTiltDriverNode::run_lockstep() {
@@ -70,20 +39,15 @@ void BaseTiltDriverNode::run_lockstep() {
   core_.update(now_ns_, hw);
   publish_state(0, now_ns_, hw);
   std::uint32_t expected = 0;
-  const auto resend = std::chrono::duration<double>(ctx_.lockstep_resend);
-  auto last_progress = std::chrono::steady_clock::now();
-  auto last_sent = last_progress;
   while (!stopping() && expected < ctx_.frames) {
     msg::WheelCommand cmd;
     if (!commands_.pop(cmd)) {
-      check_stall(last_progress);
-      if (std::chrono::steady_clock::now() - last_sent > resend) {
-        state_writer_.write(last_state_);  // ask the pipeline again for frame `expected`
-        last_sent = std::chrono::steady_clock::now();
+      if (resend_due()) {
+        states_.resend();  // ask the pipeline again for frame `expected`
         warn_throttled(resend_throttle_, "no WheelCommand for frame {} yet; re-sent RobotState {}",
-                       expected, last_state_.seq());
+                       expected, states_.last().seq());
       }
-      wait_for_input(std::chrono::milliseconds(50));
+      idle(std::chrono::milliseconds(50));
       continue;
     }
     ++samples_in_;
@@ -93,13 +57,13 @@ void BaseTiltDriverNode::run_lockstep() {
       log_->warn("ignored WheelCommand seq {}: expected seq {}", cmd.seq(), expected);
       continue;
     }
-    core_.command(ctx_.stamp_of(expected), {cmd.v_left(), cmd.v_right(), cmd.w_t()});
+    core_.command(ctx_.stamp_of(expected), to_core(cmd));
     last_command_seq_ = cmd.seq();
     ++expected;
     now_ns_ = ctx_.stamp_of(expected);
     core_.update(now_ns_, hw);
     publish_state(expected, now_ns_, hw);
-    last_progress = last_sent = std::chrono::steady_clock::now();
+    progress();
   }
 }
 
@@ -132,12 +96,11 @@ void BaseTiltDriverNode::run_realtime() {
       if (now_tp - last_attempt >= reconnect) {
         last_attempt = now_tp;
         try {
-          hardware_->configure();
-          core_.reset();
+          core_.reconnect();
           faulted = false;
           reconnected_ns = now_ns_;
           clear_device_fault();
-          log_->warn("{}: reconnected; waiting for a fresh command", hardware_->describe());
+          log_->warn("{}: reconnected; waiting for a fresh command", core_.describe());
         } catch (const SerialError& e) {
           warn_throttled(reconnect_throttle_, "reconnecting: {}", e.what());
         }
@@ -157,7 +120,7 @@ void BaseTiltDriverNode::run_realtime() {
                        cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
       } else {
         watchdog_at = now_tp + timeout + std::chrono::milliseconds(1);
-        if (core_.command(now_ns_, {cmd.v_left(), cmd.v_right(), cmd.w_t()})) {
+        if (core_.command(now_ns_, to_core(cmd))) {
           ++clamped_;
           warn_throttled(clamp_throttle_,
                          "WheelCommand seq {} beyond the device limits (|v| <= {} m/s, |w_t| <= {} rad/s): "
@@ -174,10 +137,10 @@ void BaseTiltDriverNode::run_realtime() {
     if (status == DriverStatus::Fault) {
       faulted = true;
       last_attempt = now_tp;
-      const std::string why = hardware_->safety_event().empty() ? "device gone" : hardware_->safety_event();
-      set_device_fault(hardware_->describe() + ": " + why + "; speeds zeroed, reconnecting");
+      const std::string why = core_.safety_event().empty() ? "device gone" : core_.safety_event();
+      set_device_fault(core_.describe() + ": " + why + "; speeds zeroed, reconnecting");
     }
-    device_errors_.store(hardware_->device_errors());
+    device_errors_.store(core_.device_errors());
     publish_state(seq++, now_ns_, hw);
   }
 }

@@ -1,4 +1,5 @@
 #include "facetrack/camera_face_detector/blazeface.h"
+#include "facetrack/camera_face_detector/detector.h"
 
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
@@ -120,5 +121,21 @@ void BlazeFaceDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces
     faces.push_back({r.x, r.y, r.width, r.height, confidences[static_cast<std::size_t>(i)]});
   }
 }
+
+namespace {
+
+// The front model for every search, the back model (better at small faces) on full frames where
+// the front one finds none.
+Detectors make_blazeface(const DetectorConfig& c) {
+  Detectors d;
+  d.primary = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{c.in_data_dir(c.model_front)});
+  if (!c.model_back.empty())
+    d.fallback = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{c.in_data_dir(c.model_back)});
+  return d;
+}
+
+const DetectorRegistry::Registrar registrar("blazeface", "MediaPipe's BlazeFace on OpenCV DNN", make_blazeface);
+
+}  // namespace
 
 }  // namespace facetrack::camera_face_detector

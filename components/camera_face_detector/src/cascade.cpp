@@ -1,4 +1,5 @@
 #include "facetrack/camera_face_detector/cascade.h"
+#include "facetrack/camera_face_detector/detector.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -99,5 +100,18 @@ double iou(const FaceBox& a, const FaceBox& b) {
   const double uni = a.width * a.height + b.width * b.height - inter;
   return uni > 0.0 ? inter / uni : 0.0;
 }
+
+namespace {
+
+Detectors make_cascade(const DetectorConfig& c) {
+  Detectors d;
+  d.primary = std::make_unique<CascadeDetector>(c.kind, c.cascade);
+  return d;
+}
+
+const DetectorRegistry::Registrar haar("haar", "OpenCV's frontal-face Haar cascade", make_cascade);
+const DetectorRegistry::Registrar lbp("lbp", "OpenCV's frontal-face LBP cascade", make_cascade);
+
+}  // namespace
 
 }  // namespace facetrack::camera_face_detector

@@ -8,22 +8,12 @@
 
 namespace facetrack::camera_face_detector {
 
-namespace {
-std::string in_dir(const std::string& dir, const std::string& file) {
-  return std::filesystem::path(file).is_absolute() ? file : dir + "/" + file;
-}
-}  // namespace
 
-FramePipeline::FramePipeline(const DetectorConfig& config, const CameraModel& camera) : camera_(camera) {
-  if (config.kind == "blazeface") {
-    primary_ = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{in_dir(config.data_dir, config.model_front)});
-    secondary_ = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{in_dir(config.data_dir, config.model_back)});
-  } else {
-    primary_ = std::make_unique<CascadeDetector>(config.kind, config.cascade);
-    secondary_ = std::make_unique<CascadeDetector>(config.kind, config.cascade);
-  }
-  full_ = std::make_unique<FirstOfDetector>(*primary_, *secondary_);
-  tracker_ = std::make_unique<FaceTracker>(config.tracker, *full_, *primary_);
+FramePipeline::FramePipeline(const DetectorConfig& config, const CameraModel& camera)
+    : camera_(camera), detectors_(DetectorRegistry::instance().make(config)) {
+  FaceDetector& primary = *detectors_.primary;
+  full_ = std::make_unique<FirstOfDetector>(primary, detectors_.fallback ? *detectors_.fallback : primary);
+  tracker_ = std::make_unique<FaceTracker>(config.tracker, *full_, primary);
 }
 
 FaceMeasurement FramePipeline::process(const cv::Mat& frame, double t) {
@@ -32,15 +22,15 @@ FaceMeasurement FramePipeline::process(const cv::Mat& frame, double t) {
     ++skipped_;
     return m;
   }
-  last_ = tracker_->update(frame, t);
-  m.face_count = last_.face_count;
-  if (!last_.measured) return m;
-  const FaceBox& b = last_.box;
+  const TrackResult r = tracker_->update(frame, t);
+  m.face_count = r.face_count;
+  if (!r.measured) return m;
+  const FaceBox& b = r.box;
   m.detected = true;
   m.x_i = image_state_from_box(camera_, b.left, b.top, b.width, b.height);
   m.left = b.left, m.top = b.top, m.width = b.width, m.height = b.height;
   m.confidence = b.confidence;
-  m.track_id = last_.track_id;
+  m.track_id = r.track_id;
   return m;
 }
 

@@ -1,5 +1,6 @@
 #include "facetrack/runtime/component.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace facetrack::runtime {
@@ -13,11 +14,9 @@ std::int64_t system_now_ns() {
 Component::Component(const std::string& name, const RunContext& ctx)
     : name_(name),
       ctx_(ctx),
-      topics_(topic_names(ctx.dds.robot)),
       log_(component_logger(name)),
-      participant_(ctx.dds, name),
-      status_writer_(participant_, topics_.component_status, TopicKind::Status),
-      status_csv_(ctx.run_dir, "component_status_" + name) {}
+      participant_(ctx.dds, name, ctx.lockstep()),
+      status_(participant_, ctx.run_dir, nullptr, "component_status_" + name) {}
 
 Component::~Component() {
   request_stop();
@@ -48,6 +47,7 @@ void Component::thread_main() {
   // composed process, with the robot possibly still moving.
   try {
     set_state(msg::COMPONENT_RUNNING);
+    progress();
     run();
     set_state(msg::COMPONENT_DONE);
   } catch (const std::exception& e) {
@@ -78,10 +78,23 @@ bool Component::wait_for_input(std::chrono::nanoseconds timeout) {
   return !stopping();
 }
 
-void Component::check_stall(std::chrono::steady_clock::time_point last_progress) const {
+void Component::idle(std::chrono::nanoseconds wait) {
+  check_stall();
+  wait_for_input(wait);
+}
+
+bool Component::resend_due() {
+  const auto now = std::chrono::steady_clock::now();
+  const auto resend = std::chrono::duration<double>(ctx_.lockstep_resend);
+  if (!ctx_.lockstep() || now - std::max(last_progress_, last_resend_) <= resend) return false;
+  last_resend_ = now;
+  return true;
+}
+
+void Component::check_stall() const {
   if (!ctx_.lockstep()) return;
   const double idle =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - last_progress).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - last_progress_).count();
   if (idle > ctx_.stall_timeout)
     throw std::runtime_error("lockstep stalled: no input for " + std::to_string(ctx_.stall_timeout) +
                              " s (is every component running on domain " +
@@ -133,8 +146,7 @@ void Component::publish_status() {
     std::lock_guard<std::mutex> lock(error_mutex_);
     s.last_error(last_error_.substr(0, 255));
   }
-  status_writer_.write(s);
-  status_csv_.write(s);
+  status_.publish(s);
 }
 
 }  // namespace facetrack::runtime

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 namespace facetrack::config {
@@ -12,6 +13,11 @@ std::string format_number(double v) {
   s.precision(10);
   s << v;
   return s.str();
+}
+
+std::string hex_byte(unsigned v) {
+  const char* digits = "0123456789abcdef";
+  return {digits[(v >> 4) & 0xf], digits[v & 0xf]};
 }
 
 std::string scalar_text(const YAML::Node& n) {
@@ -44,15 +50,57 @@ void merge(YAML::Node base, const YAML::Node& over) {
   }
 }
 
+// Refuses a key given twice in one map: yaml-cpp would keep both, and one would be ignored.
+void refuse_duplicates(const YAML::Node& node, const std::string& prefix, const std::string& file) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      refuse_duplicates(node[i], prefix + "[" + std::to_string(i) + "]", file);
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> first_line;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const std::string kp = prefix.empty() ? key : prefix + "." + key;
+    const int line = it->first.Mark().line + 1;
+    auto [at, fresh] = first_line.emplace(key, line);
+    if (!fresh)
+      throw ConfigError(file + ":" + std::to_string(line) + ": " + kp +
+                        ": duplicate key (first given at line " + std::to_string(at->second) + ")");
+    refuse_duplicates(it->second, kp, file);
+  }
+}
+
+// A config file's text: refused when it is not a readable text file.
+std::string read_text(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw ConfigError(file + ": is a folder, not a config file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file + ": cannot open config file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  int line = 1;
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') ++line;
+    if ((u < 0x20 && c != '\n' && c != '\r' && c != '\t') || u == 0x7f)
+      throw ConfigError(file + ":" + std::to_string(line) +
+                        ": not a text file (control byte 0x" + hex_byte(u) + ")");
+  }
+  return s;
+}
+
 YAML::Node load_file(const std::string& file, std::map<std::string, std::string>& file_of, int depth) {
+  const std::string text = read_text(file);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(file + ": cannot open config file");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
+  refuse_duplicates(root, "", file);
   if (!root.IsMap()) throw ConfigError(file + ":1: the config must be a YAML map");
   const YAML::Node ext = root["extends"];
   if (!ext.IsDefined()) {
@@ -76,20 +124,15 @@ YAML::Node load_file(const std::string& file, std::map<std::string, std::string>
 }  // namespace
 
 Rule positive() {
-  return [](double v) { return v > 0 ? std::string() : "must be > 0"; };
+  return {[](double v) { return v > 0 ? std::string() : "must be > 0"; }, "> 0"};
 }
 Rule non_negative() {
-  return [](double v) { return v >= 0 ? std::string() : "must be >= 0"; };
-}
-Rule at_least(double lo) {
-  return [lo](double v) { return v >= lo ? std::string() : "must be >= " + format_number(lo); };
+  return {[](double v) { return v >= 0 ? std::string() : "must be >= 0"; }, ">= 0"};
 }
 Rule in_range(double lo, double hi) {
-  return [lo, hi](double v) {
-    return (v >= lo && v <= hi)
-               ? std::string()
-               : "must be in [" + format_number(lo) + ", " + format_number(hi) + "]";
-  };
+  const std::string text = "in [" + format_number(lo) + ", " + format_number(hi) + "]";
+  return {[lo, hi, text](double v) { return (v >= lo && v <= hi) ? std::string() : "must be " + text; },
+          text};
 }
 
 ConfigNode::ConfigNode(YAML::Node node, std::string path, std::shared_ptr<const Source> source)
@@ -109,6 +152,8 @@ ConfigNode ConfigNode::load(const std::string& file, const std::vector<std::stri
     if (eq == std::string::npos || eq == 0)
       throw ConfigError("--set " + ov + ": expected key.path=value");
     const std::string key = ov.substr(0, eq);
+    if (eq + 1 == ov.size())
+      throw ConfigError("--set " + key + ": empty value (give a YAML value, e.g. null for the default)");
     YAML::Node value;
     try {
       value = YAML::Load(ov.substr(eq + 1));
@@ -306,6 +351,9 @@ std::vector<std::vector<double>> ConfigNode::rows(const std::string& key, std::s
 }
 
 ConfigNode ConfigNode::child(const std::string& key, bool required) {
+  // The same map twice is the same ConfigNode, with one record of the keys read in it.
+  for (const ConfigNode& c : *children_)
+    if (c.path_ == key_path(key)) return c;
   read_->insert(key);
   YAML::Node n = get(key);
   if (!n.IsDefined() || n.IsNull()) {
@@ -330,9 +378,10 @@ void ConfigNode::finish() const {
         const std::string& file = f == source_->file_of.end() ? source_->file : f->second;
         // A key merged in by extends is a new node without a line; its value keeps the line.
         const int line = it->first.Mark().line >= 0 ? it->first.Mark().line : it->second.Mark().line;
-        const std::string at = source_->overridden.count(kp)
-                                   ? "--set " + kp
-                                   : file + ":" + std::to_string(line + 1) + ": " + kp;
+        std::string at = file + ":" + std::to_string(line + 1) + ": " + kp;
+        // A key that only --set gave, perhaps with new maps on its way: name the --set.
+        for (const std::string& o : source_->overridden)
+          if (o == kp || o.rfind(kp + ".", 0) == 0) at = "--set " + o;
         throw ConfigError(at + ": unknown key");
       }
     }

@@ -24,8 +24,8 @@ void load_profiles_once(const std::string& file) {
 
 }  // namespace
 
-Participant::Participant(const DdsSettings& settings, const std::string& component)
-    : settings_(settings) {
+Participant::Participant(const DdsSettings& settings, const std::string& component, bool lockstep)
+    : settings_(settings), lockstep_(lockstep) {
   auto* factory = DomainParticipantFactory::get_instance();
   load_profiles_once(settings.profile_file);
   DomainParticipantQos qos;
@@ -66,12 +66,12 @@ static Qos topic_qos(Qos q, TopicKind kind, bool lockstep, int status_depth) {
 }
 
 DataWriterQos Participant::writer_qos(TopicKind kind) const {
-  return topic_qos(DATAWRITER_QOS_DEFAULT, kind, settings_.lockstep, 1);
+  return topic_qos(DATAWRITER_QOS_DEFAULT, kind, lockstep_, 1);
 }
 
 DataReaderQos Participant::reader_qos(TopicKind kind) const {
   // Readers keep a few status samples: one per writer would drop a change between two takes.
-  return topic_qos(DATAREADER_QOS_DEFAULT, kind, settings_.lockstep, 8);
+  return topic_qos(DATAREADER_QOS_DEFAULT, kind, lockstep_, 8);
 }
 
 }  // namespace facetrack::runtime

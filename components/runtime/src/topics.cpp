@@ -2,15 +2,28 @@
 
 namespace facetrack::runtime {
 
-TopicNames topic_names(const std::string& robot) {
-  const std::string p = "facetrack/" + robot + "/";
-  return {p + "face_observation", p + "tracking_command", p + "wheel_command",
-          p + "robot_state",      p + "person_state",     p + "component_status"};
+const std::vector<TopicInfo>& topic_table() {
+  static const std::vector<TopicInfo> table = [] {
+    std::vector<TopicInfo> rows;
+    for_each_topic([&rows](const auto& sample) {
+      using T = Topic<std::decay_t<decltype(sample)>>;
+      typename T::PubSubType type;
+      TopicInfo row{T::suffix, type.getName(), T::kind, T::publisher, {}};
+      T::fields(sample, [&row](const char* name, const auto&) { row.columns.emplace_back(name); });
+      rows.push_back(row);
+    });
+    return rows;
+  }();
+  return table;
+}
+
+std::string topic_name(const std::string& robot, const std::string& suffix) {
+  return "facetrack/" + robot + "/" + suffix;
 }
 
 const char* controller_mode_name(int mode) {
   static const char* names[] = {"STARTING", "TRACKING", "PID_FALLBACK",  "HOLD",    "SEARCH",
-                                "STOPPED",  "NO_FACE",  "INVALID_INPUT", "SINGULAR"};
+                                "STOPPED",  "NO_FACE",  "INVALID_INPUT"};
   return mode >= 0 && mode < static_cast<int>(sizeof(names) / sizeof(names[0])) ? names[mode] : "UNKNOWN";
 }
 

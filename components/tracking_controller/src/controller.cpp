@@ -17,7 +17,6 @@ const char* mode_name(Mode m) {
     case Mode::Stopped: return "STOPPED";
     case Mode::NoFace: return "NO_FACE";
     case Mode::InvalidInput: return "INVALID_INPUT";
-    case Mode::Singular: return "SINGULAR";
   }
   return "UNKNOWN";
 }

@@ -1,23 +1,36 @@
 // One deployment config (YAML) for every way of running: composed, --only, and launch.
 //
 // Inputs:  the config file and `--set key.path=value` overrides.
-// Outputs: Deployment: the robot, the DDS domain and profile, the clock, and each component's one
-//          config struct, every value validated. Errors are config::ConfigError, one line naming
-//          the file, the key and the rule.
-// config/sim.yaml documents every key with its unit.
+// Outputs: Deployment: the robot, the DDS domain and profile, the clock, the shared facts
+//          (camera, geometry), and each component's one config struct, every value validated.
+//          Errors are config::ConfigError, one line naming the file, the key and the rule.
+// Each component declares its own keys beside its config struct; this file declares only the
+// deployment's own and the shared facts, and derives what the components share in one step
+// (derive_shared_facts). config/sim.yaml documents every key.
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "facetrack/base_tilt_driver/driver.h"
-#include "facetrack/camera_face_detector/node.h"
+#include "facetrack/camera_face_detector/camera_config.h"
 #include "facetrack/quantizer_robust_law/quantizer.h"
 #include "facetrack/runtime/component.h"
+#include "facetrack/runtime/config_schema.h"
 #include "facetrack/tracking_controller/controller.h"
 
 namespace facetrack::app {
+
+// The robot's body: facts that several components use, declared once (`geometry:`).
+struct Geometry {
+  model::RobotGeometry robot;  // tilt axis height, camera offset δy
+  double wheel_base = 0.40;    // m, D (Table I)
+};
+
+void declare(config::Fields& f, Geometry& g);
 
 struct Deployment {
   std::string file;
@@ -31,22 +44,43 @@ struct Deployment {
   std::string run_root = "runs";
   double stall_timeout = 10.0;    // s
 
-  camera_face_detector::CameraConfig camera;
+  camera_face_detector::CameraModel camera;  // `camera:`, shared by the detector and the controller
+  Geometry geometry;
+
+  camera_face_detector::CameraConfig camera_component;
   tracking_controller::TrackingControllerConfig controller;
-  bool interpolate_capture_time = true;
   quantizer_robust_law::QuantizerConfig quantizer;
   base_tilt_driver::DriverConfig driver;
 
   runtime::RunContext context(const std::string& run_dir) const;
 };
 
+void declare(config::Fields& f, Deployment& d);
+
+// Where derive_shared_facts reports a clash: `section` is a dotted key path of a map
+// ("components.quantizer_robust_law"), `key` a key in it.
+struct ConfigSite {
+  std::function<bool(const std::string& section, const char* key)> present;
+  std::function<void(const std::string& section, const char* key, const std::string& rule)> fail;
+};
+
+// Copies each shared fact to every component that needs it, and takes the lower of the device's
+// and the controller side's limits: the wheel base, the camera model and geometry, X_f for the
+// overlay, the tilt range for the driver, the device steps for the quantizer, the per-wheel limit
+// for the controller, and the driver's clamp. Refuses contradictions through `site`.
+void derive_shared_facts(Deployment& d, const ConfigSite& site);
+
 Deployment load_deployment(const std::string& file, const std::vector<std::string>& overrides);
+
+// The resolved deployment as YAML, every key with its unit and rule: reading it back gives the
+// same deployment.
+void print_deployment(std::ostream& out, const Deployment& d);
 
 // The component registry: every component's name and how to build it from a deployment, in the
 // order a process starts them (the driver first, so its RobotState is there for the camera).
 struct ComponentEntry {
   std::string name;
-  std::unique_ptr<runtime::Component> (*make)(const Deployment& d, const runtime::RunContext& ctx);
+  runtime::ComponentPtr (*make)(const Deployment& d, const runtime::RunContext& ctx);
 };
 const std::vector<ComponentEntry>& registry();
 // The registered names joined with ", ", for messages.

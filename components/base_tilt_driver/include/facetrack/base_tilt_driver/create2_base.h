@@ -15,6 +15,7 @@
 #include <string>
 
 #include "facetrack/base_tilt_driver/create2.h"
+#include "facetrack/base_tilt_driver/hardware.h"
 #include "facetrack/base_tilt_driver/serial.h"
 
 namespace facetrack::base_tilt_driver {
@@ -27,26 +28,26 @@ struct Create2Config {
   int first_frame_timeout_ms = 1000;
 };
 
-struct BaseReading {
-  model::RobotPose pose;       // odometry (φ unused)
-  double v_left = 0.0, v_right = 0.0;  // m/s, measured from the encoders between stream frames
-  bool safety_stop = false;
-  std::string event;           // why, when safety_stop
-  int oi_mode = 0;
-};
+// Drive Direct takes 1 mm/s units, but the spec warns its speed controller realises wheel speeds
+// only "in steps of about 28.5 mm/s".
+constexpr double kCreate2CommandStep = 0.001;     // m/s
+constexpr double kCreate2EffectiveStep = 0.0285;  // m/s
+constexpr double kCreate2MaxSpeed = 0.5;          // m/s per wheel (Drive Direct's ±500 mm/s)
 
-class Create2Base {
+class Create2Base : public BaseBackend {
  public:
   explicit Create2Base(const Create2Config& config);
   // Opens the port and brings the robot into Safe (or Full) mode with its stream running.
   // Throws SerialError naming the port and the device.
-  void configure();
+  void configure() override;
   // Drains the stream; false when the device has gone (unplugged).
-  bool read(BaseReading& out);
+  bool read(std::int64_t now_ns, BaseReading& out) override;
   // Drive Direct; zero is sent instead while a safety event holds. False when the device has gone.
-  bool write(double v_left, double v_right);
+  bool write(std::int64_t now_ns, double v_left, double v_right) override;
   // Zero speeds, then Stop; never throws.
-  void deactivate();
+  void deactivate() override;
+  std::string describe() const override { return "Create 2 on " + config_.port; }
+  std::uint64_t device_errors() const override { return checksum_errors() + garbage_bytes(); }
   std::uint64_t frames() const { return parser_.frames(); }
   std::uint64_t checksum_errors() const { return parser_.checksum_errors(); }
   std::uint64_t garbage_bytes() const { return parser_.garbage_bytes(); }

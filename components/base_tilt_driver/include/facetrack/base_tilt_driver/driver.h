@@ -9,41 +9,48 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
 
-#include "facetrack/base_tilt_driver/create2_base.h"
-#include "facetrack/base_tilt_driver/dynamixel_tilt.h"
 #include "facetrack/base_tilt_driver/hardware.h"
+#include "facetrack/runtime/config_schema.h"
 
 namespace facetrack::base_tilt_driver {
 
 struct DriverConfig {
-  std::string base = "sim";       // sim | create2
-  std::string tilt = "sim";       // sim | dynamixel
+  std::string base = "sim";       // a BaseRegistry name: sim | create2
+  std::string tilt = "sim";       // a TiltRegistry name: sim | dynamixel
   double rate = 50.0;             // Hz, RobotState rate in real time
   double command_timeout = 0.3;   // s
   double reconnect_period = 0.5;  // s between attempts to reopen a device that has gone
-  double wheel_base = 0.40;       // m, D
-  model::RobotPose initial_pose;  // sim parts: start pose and tilt
-  Create2Config create2;
-  DynamixelConfig dynamixel;
-  double max_wheel_speed = 0.5;   // m/s: the Create 2's limit, and the sim's
-  double max_tilt_rate = 2.0;     // rad/s
-  double wheel_step = 0.01;       // m/s per device step, published for the quantizer (ε_l, ε_r)
-  double tilt_step = 0.028;       // rad/s per device step (ε_t)
+  // Every registered backend's own keys, by name (base_tilt_driver.<name>.*), at their defaults
+  // until read. Shared, never changed after loading.
+  std::map<std::string, std::shared_ptr<BaseRegistry::Options>> bases;
+  std::map<std::string, std::shared_ptr<TiltRegistry::Options>> tilts;
+  // Not keys: derived once from the deployment's shared facts (wheel base, tilt range) and the
+  // limits of the device and the controller side, the lower of the two.
+  BackendContext context;
+  double max_wheel_speed = SimBase::kMaxSpeed;  // m/s per wheel
+  double max_tilt_rate = SimTilt::kMaxRate;     // rad/s
+
+  DriverConfig();
+  // What the chosen devices allow, before they are opened.
+  DeviceLimits base_limits() const { return bases.at(base)->limits(); }
+  DeviceLimits tilt_limits() const { return tilts.at(tilt)->limits(); }
+  std::unique_ptr<BaseBackend> open_base() const { return bases.at(base)->open(context); }
+  std::unique_ptr<TiltBackend> open_tilt() const { return tilts.at(tilt)->open(context); }
 };
 
-// Create 2: Drive Direct takes 1 mm/s units, but the spec warns its speed controller realises
-// wheel speeds only "in steps of about 28.5 mm/s".
-constexpr double kCreate2CommandStep = 0.001;    // m/s
-constexpr double kCreate2EffectiveStep = 0.0285; // m/s
+void declare(config::Fields& f, DriverConfig& c);
 
 // Values match facetrack::msg::DriverStatus.
 enum class DriverStatus { Ok = 0, WatchdogStop = 1, Fault = 2, Idle = 3 };
 
 class DriverCore {
  public:
-  // Configures and activates the hardware; throws what configure() throws (SerialError).
-  DriverCore(const DriverConfig& config, BaseTiltHardware& hardware);
+  // Configures and activates both devices; throws what configure() throws (SerialError).
+  DriverCore(const DriverConfig& config, BaseBackend& base, TiltBackend& tilt);
 
   // A fresh command at `now_ns`, clamped to the device limits and written to the hardware at once.
   // True when it had to be clamped.
@@ -52,16 +59,26 @@ class DriverCore {
   DriverStatus update(std::int64_t now_ns, HardwareState& state);
   // Zero speeds, then deactivate.
   void shutdown(std::int64_t now_ns);
-  // After a fault has been cleared (device reconnected): idle, with no command in force.
-  void reset();
+  // Opens both devices again after a fault (throws SerialError while one is absent); then idle,
+  // with no command in force.
+  void reconnect();
   DriverStatus status() const { return status_; }
+  // "sim base + sim tilt", "Create 2 on /dev/ttyUSB0 + Dynamixel on /dev/ttyUSB1".
+  std::string describe() const;
+  // A base safety event (bump, wheel drop, mode fell to Passive), or "" when there is none.
+  const std::string& safety_event() const { return safety_; }
+  std::uint64_t device_errors() const { return base_.device_errors() + tilt_.device_errors(); }
 
  private:
   void write(std::int64_t now_ns, const WheelSpeeds& speeds);
+  bool read(std::int64_t now_ns, HardwareState& state);
 
   std::int64_t timeout_ns_;
   double max_wheel_, max_tilt_;
-  BaseTiltHardware& hardware_;
+  BaseBackend& base_;
+  TiltBackend& tilt_;
+  double phi_;
+  std::string safety_;
   std::int64_t last_command_ns_ = 0;
   bool have_command_ = false;
   DriverStatus status_ = DriverStatus::Idle;

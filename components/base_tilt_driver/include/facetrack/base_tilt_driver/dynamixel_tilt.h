@@ -12,6 +12,7 @@
 #include <string>
 
 #include "facetrack/base_tilt_driver/dynamixel.h"
+#include "facetrack/base_tilt_driver/hardware.h"
 #include "facetrack/base_tilt_driver/serial.h"
 
 namespace facetrack::base_tilt_driver {
@@ -21,24 +22,27 @@ struct DynamixelConfig {
   int baud = 57600;
   int id = 1;
   double zero_offset = 3.14159265358979323846;  // rad: Present Position 2048 is level
-  double tilt_min = -0.6, tilt_max = 1.2;       // rad
+  double tilt_min = -0.6, tilt_max = 1.2;       // rad: the mechanism's range (BackendContext)
   int watchdog_ms = 100;                        // Bus Watchdog, in 20 ms steps
   int response_timeout_ms = 50;
 };
 
-class DynamixelTilt {
+class DynamixelTilt : public TiltBackend {
  public:
   explicit DynamixelTilt(const DynamixelConfig& config);
   // Throws SerialError naming the port and the servo (no answer to Ping, an error status).
-  void configure();
+  void configure() override;
   // Present Position and Velocity; false when the servo has gone (unplugged or silent).
-  bool read(double& phi, double& w_t);
+  bool read(std::int64_t now_ns, double& phi, double& w_t) override;
   // Goal Velocity, held at zero past the tilt limits in the direction of travel.
-  bool write(double w_t, double phi);
-  void deactivate();
+  bool write(std::int64_t now_ns, double w_t, double phi) override;
+  void deactivate() override;
+  std::string describe() const override { return "Dynamixel on " + config_.port; }
+  std::uint64_t device_errors() const override { return crc_errors() + garbage_bytes(); }
   std::uint64_t crc_errors() const { return parser_.crc_errors(); }
   std::uint64_t garbage_bytes() const { return parser_.garbage_bytes(); }
   static double step() { return dynamixel::kVelocityUnit; }  // rad/s: the quantizer's ε_t
+  static constexpr double kMaxRate = 2.0;  // rad/s: the tilt mechanism's rate limit
 
  private:
   // Sends a packet and waits for this servo's status; false on timeout. Throws on a dead port.

@@ -12,7 +12,6 @@
 #include <memory>
 
 #include "facetrack/base_tilt_driver/driver.h"
-#include "facetrack/base_tilt_driver/robot_hardware.h"
 #include "facetrack/runtime/component.h"
 
 namespace facetrack::base_tilt_driver {
@@ -20,7 +19,6 @@ namespace facetrack::base_tilt_driver {
 class BaseTiltDriverNode : public runtime::Component {
  public:
   BaseTiltDriverNode(const runtime::RunContext& ctx, const DriverConfig& config);
-  ~BaseTiltDriverNode() override;
 
  private:
   void run() override;
@@ -30,20 +28,18 @@ class BaseTiltDriverNode : public runtime::Component {
   void publish_state(std::uint32_t seq, std::int64_t stamp_ns, const HardwareState& hw);
 
   DriverConfig config_;
-  std::unique_ptr<RobotHardware> hardware_;
+  std::unique_ptr<BaseBackend> base_;
+  std::unique_ptr<TiltBackend> tilt_;
   DriverCore core_;
-  runtime::GuardedQueue<msg::WheelCommand, 64> commands_;
-  runtime::Writer<msg::RobotStatePubSubType> state_writer_;
-  runtime::CsvRecorder state_csv_;
+  runtime::Input<msg::WheelCommand>& commands_;
+  runtime::Output<msg::RobotState>& states_;
   runtime::Throttle stale_throttle_;
   runtime::Throttle resend_throttle_;
   runtime::Throttle reconnect_throttle_;
   runtime::Throttle clamp_throttle_;
   std::uint64_t clamped_ = 0;
   std::uint32_t last_command_seq_ = 0;
-  msg::RobotState last_state_{};
   std::int64_t now_ns_ = 0;
-  std::unique_ptr<runtime::Reader<msg::WheelCommandPubSubType>> command_reader_;
 };
 
 }  // namespace facetrack::base_tilt_driver

@@ -13,19 +13,11 @@
 
 #include "facetrack/camera_face_detector/blazeface.h"
 #include "facetrack/camera_face_detector/cascade.h"
+#include "facetrack/camera_face_detector/detector.h"
 #include "facetrack/camera_face_detector/source.h"
 #include "facetrack/camera_face_detector/tracker.h"
 
 namespace facetrack::camera_face_detector {
-
-struct DetectorConfig {
-  std::string kind = "blazeface";  // blazeface | haar | lbp
-  std::string data_dir = ".cache/data";
-  std::string model_front = "face_detection_front_128x128_barracuda.onnx";  // in data_dir unless absolute
-  std::string model_back = "face_detection_back_256x256_barracuda.onnx";
-  std::string cascade;             // override of the installed cascade
-  TrackerConfig tracker;
-};
 
 // Detector(s) and tracker over frames; throws DetectorError at construction for a missing or
 // wrong-shaped model or cascade.
@@ -35,15 +27,13 @@ class FramePipeline {
   // Frames of another size than the camera's, of another type, or empty are skipped and counted.
   FaceMeasurement process(const cv::Mat& frame, double t);
   std::uint64_t skipped() const { return skipped_; }
-  const TrackResult& last() const { return last_; }
 
  private:
   CameraModel camera_;
-  std::unique_ptr<FaceDetector> primary_, secondary_;
+  Detectors detectors_;
   std::unique_ptr<FirstOfDetector> full_;
   std::unique_ptr<FaceTracker> tracker_;
   std::uint64_t skipped_ = 0;
-  TrackResult last_;
 };
 
 // Frames from a webcam (V4L2 through OpenCV: a device index or path), a video file, or images,
@@ -56,9 +46,9 @@ class CaptureSource : public ObservationSource {
                 const DetectorConfig& detector);
   FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) override;
   bool needs_pose() const override { return false; }
-  const std::string& error() const { return error_; }
-  std::uint64_t skipped() const { return pipeline_.skipped(); }
-  const cv::Mat& frame() const { return frame_; }
+  std::string error() const override { return error_; }
+  std::uint64_t skipped() const override { return pipeline_.skipped(); }
+  const cv::Mat* frame() const override { return &frame_; }
 
  private:
   bool open();
@@ -89,10 +79,10 @@ void draw_overlay(cv::Mat& frame, const CameraModel& camera, const Eigen::Vector
 // the intrinsics; optional blur, brightness and pixel noise (seeded), in that order, as a lens,
 // an exposure and a sensor would add them. Frame delay is the node's `delay`.
 struct RenderConfig {
-  std::string background;     // photo path (any size; resized to the frame)
+  std::string background = "messi5.jpg";  // photo path (any size; resized to the frame)
   std::array<int, 4> background_crop{0, 0, 0, 0};  // px [x, y, w, h] of the photo to use; w = 0: all
   bool face_camera = true;    // the person looks at the robot; false: the face turns with the heading
-  std::string face;           // photo path
+  std::string face = "astronaut.png";     // photo path
   double face_left = 178, face_top = 68, face_width = 94, face_height = 114;  // the face in it, px
   double noise = 0.0;         // px std of Gaussian pixel noise (0-255 scale)
   double blur = 0.0;          // px, Gaussian blur sigma
@@ -106,8 +96,8 @@ class RenderSource : public ObservationSource {
                const RenderConfig& render, const DetectorConfig& detector);
   FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) override;
   bool needs_pose() const override { return true; }
-  const cv::Mat& frame() const { return frame_; }
-  std::uint64_t skipped() const { return pipeline_.skipped(); }
+  const cv::Mat* frame() const override { return &frame_; }
+  std::uint64_t skipped() const override { return pipeline_.skipped(); }
   // Renders the frame at `t` without detecting (tests, --view).
   void render(double t, const model::RobotPose& pose);
 

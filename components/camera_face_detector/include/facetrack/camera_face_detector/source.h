@@ -6,9 +6,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
 
 #include <cstdint>
 #include <random>
+#include <string>
 
 #include "facetrack/camera_face_detector/person.h"
 #include "facetrack/model/geometry.h"
@@ -21,6 +23,7 @@ struct CameraModel {
   int height = 240;              // px
   double cx = 160.0;             // px, principal point column
   double cy = 120.0;             // px, principal point row
+  std::string calibration;       // an OpenCV calibration file that set the values above, or ""
 };
 
 struct FaceMeasurement {
@@ -43,6 +46,12 @@ class ObservationSource {
   virtual FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) = 0;
   // True when the source needs the robot pose (a simulator); a real camera does not.
   virtual bool needs_pose() const = 0;
+  // The last frame, for the overlay; nullptr for sources without images (sim).
+  virtual const cv::Mat* frame() const { return nullptr; }
+  // Why the device is failing now (a missing camera), or "".
+  virtual std::string error() const { return {}; }
+  // Frames skipped (wrong size or type).
+  virtual std::uint64_t skipped() const { return 0; }
 };
 
 // Seams for the real pipeline (camera issue): a frame source yields timestamped images, a detector

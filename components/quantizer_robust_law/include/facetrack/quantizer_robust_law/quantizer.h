@@ -41,7 +41,7 @@ enum class RobustCondition {
 
 struct QuantizerConfig {
   double wheel_base = 0.40;       // m, D (Table I)
-  QuantizationMode mode = QuantizationMode::Round;
+  QuantizationMode mode = QuantizationMode::Robust;
   RobustCondition condition = RobustCondition::EachTerm;
   // px: the law rests while every |error| is at most this. 0 (the paper) keeps every term of (17)
   // ≥ 0 on every step, at the price of a ±ε limit cycle at rest; a small deadband stops the

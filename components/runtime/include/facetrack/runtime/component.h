@@ -1,5 +1,8 @@
 // What every component shares: its own DomainParticipant, its logger, one loop thread that no
-// exception escapes, a ComponentStatus writer, and the run's clock settings.
+// exception escapes, its typed ports (owned here and torn down after the thread has stopped), a
+// ComponentStatus writer, the run's clock settings, and the lockstep protocol of a pipeline stage.
+// Components are created with make_component(), whose owner stops and joins the loop thread
+// before any part of the component is destroyed.
 //
 // Inputs:  RunContext (DDS settings, run folder, clock mode, camera period and frame count).
 // Outputs: ComponentStatus at 1 Hz and on every state change; <run_dir>/component_status_<name>.csv.
@@ -13,12 +16,13 @@
 #include <string>
 #include <thread>
 
+#include <vector>
+
 #include "facetrack/runtime/dds.h"
 #include "facetrack/runtime/inbox.h"
 #include "facetrack/runtime/log.h"
-#include "facetrack/runtime/recorder.h"
+#include "facetrack/runtime/ports.h"
 #include "facetrack/runtime/topics.h"
-#include "facetrackPubSubTypes.h"
 
 namespace facetrack::runtime {
 
@@ -36,6 +40,7 @@ struct RunContext {
   // Resends are not recorded, so the logged run is unchanged. (Fast DDS 2.9 can lose a reliable
   // transient-local sample to a late-joining reader: eProsima/Fast-DDS#3822.)
   double lockstep_resend = 0.25;      // s of wall time
+  // The profile and settings of every participant; `lockstep` picks the pipeline QoS.
   bool lockstep() const { return clock == ClockMode::Lockstep; }
   std::int64_t stamp_of(std::uint32_t seq) const { return static_cast<std::int64_t>(seq) * period_ns; }
 };
@@ -46,6 +51,7 @@ std::int64_t system_now_ns();
 class Component {
  public:
   Component(const std::string& name, const RunContext& ctx);
+  // The owner (ComponentPtr) has already stopped and joined the thread.
   virtual ~Component();
   Component(const Component&) = delete;
   Component& operator=(const Component&) = delete;
@@ -79,8 +85,30 @@ class Component {
   bool stopping() const { return stop_.load(); }
   // Waits for input or the timeout; true while the component should keep going.
   bool wait_for_input(std::chrono::nanoseconds timeout);
-  // Throws when a lockstep run has had no input for stall_timeout.
-  void check_stall(std::chrono::steady_clock::time_point last_progress) const;
+
+  // Ports, declared in the derived constructor; the base owns them.
+  template <class Msg>
+  Output<Msg>& output() {
+    return own(std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, &samples_out_));
+  }
+  template <class Msg, std::size_t N = 64>
+  Input<Msg, N>& input() {
+    return own(std::make_unique<Input<Msg, N>>(participant_, wakeup_));
+  }
+
+  // The lockstep protocol every pipeline stage follows:
+  // - frame k is answered once; a sender that asks again (the same seq) gets the same answer
+  //   re-sent (Output::answered, Output::resend), never a recomputed one;
+  // - progress() after each new answer; idle() while the input is not there yet, which gives up
+  //   after stall_timeout of wall time without progress;
+  // - last_frame(seq): the stage's work ends after the run's last frame.
+  void progress() { last_progress_ = std::chrono::steady_clock::now(); }
+  void idle(std::chrono::nanoseconds wait = std::chrono::milliseconds(100));
+  bool last_frame(std::uint32_t seq) const { return ctx_.lockstep() && seq + 1 >= ctx_.frames; }
+  // Throws when a lockstep run has had no progress for stall_timeout.
+  void check_stall() const;
+  // Lockstep: true once lockstep_resend has passed since the last progress or resend.
+  bool resend_due();
 
   // Counts a warning and logs it through `throttle`, saying how many repeats were held back.
   template <class... Args>
@@ -112,25 +140,49 @@ class Component {
 
   std::string name_;
   RunContext ctx_;
-  TopicNames topics_;
   std::shared_ptr<spdlog::logger> log_;
   Participant participant_;
   Wakeup wakeup_;
 
  private:
   void thread_main();
+  template <class P>
+  P& own(std::unique_ptr<P> port) {
+    P& ref = *port;
+    ports_.push_back(std::move(port));
+    return ref;
+  }
 
-  Writer<msg::ComponentStatusPubSubType> status_writer_;
-  CsvRecorder status_csv_;
+  // Destroyed before the participant and the wake-up they use.
+  std::vector<std::unique_ptr<Port>> ports_;
+  Output<msg::ComponentStatus> status_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> finished_{false};
   std::atomic<int> state_{msg::COMPONENT_STARTING};
   mutable std::mutex error_mutex_;
   std::string last_error_;
   std::chrono::steady_clock::time_point last_status_{};
+  std::chrono::steady_clock::time_point last_progress_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_resend_ = std::chrono::steady_clock::now();
   std::uint64_t wake_seen_ = 0;
   Wakeup* finished_signal_ = nullptr;
   std::thread thread_;
 };
+
+// Stops and joins a component's thread before deleting it, so no loop runs on a half-destroyed
+// component.
+struct StopAndDelete {
+  void operator()(Component* c) const {
+    c->request_stop();
+    c->join();
+    delete c;
+  }
+};
+using ComponentPtr = std::unique_ptr<Component, StopAndDelete>;
+
+template <class T, class... Args>
+ComponentPtr make_component(Args&&... args) {
+  return ComponentPtr(new T(std::forward<Args>(args)...));
+}
 
 }  // namespace facetrack::runtime

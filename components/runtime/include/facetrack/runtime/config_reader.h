@@ -27,11 +27,23 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A rule returns an empty string when the value passes, else the rule's text ("must be > 0").
-using Rule = std::function<std::string(double)>;
+// A rule on a number: empty when the value passes, else the rule's text ("must be > 0"). Its
+// text() is what config show and the docs print.
+class Rule {
+ public:
+  Rule() = default;
+  Rule(std::function<std::string(double)> check, std::string text)
+      : check_(std::move(check)), text_(std::move(text)) {}
+  explicit operator bool() const { return static_cast<bool>(check_); }
+  std::string operator()(double v) const { return check_ ? check_(v) : std::string(); }
+  const std::string& text() const { return text_; }
+
+ private:
+  std::function<std::string(double)> check_;
+  std::string text_;
+};
 Rule positive();
 Rule non_negative();
-Rule at_least(double lo);
 Rule in_range(double lo, double hi);  // inclusive
 
 struct Source {
@@ -74,7 +86,6 @@ class ConfigNode {
   const std::string& path() const { return path_; }
   // The file a key of this map was read from (the top file when it came from --set).
   std::string file_of(const std::string& key) const;
-  const Source& source() const { return *source_; }
 
  private:
   std::string key_path(const std::string& key) const;

@@ -24,6 +24,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "facetrack/runtime/topics.h"
+
 namespace facetrack::runtime {
 
 struct DdsSettings {
@@ -31,7 +33,6 @@ struct DdsSettings {
   std::string profile_file;              // absolute path of the Fast DDS XML profiles file
   std::string profile_name = "facetrack";  // participant profile inside it
   std::string robot;
-  bool lockstep = false;
 };
 
 class DdsError : public std::runtime_error {
@@ -39,14 +40,10 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Which QoS a topic uses. Pipeline topics are reliable; in lockstep they are also transient-local
-// so a participant that starts late still gets the first sample (the run cannot deadlock on
-// discovery order). In real time they are volatile: a late driver must never act on an old command.
-enum class TopicKind { Pipeline, Status };
-
 class Participant {
  public:
-  Participant(const DdsSettings& settings, const std::string& component);
+  // lockstep: pipeline topics are transient-local (see TopicKind).
+  Participant(const DdsSettings& settings, const std::string& component, bool lockstep);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -75,6 +72,7 @@ class Participant {
 
  private:
   DdsSettings settings_;
+  bool lockstep_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
@@ -82,15 +80,17 @@ class Participant {
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };
 
-template <class PubSubType>
+// A writer of Msg's topic for the participant's robot; name, type and QoS come from Topic<Msg>.
+template <class Msg>
 class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
-  using Sample = typename PubSubType::type;
+  using Sample = Msg;
 
-  Writer(Participant& p, const std::string& topic_name, TopicKind kind) : participant_(p) {
-    writer_ = p.publisher()->create_datawriter(p.topic<PubSubType>(topic_name), p.writer_qos(kind),
-                                               this);
-    if (writer_ == nullptr) throw DdsError("cannot create writer for " + topic_name);
+  explicit Writer(Participant& p) : participant_(p) {
+    const std::string name = topic_name(p.settings().robot, Topic<Msg>::suffix);
+    writer_ = p.publisher()->create_datawriter(p.topic<typename Topic<Msg>::PubSubType>(name),
+                                               p.writer_qos(Topic<Msg>::kind), this);
+    if (writer_ == nullptr) throw DdsError("cannot create writer for " + name);
   }
   ~Writer() {
     // A process that ends right after its last write would otherwise take that sample with it:
@@ -109,11 +109,6 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   Writer& operator=(const Writer&) = delete;
 
   bool write(const Sample& s) { return writer_->write(const_cast<Sample*>(&s)); }
-  int matched() const {
-    eprosima::fastdds::dds::PublicationMatchedStatus st;
-    writer_->get_publication_matched_status(st);
-    return st.current_count;
-  }
 
  private:
   void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
@@ -134,17 +129,17 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 
 // Calls `on_sample` on the DDS listener thread for every valid sample. The callback must be quick:
 // components push into a GuardedQueue and return.
-template <class PubSubType>
+template <class Msg>
 class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
-  using Sample = typename PubSubType::type;
+  using Sample = Msg;
 
-  Reader(Participant& p, const std::string& topic_name, TopicKind kind,
-         std::function<void(const Sample&)> on_sample)
+  Reader(Participant& p, std::function<void(const Sample&)> on_sample)
       : participant_(p), on_sample_(std::move(on_sample)) {
-    reader_ = p.subscriber()->create_datareader(p.topic<PubSubType>(topic_name), p.reader_qos(kind),
-                                                this);
-    if (reader_ == nullptr) throw DdsError("cannot create reader for " + topic_name);
+    const std::string name = topic_name(p.settings().robot, Topic<Msg>::suffix);
+    reader_ = p.subscriber()->create_datareader(p.topic<typename Topic<Msg>::PubSubType>(name),
+                                                p.reader_qos(Topic<Msg>::kind), this);
+    if (reader_ == nullptr) throw DdsError("cannot create reader for " + name);
   }
   ~Reader() {
     reader_->set_listener(nullptr);
@@ -153,11 +148,6 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
-  int matched() const {
-    eprosima::fastdds::dds::SubscriptionMatchedStatus st;
-    reader_->get_subscription_matched_status(st);
-    return st.current_count;
-  }
 
  private:
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {

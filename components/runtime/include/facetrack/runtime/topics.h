@@ -1,22 +1,198 @@
-// Topic names, one place. Every name is namespaced by the robot's name so that two robots on one
-// DDS domain never cross-talk. docs/topics.md lists them with their QoS.
+// The topic table, one place: each topic's name suffix, IDL type, QoS kind, publisher, and its
+// fields (for the CSV recorder, and for any tool that prints samples). Every name is namespaced by
+// the robot's name, "facetrack/<robot>/<suffix>", so two robots on one DDS domain never
+// cross-talk. docs/topics.md lists them with their QoS.
+//
+// A new topic: its struct in idl/facetrack.idl, a Topic<> specialisation here, and the components
+// that publish and read it.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
+
+#include "facetrackPubSubTypes.h"
 
 namespace facetrack::runtime {
 
-struct TopicNames {
-  std::string face_observation;   // FaceObservation: camera_face_detector -> tracking_controller
-  std::string tracking_command;   // TrackingCommand: tracking_controller -> quantizer_robust_law
-  std::string wheel_command;      // WheelCommand:    quantizer_robust_law -> base_tilt_driver
-  std::string robot_state;        // RobotState:      base_tilt_driver -> everyone
-  std::string person_state;       // PersonState:     simulator truth (sim camera source only)
-  std::string component_status;   // ComponentStatus: every component
+// Which QoS a topic uses. Pipeline topics are reliable; in lockstep they are also transient-local
+// so a participant that starts late still gets the first sample (the run cannot deadlock on
+// discovery order). In real time they are volatile: a late driver must never act on an old command.
+enum class TopicKind { Pipeline, Status };
+
+// Every component publishes its ComponentStatus.
+inline constexpr const char* kEveryComponent = "every component";
+
+// Traits of one topic's message type. `fields(sample, visit)` calls visit(name, value) for every
+// column, in order; nested structs and arrays are flattened (box_left, b11 ... b33).
+template <class Msg>
+struct Topic;
+
+template <>
+struct Topic<msg::FaceObservation> {
+  using PubSubType = msg::FaceObservationPubSubType;
+  static constexpr const char* suffix = "face_observation";
+  static constexpr TopicKind kind = TopicKind::Pipeline;
+  static constexpr const char* publisher = "camera_face_detector";
+  template <class V>
+  static void fields(const msg::FaceObservation& s, V&& v) {
+    v("stamp_ns", s.stamp_ns());
+    v("seq", s.seq());
+    v("detected", s.detected());
+    v("x_i", s.x_i());
+    v("y_i", s.y_i());
+    v("d_x", s.d_x());
+    v("box_left", s.box().left());
+    v("box_top", s.box().top());
+    v("box_width", s.box().width());
+    v("box_height", s.box().height());
+    v("confidence", s.confidence());
+    v("track_id", s.track_id());
+    v("face_count", s.face_count());
+  }
 };
 
-// "facetrack/<robot>/<topic>".
-TopicNames topic_names(const std::string& robot);
+template <>
+struct Topic<msg::TrackingCommand> {
+  using PubSubType = msg::TrackingCommandPubSubType;
+  static constexpr const char* suffix = "tracking_command";
+  static constexpr TopicKind kind = TopicKind::Pipeline;
+  static constexpr const char* publisher = "tracking_controller";
+  template <class V>
+  static void fields(const msg::TrackingCommand& s, V&& v) {
+    static const char* const b_names[9] = {"b11", "b12", "b13", "b21", "b22", "b23", "b31", "b32", "b33"};
+    static const char* const vh_names[3] = {"v_head_x", "v_head_y", "v_head_z"};
+    static const char* const vs_names[3] = {"v_head_std_x", "v_head_std_y", "v_head_std_z"};
+    v("stamp_ns", s.stamp_ns());
+    v("seq", s.seq());
+    v("v", s.v());
+    v("w", s.w());
+    v("w_t", s.w_t());
+    v("x_e", s.x_e());
+    v("y_e", s.y_e());
+    v("d_e", s.d_e());
+    for (std::size_t i = 0; i < 9; ++i) v(b_names[i], s.b_i()[i]);
+    v("si", s.si());
+    v("mode", s.mode());
+    for (std::size_t i = 0; i < 3; ++i) v(vh_names[i], s.v_head()[i]);
+    for (std::size_t i = 0; i < 3; ++i) v(vs_names[i], s.v_head_std()[i]);
+  }
+};
+
+template <>
+struct Topic<msg::WheelCommand> {
+  using PubSubType = msg::WheelCommandPubSubType;
+  static constexpr const char* suffix = "wheel_command";
+  static constexpr TopicKind kind = TopicKind::Pipeline;
+  static constexpr const char* publisher = "quantizer_robust_law";
+  template <class V>
+  static void fields(const msg::WheelCommand& s, V&& v) {
+    v("stamp_ns", s.stamp_ns());
+    v("seq", s.seq());
+    v("v_left", s.v_left());
+    v("v_right", s.v_right());
+    v("w_t", s.w_t());
+    v("left_steps", s.left_steps());
+    v("right_steps", s.right_steps());
+    v("tilt_steps", s.tilt_steps());
+    v("v_left_ideal", s.v_left_ideal());
+    v("v_right_ideal", s.v_right_ideal());
+    v("w_t_ideal", s.w_t_ideal());
+    v("delta_f_before", s.delta_f_before());
+    v("delta_f_after", s.delta_f_after());
+    v("lyapunov", s.lyapunov());
+    v("robust_branches", s.robust_branches());
+    v("reason", s.reason());
+  }
+};
+
+template <>
+struct Topic<msg::RobotState> {
+  using PubSubType = msg::RobotStatePubSubType;
+  static constexpr const char* suffix = "robot_state";
+  static constexpr TopicKind kind = TopicKind::Pipeline;
+  static constexpr const char* publisher = "base_tilt_driver";
+  template <class V>
+  static void fields(const msg::RobotState& s, V&& v) {
+    v("stamp_ns", s.stamp_ns());
+    v("seq", s.seq());
+    v("z", s.z());
+    v("x", s.x());
+    v("theta", s.theta());
+    v("phi", s.phi());
+    v("v", s.v());
+    v("w", s.w());
+    v("w_t", s.w_t());
+    v("v_left", s.v_left());
+    v("v_right", s.v_right());
+    v("last_command_seq", s.last_command_seq());
+    v("status", s.status());
+  }
+};
+
+template <>
+struct Topic<msg::PersonState> {
+  using PubSubType = msg::PersonStatePubSubType;
+  static constexpr const char* suffix = "person_state";
+  static constexpr TopicKind kind = TopicKind::Pipeline;
+  static constexpr const char* publisher = "camera_face_detector";  // sim and render sources only
+  template <class V>
+  static void fields(const msg::PersonState& s, V&& v) {
+    v("stamp_ns", s.stamp_ns());
+    v("seq", s.seq());
+    v("x", s.x());
+    v("y", s.y());
+    v("z", s.z());
+    v("v_x", s.v_x());
+    v("v_y", s.v_y());
+    v("v_z", s.v_z());
+    v("heading", s.heading());
+  }
+};
+
+template <>
+struct Topic<msg::ComponentStatus> {
+  using PubSubType = msg::ComponentStatusPubSubType;
+  static constexpr const char* suffix = "component_status";
+  static constexpr TopicKind kind = TopicKind::Status;
+  static constexpr const char* publisher = kEveryComponent;
+  template <class V>
+  static void fields(const msg::ComponentStatus& s, V&& v) {
+    v("stamp_ns", s.stamp_ns());
+    v("name", s.name());
+    v("state", s.state());
+    v("samples_in", s.samples_in());
+    v("samples_out", s.samples_out());
+    v("samples_dropped", s.samples_dropped());
+    v("warnings", s.warnings());
+    v("device_errors", s.device_errors());
+    v("last_error", s.last_error());
+  }
+};
+
+// Applies `f` to a default sample of every topic's type, in table order: f(const Msg&).
+template <class F>
+void for_each_topic(F&& f) {
+  f(msg::FaceObservation{});
+  f(msg::TrackingCommand{});
+  f(msg::WheelCommand{});
+  f(msg::RobotState{});
+  f(msg::PersonState{});
+  f(msg::ComponentStatus{});
+}
+
+// One row of the table, for tools and docs.
+struct TopicInfo {
+  std::string suffix;
+  std::string type;  // the IDL type name, "facetrack::msg::WheelCommand"
+  TopicKind kind;
+  std::string publisher;
+  std::vector<std::string> columns;
+};
+const std::vector<TopicInfo>& topic_table();
+
+// "facetrack/<robot>/<suffix>".
+std::string topic_name(const std::string& robot, const std::string& suffix);
 
 // The name of a facetrack::msg::ControllerMode value, for logs and overlays.
 const char* controller_mode_name(int mode);

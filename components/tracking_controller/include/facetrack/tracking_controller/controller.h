@@ -39,7 +39,6 @@ enum class Mode {
   Stopped = 5,
   NoFace = 6,
   InvalidInput = 7,
-  Singular = 8,
 };
 
 const char* mode_name(Mode m);
@@ -76,6 +75,9 @@ struct TrackingControllerConfig {
   double si_threshold = 30.0;                      // px
   double si_hysteresis = 20.0;                     // px
   double period = 1.0 / 30.0;                      // s, the camera period (first step's dt)
+  // The adapter evaluates the model with the pose at the frame's capture time (from the
+  // RobotState history) instead of the latest pose.
+  bool interpolate_capture_time = true;
   Limits limits;
   PidGains pid;
   LostFace lost;

@@ -9,9 +9,6 @@
 // the latest pose is not the one the image was taken from.
 #pragma once
 
-#include <memory>
-#include <string>
-
 #include "facetrack/runtime/component.h"
 #include "facetrack/tracking_controller/controller.h"
 
@@ -19,11 +16,7 @@ namespace facetrack::tracking_controller {
 
 class TrackingControllerNode : public runtime::Component {
  public:
-  // interpolate: evaluate the model with the pose at the frame's capture time (from the
-  // RobotState history), instead of the latest pose.
-  TrackingControllerNode(const runtime::RunContext& ctx, const TrackingControllerConfig& config,
-                         bool interpolate = true);
-  ~TrackingControllerNode() override;
+  TrackingControllerNode(const runtime::RunContext& ctx, const TrackingControllerConfig& config);
 
  private:
   void run() override;
@@ -36,23 +29,15 @@ class TrackingControllerNode : public runtime::Component {
   void log_progress(const msg::FaceObservation& obs, const ControllerOutput& out);
 
   TrackingController core_;
-  bool interpolate_;
-  runtime::GuardedQueue<msg::FaceObservation, 64> observations_;
-  runtime::GuardedQueue<msg::RobotState, 64> states_;
-  runtime::GuardedQueue<msg::PersonState, 64> persons_;
+  runtime::Input<msg::FaceObservation>& observations_;
+  runtime::Input<msg::RobotState>& states_;
+  runtime::Input<msg::PersonState>* persons_;  // velocity_source truth only
+  runtime::Output<msg::TrackingCommand>& commands_;
   runtime::History<msg::RobotState, 128> state_history_;
   runtime::History<msg::PersonState, 64> person_history_;
-  runtime::Writer<msg::TrackingCommandPubSubType> command_writer_;
-  runtime::CsvRecorder command_csv_;
   runtime::Throttle invalid_throttle_;
   std::int64_t first_stamp_ns_ = -1;
-  msg::TrackingCommand last_command_{};
-  bool answered_any_ = false;
   std::int64_t last_progress_second_ = -1;
-  // Readers last: they are destroyed first, so no callback reaches a destroyed queue.
-  std::unique_ptr<runtime::Reader<msg::FaceObservationPubSubType>> observation_reader_;
-  std::unique_ptr<runtime::Reader<msg::RobotStatePubSubType>> state_reader_;
-  std::unique_ptr<runtime::Reader<msg::PersonStatePubSubType>> person_reader_;
 };
 
 }  // namespace facetrack::tracking_controller

@@ -1,0 +1,68 @@
+// The command line: one table of subcommands (commands.cpp), and the option parser each
+// subcommand uses for its own options. Every refusal is one line and exit code 2.
+//
+// Inputs:  argv. Outputs: the exit code (0 done, 1 a component failed, 2 bad command line or config).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace facetrack::app {
+
+struct UsageError {
+  std::string message;
+};
+
+struct Command {
+  const char* name;
+  const char* summary;  // one line for `facetrack help`
+  // args: what follows the command name. Throws UsageError for a bad command line.
+  int (*main)(const std::vector<std::string>& args);
+};
+const std::vector<Command>& commands();
+
+// Options of one command: declare them, then parse(). Refuses unknown options, missing values,
+// extra and missing positional arguments with the messages the tests read.
+class Options {
+ public:
+  Options(std::string command, std::vector<std::string> args)
+      : command_(std::move(command)), args_(std::move(args)) {}
+  Options& flag(const char* name, bool& out);
+  Options& value(const char* name, std::string& out);
+  Options& value(const char* name, std::optional<std::string>& out);
+  // Each occurrence appends `prefix + value` (e.g. a --set override).
+  Options& repeated(const char* name, std::vector<std::string>& out, const std::string& prefix = "");
+  // The one positional argument, called `what` (CONFIG, RUN_DIR, ...) in messages.
+  Options& positional(const char* what, std::string& out);
+  // False when --help was given (print the usage and exit 0).
+  bool parse();
+
+ private:
+  struct Option {
+    std::string name;
+    bool* flag = nullptr;
+    std::string* value = nullptr;
+    std::optional<std::string>* optional = nullptr;
+    std::vector<std::string>* list = nullptr;
+    std::string prefix;
+  };
+  std::string command_;
+  std::vector<std::string> args_;
+  std::vector<Option> options_;
+  const char* positional_name_ = nullptr;
+  std::string* positional_ = nullptr;
+};
+
+// The command subroutines, one file each under src/commands/.
+int run_main(const std::vector<std::string>& args);
+int launch_main(const std::vector<std::string>& args);
+int report_main(const std::vector<std::string>& args);
+int emulate_main(const std::vector<std::string>& args);
+int detect_main(const std::vector<std::string>& args);
+int config_main(const std::vector<std::string>& args);
+
+// The path of this program (for launch's children).
+std::string self_exe();
+
+}  // namespace facetrack::app

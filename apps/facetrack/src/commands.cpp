@@ -1,0 +1,18 @@
+// The subcommands, one table: a new one is a file under commands/ and a row here.
+#include "facetrack/app/cli.h"
+
+namespace facetrack::app {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> table{
+      {"run", "run the components of CONFIG (all in this process, or --only one)", run_main},
+      {"launch", "run each component of CONFIG in its own process", launch_main},
+      {"config", "show CONFIG fully resolved, every key with its unit and rule", config_main},
+      {"report", "draw a run folder's plots (PNG, with gnuplot)", report_main},
+      {"emulate", "play a create2 base or a dynamixel servo on a pseudo-terminal", emulate_main},
+      {"detect", "find faces in an image, image list or video", detect_main},
+  };
+  return table;
+}
+
+}  // namespace facetrack::app

@@ -1,0 +1,61 @@
+// The camera_face_detector's one config struct, its keys (declare), and the factory of its
+// observation sources.
+//
+// Inputs:  YAML through config::Fields: components.camera_face_detector.* (this struct) and the
+//          deployment's `camera:` section (CameraModel: image size and intrinsics in px, F in m).
+// Outputs: CameraConfig; make_source() builds the configured source (sim, render, camera, video,
+//          image). Units: px for the image, s for times, Hz for the rate.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "facetrack/camera_face_detector/detector.h"
+#include "facetrack/camera_face_detector/pipeline.h"
+#include "facetrack/camera_face_detector/source.h"
+#include "facetrack/runtime/config_schema.h"
+
+namespace facetrack::camera_face_detector {
+
+struct CameraConfig {
+  std::string source = "sim";    // a source_names() entry: sim | render | camera | video | image
+  std::string input;             // camera: device index or path ("0" by default); video/image: the file(s)
+  DetectorConfig detector = DetectorConfig::from_environment();  // render, camera, video, image
+  RenderConfig render;           // file names in detector.data_dir unless absolute
+  double rate = 30.0;            // Hz
+  PersonConfig person;           // sim and render sources
+  double pixel_noise = 0.0;      // px, standard deviation, sim source
+  std::uint64_t seed = 1;
+  // Sim source, lockstep: frames reach the controller `delay` s after capture (rounded to whole
+  // frames), stamped with their capture time.
+  double delay = 0.0;              // s
+  double occlusion_start = -1.0;   // s; the face is hidden from here (negative: never)
+  double occlusion_duration = 0.0; // s
+  bool view = false;               // a window with the overlay (needs a display)
+  std::string record_video;        // write the overlay to this video file (.avi, MJPG)
+
+  // Not keys: the deployment's shared facts (derived once).
+  CameraModel camera;
+  model::RobotGeometry geometry;
+  Eigen::Vector3d desired{0.0, 0.0, 40.0};  // px, the controller's X_f, drawn in the overlay
+
+  std::uint32_t delay_frames() const;
+};
+
+void declare(config::Fields& f, CameraConfig& c);
+// The deployment's `camera:` section; an OpenCV calibration file may set the intrinsics instead.
+void declare(config::Fields& f, CameraModel& c);
+void declare(config::Fields& f, RenderConfig& c);
+void declare(config::Fields& f, PersonConfig& c);
+
+// The source names, and the configured source. Sim-only sources need lockstep or real time alike;
+// camera, video and image run in real time only (throws std::runtime_error in lockstep).
+// Throws DetectorError or FrameError (one line, the file) for a missing model or photo.
+const std::vector<std::string>& source_names();
+std::unique_ptr<ObservationSource> make_source(const CameraConfig& c, bool lockstep);
+
+}  // namespace facetrack::camera_face_detector

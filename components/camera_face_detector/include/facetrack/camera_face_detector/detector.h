@@ -1,0 +1,70 @@
+// Face detectors by name, and the one config both the camera participant and `facetrack detect`
+// use, so the two can never disagree on a default.
+//
+// Inputs:  DetectorConfig (kind, model files in data_dir, cascade override, tracker settings).
+// Outputs: a full-frame detector pair: `primary` for every search (crops too), and an optional
+//          `fallback` tried on full frames where the primary finds nothing (BlazeFace's back
+//          model, better at small faces).
+// A detector registers itself from its own source file with a DetectorRegistry::Registrar, so a
+// new one touches its own files and the build only.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "facetrack/camera_face_detector/frame.h"
+#include "facetrack/camera_face_detector/tracker.h"
+#include "facetrack/runtime/config_schema.h"
+
+namespace facetrack::camera_face_detector {
+
+struct DetectorConfig {
+  std::string kind = "blazeface";  // a DetectorRegistry name: blazeface | haar | lbp
+  std::string data_dir = ".cache/data";  // models live here; $FACETRACK_DATA when set
+  std::string model_front = "face_detection_front_128x128_barracuda.onnx";  // in data_dir unless absolute
+  std::string model_back = "face_detection_back_256x256_barracuda.onnx";    // "": no fallback
+  std::string cascade;             // override of the installed cascade
+  TrackerConfig tracker;
+
+  // The config's defaults, with data_dir from $FACETRACK_DATA when it is set.
+  static DetectorConfig from_environment();
+  // `file` in data_dir unless it is absolute or empty.
+  std::string in_data_dir(const std::string& file) const;
+};
+
+void declare(config::Fields& f, DetectorConfig& c);
+void declare(config::Fields& f, TrackerConfig& c);
+
+struct Detectors {
+  std::unique_ptr<FaceDetector> primary;
+  std::unique_ptr<FaceDetector> fallback;  // may be null
+};
+
+class DetectorRegistry {
+ public:
+  // Throws DetectorError (one line, the file) for a missing or wrong model or cascade.
+  using Factory = std::function<Detectors(const DetectorConfig&)>;
+  struct Entry {
+    std::string name;
+    std::string doc;
+    Factory make;
+  };
+  static DetectorRegistry& instance();
+  void add(Entry e) { entries_.push_back(std::move(e)); }
+  std::vector<std::string> names() const;
+  // The detectors of config.kind; throws DetectorError for an unknown kind.
+  Detectors make(const DetectorConfig& config) const;
+
+  struct Registrar {
+    Registrar(std::string name, std::string doc, Factory f) {
+      instance().add({std::move(name), std::move(doc), std::move(f)});
+    }
+  };
+
+ private:
+  std::vector<Entry> entries_;
+};
+
+}  // namespace facetrack::camera_face_detector
