@@ -31,12 +31,18 @@ geometry:
 
 components:
   camera_face_detector:
-    source: sim             # sim: ideal pinhole projection of the simulated person
+    source: sim             # sim: ideal pinhole projection of the simulated person | render: real
+                            # photos drawn from the simulated poses | camera: a V4L2 webcam |
+                            # video, image: files
+    input: ""               # camera: device index or path ("" = "0") | video, image: the file(s)
+    view: false             # a window with the overlay (needs a display; same as --view)
+    record_video: ""        # write the overlay to this .avi (same as --record-video FILE)
     rate: 30.0              # Hz; also the lockstep step
     pixel_noise: 0.0        # px, standard deviation of Gaussian noise on x_i, y_i, d_x
     seed: 1
     person:
-      motion: static        # static | circle (the paper's scenario (19))
+      motion: static        # static | circle (the paper's scenario (19)) | waypoints
+      waypoints: []         # waypoints only: rows [t s, x m, y m, z m], times increasing
       start: [0.2, 1.6, 1.5]  # m: x (left), y (height), z (ahead) in the world frame
       speed: 0.1            # m/s, circle only (10 cm/s in (19))
       turn_per_step: 0.0872664626  # rad per step, circle only (5° in (19))
@@ -46,6 +52,11 @@ components:
     occlusion_duration: 0.0 # s
     detector:               # for the render, camera, video and image sources
       kind: blazeface       # blazeface | haar | lbp
+      data_dir: null        # models and photos (scripts/fetch-data); null: $FACETRACK_DATA or .cache/data
+      model_front: face_detection_front_128x128_barracuda.onnx  # BlazeFace, in data_dir unless absolute
+      model_back: face_detection_back_256x256_barracuda.onnx    # tried on full frames where the front
+                            # model finds none (better at small faces); "": never
+      cascade: ""           # haar, lbp: a cascade file instead of the one opencv-data installs
       tracker:
         redetect_every: 150 # frames between full-frame searches (5 s at 30 fps)
         flow: true          # optical flow carries the face between detections; false: the
@@ -56,7 +67,15 @@ components:
         min_confidence: 0.5
         process_noise: 2000.0  # px²/s³: white acceleration of the box filter
         measurement_noise: 2.0 # px per coordinate
-    render:                 # source render only
+        flow_face_width: 40.0  # px: larger faces are tracked on a scaled-down crop
+        flow_max_error: 1.0    # px (at flow scale): median forward-backward error allowed
+    render:                 # source render only; photos in detector.data_dir unless absolute
+      background: messi5.jpg  # any size, resized to the frame
+      background_crop: []   # px: one row [[x, y, w, h]] of the photo to use; []: all of it
+      face: astronaut.png
+      face_box_left_top_width: [178, 68, 94]  # px: the face in the face photo
+      face_box_height: 114  # px
+      facing: camera        # camera: the person looks at the robot | heading: turns away walking
       noise: 0.0            # Gaussian pixel noise, std on the 0-255 scale
       blur: 0.0             # px, Gaussian blur sigma
       brightness: 1.0       # gain on every pixel (0.5: a dim room)

@@ -34,9 +34,18 @@ endfunction()
 facetrack_test(unit_tests unit
   SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
           unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
-          unit/runtime_test.cpp unit/protocols_test.cpp
-  LIBS facetrack_tracking_controller_core facetrack_quantizer_core facetrack::base_tilt_driver_core
-       facetrack::camera_core facetrack_config facetrack_runtime)
+          unit/runtime_test.cpp unit/protocols_test.cpp unit/deployment_test.cpp unit/convert_test.cpp
+  LIBS facetrack_app facetrack_dds_test_support)
+
+# Its own binary: the fakes it registers must not show in other tests' registries.
+facetrack_test(registry_test unit
+  SOURCES unit/registry_test.cpp
+  LIBS facetrack_app facetrack_dds_test_support)
+
+# Its own binary: it replaces operator new to count allocations.
+facetrack_test(allocation_test unit
+  SOURCES unit/allocation_test.cpp
+  LIBS facetrack_tracking_controller_core facetrack_quantizer_core)
 
 facetrack_test(config_errors_test integration
   SOURCES integration/config_errors_test.cpp)

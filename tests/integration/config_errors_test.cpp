@@ -78,8 +78,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadConfig{"hysteresis_negative", {{"    si_hysteresis:", "    si_hysteresis: -5"}}, "    si_hysteresis:", " components.tracking_controller.si_hysteresis: must be >= 0, got -5"},
         BadConfig{"v_max_over_wheels", {{"      v_max:", "      v_max: 0.5"}}, "      v_max:", " components.tracking_controller.limits.v_max: must be <= quantizer_robust_law.wheel_speed_max - wheel_step (0.490000)"},
         BadConfig{"robust_mode_unknown", {{"    mode: none", "    mode: magic"}}, "    mode:", " components.quantizer_robust_law.mode: must be one of none, round, robust, got 'magic'"},
-        BadConfig{"waypoints_not_rows", {{"      motion: static", "      motion: waypoints\n      waypoints: [1, 2]"}}, "      waypoints:", " components.camera_face_detector.person.waypoints[0]: must be a list of rows of 4 numbers"},
-        BadConfig{"waypoints_missing", {{"      motion: static", "      motion: waypoints"}}, "", " components.camera_face_detector.person.waypoints: motion waypoints needs at least one waypoint [t, x, y, z]"},
+        BadConfig{"waypoints_not_rows", {{"      motion: static", "      motion: waypoints"}, {"      waypoints:", "      waypoints: [1, 2]"}}, "      waypoints:", " components.camera_face_detector.person.waypoints[0]: must be a list of rows of 4 numbers"},
+        BadConfig{"waypoints_missing", {{"      motion: static", "      motion: waypoints"}}, "      waypoints:", " components.camera_face_detector.person.waypoints: motion waypoints needs at least one waypoint [t, x, y, z]"},
         BadConfig{"brightness_zero", {{"      brightness:", "      brightness: 0"}}, "      brightness:", " components.camera_face_detector.render.brightness: must be in [0.05, 4], got 0"},
         BadConfig{"flow_not_boolean", {{"        flow:", "        flow: maybe"}}, "        flow:", " components.camera_face_detector.detector.tracker.flow: must be true or false, got 'maybe'"},
         BadConfig{"redetect_every_zero", {{"        redetect_every:", "        redetect_every: 0"}}, "        redetect_every:", " components.camera_face_detector.detector.tracker.redetect_every: must be in [1, 1000], got 0"},
@@ -186,11 +186,90 @@ TEST(Report, RefusesWhatIsNotARunFolder) {
 
 TEST(CommandLine, HelpWorksOnEveryCommand) {
   for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"--help"}, {"help"}, {"run", "--help"}, {"launch", "--help"}, {"report", "--help"}}) {
+       {std::vector<std::string>{"--help"}, {"help"}, {"run", "--help"}, {"launch", "--help"}, {"report", "--help"},
+        {"config", "--help"}, {"config", "show", "--help"}, {"emulate", "--help"}, {"detect", "--help"}}) {
     const ft::ProcessResult r = ft::run_facetrack(args, 30);
     EXPECT_EQ(r.exit_code, 0) << args[0];
     EXPECT_EQ(r.output.rfind("usage: facetrack", 0), 0u) << r.output;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// Input that is not a config at all, or a --set that names nothing: one line, exit 2.
+TEST(ConfigRefused, DuplicateKeysNameBothLines) {
+  const std::string dir = ft::fresh_dir("dup");
+  const std::string text = ft::sim_config_with({{"duration:", "duration: 30.0\nduration: 12"}});
+  const std::string file = ft::write_file(dir, "dup.yaml", text);
+  const int second = line_of(text, "duration: 12");
+  EXPECT_EQ(refused({"run", file}), "facetrack: " + file + ":" + std::to_string(second) +
+                                        ": duration: duplicate key (first given at line " +
+                                        std::to_string(second - 1) + ")\n");
+}
+
+TEST(ConfigRefused, AFolderIsNotAConfig) {
+  const std::string dir = ft::fresh_dir("folder");
+  EXPECT_EQ(refused({"run", dir}), "facetrack: " + dir + ": is a folder, not a config file\n");
+}
+
+TEST(ConfigRefused, ABinaryFileIsRefusedWithoutPrintingItsBytes) {
+  const std::string dir = ft::fresh_dir("binary");
+  const std::string file = ft::write_file(dir, "model.onnx", std::string("robot: x\n\x08\x01\x12\x00\xff\x1b[2J", 16));
+  const std::string out = refused({"run", file});
+  EXPECT_EQ(out, "facetrack: " + file + ":2: not a text file (control byte 0x08)\n");
+  for (const char c : out) EXPECT_TRUE(c == '\n' || (c >= 0x20 && c < 0x7f)) << static_cast<int>(c);
+}
+
+TEST(ConfigRefused, ASetOnAKeyThatDoesNotExistNamesTheSet) {
+  const std::string cfg = ft::config_path("sim.yaml");
+  EXPECT_EQ(refused({"run", cfg, "--set", "nothing.here=1"}), "facetrack: --set nothing.here: unknown key\n");
+  EXPECT_EQ(refused({"run", cfg, "--set", "components.quantizer_robust_law.stepz=1"}),
+            "facetrack: --set components.quantizer_robust_law.stepz: unknown key\n");
+}
+
+TEST(ConfigRefused, ASetWithAnEmptyValueIsRefused) {
+  EXPECT_EQ(refused({"run", ft::config_path("sim.yaml"), "--set", "duration="}),
+            "facetrack: --set duration: empty value (give a YAML value, e.g. null for the default)\n");
+}
+
+// `facetrack config show` prints every key resolved; reading that output back gives the same
+// output, for sim.yaml and every scenario.
+class ConfigShow : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ConfigShow, RoundTrips) {
+  const ft::ProcessResult first = ft::run_facetrack({"config", "show", ft::config_path(GetParam())}, 30);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const std::string file = ft::write_file(ft::fresh_dir("show"), "shown.yaml", first.output);
+  const ft::ProcessResult second = ft::run_facetrack({"config", "show", file}, 30);
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  auto body = [](const std::string& s) { return s.substr(s.find('\n') + 1); };  // after the heading
+  EXPECT_EQ(body(second.output), body(first.output));
+  EXPECT_NE(first.output.find("  wheel_base: "), std::string::npos);
+  EXPECT_NE(first.output.find("# m/s; > 0;"), std::string::npos) << "units and rules as comments";
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, ConfigShow,
+                         ::testing::Values("sim.yaml", "scenarios/emulated.yaml", "scenarios/fig4.yaml",
+                                           "scenarios/fig5.yaml", "scenarios/fig5_rounding.yaml",
+                                           "scenarios/latency.yaml", "scenarios/lost_face.yaml",
+                                           "scenarios/render.yaml", "scenarios/singularity.yaml",
+                                           "scenarios/walking.yaml"),
+                         [](const auto& case_info) {
+                           std::string n = case_info.param;
+                           for (char& c : n)
+                             if (c == '/' || c == '.') c = '_';
+                           return n;
+                         });
+
+TEST(ConfigShow, AppliesSetsAndRefusesBadConfigLikeRun) {
+  const ft::ProcessResult r =
+      ft::run_facetrack({"config", "show", ft::config_path("sim.yaml"), "--set", "duration=7.5"}, 30);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\nduration: 7.5 "), std::string::npos) << r.output;
+  EXPECT_EQ(refused({"config", "show", ft::config_path("sim.yaml"), "--set", "camera.fx=-1"}),
+            "facetrack: --set camera.fx: must be > 0, got -1\n");
 }
 
 }  // namespace

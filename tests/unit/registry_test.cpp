@@ -1,0 +1,104 @@
+// A detector and a base backend that live in this test and register themselves through the
+// registries, as a real one does from its own file: the config accepts them by name, the
+// deployment takes the device's limits, and the driver core runs on the injected backend.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "facetrack/app/deployment.h"
+#include "facetrack/base_tilt_driver/driver.h"
+#include "facetrack/camera_face_detector/pipeline.h"
+#include "dds_support.h"
+
+namespace bd = facetrack::base_tilt_driver;
+namespace cf = facetrack::camera_face_detector;
+namespace fa = facetrack::app;
+namespace ft = facetrack::test;
+
+namespace {
+
+// Finds one face, always at the same place.
+class FixedDetector : public cf::FaceDetector {
+ public:
+  void detect(const cv::Mat&, std::vector<cf::FaceBox>& faces) override {
+    faces.assign(1, cf::FaceBox{100, 80, 40, 40, 0.9});
+  }
+  std::string name() const override { return "fixed"; }
+};
+
+const cf::DetectorRegistry::Registrar fixed_detector("fixed_test", "a test's fixed box", [](const cf::DetectorConfig&) {
+  cf::Detectors d;
+  d.primary = std::make_unique<FixedDetector>();
+  return d;
+});
+
+// A base that records what it is told; its device allows 0.3 m/s in steps of 5 mm/s.
+struct Recorded {
+  std::vector<std::pair<double, double>> writes;
+  int configured = 0, deactivated = 0;
+};
+Recorded recorded;
+
+class RecordingBase : public bd::BaseBackend {
+ public:
+  void configure() override { ++recorded.configured; }
+  void deactivate() override { ++recorded.deactivated; }
+  bool read(std::int64_t, bd::BaseReading&) override { return true; }
+  bool write(std::int64_t, double l, double r) override {
+    recorded.writes.emplace_back(l, r);
+    return true;
+  }
+  std::string describe() const override { return "recording base"; }
+};
+
+class RecordingOptions : public bd::BackendOptions<bd::BaseBackend> {
+ public:
+  void declare(facetrack::config::Fields& f) override {
+    f.field("speed_limit", limit_, "m/s", facetrack::config::positive(), "the test device's limit");
+  }
+  bd::DeviceLimits limits() const override { return {limit_, 0.005}; }
+  std::unique_ptr<bd::BaseBackend> open(const bd::BackendContext&) const override {
+    return std::make_unique<RecordingBase>();
+  }
+
+ private:
+  double limit_ = 0.3;
+};
+
+const bd::BaseRegistry::Registrar recording_base("recording_test", "a test's recording base",
+                                                 [] { return std::make_shared<RecordingOptions>(); });
+
+TEST(DetectorRegistry, ATestDetectorIsChosenByNameAndRunsInThePipeline) {
+  const auto config = ft::config_from_yaml<cf::DetectorConfig>("kind: fixed_test\n");
+  EXPECT_EQ(config.kind, "fixed_test");
+  cf::FramePipeline pipeline(config, cf::CameraModel{});
+  const cf::FaceMeasurement m = pipeline.process(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 0, 0)), 0.0);
+  ASSERT_TRUE(m.detected);
+  EXPECT_NEAR(m.width, 40.0, 1.0);
+  const std::string e = ft::error_of([] { ft::config_from_yaml<cf::DetectorConfig>("kind: nope\n"); });
+  EXPECT_NE(e.find("kind: must be one of blazeface, fixed_test, haar, lbp, got 'nope'"), std::string::npos) << e;
+}
+
+TEST(BaseRegistry, ATestBaseIsConfiguredByNameAndItsLimitsBindTheDriver) {
+  fa::Deployment d = fa::load_deployment(
+      ft::config_path("sim.yaml"),
+      {"clock=realtime", "components.base_tilt_driver.base=recording_test",
+       "components.base_tilt_driver.recording_test.speed_limit=0.25", "components.quantizer_robust_law.wheel_step=null",
+       "components.tracking_controller.limits.v_max=0.2"});
+  EXPECT_EQ(d.quantizer.wheel_step, 0.005) << "the device's step";
+  EXPECT_EQ(d.driver.max_wheel_speed, 0.25) << "the device's limit, below the quantizer's 0.5";
+
+  recorded = Recorded{};
+  auto base = d.driver.open_base();
+  auto tilt = d.driver.open_tilt();
+  bd::DriverCore core(d.driver, *base, *tilt);
+  EXPECT_EQ(recorded.configured, 1);
+  EXPECT_TRUE(core.command(0, {0.9, -0.9, 0.0}));
+  ASSERT_EQ(recorded.writes.size(), 1u);
+  EXPECT_EQ(recorded.writes[0], std::make_pair(0.25, -0.25));
+  core.shutdown(1);
+  EXPECT_EQ(recorded.writes.back(), std::make_pair(0.0, 0.0));
+  EXPECT_EQ(recorded.deactivated, 1);
+}
+
+}  // namespace
