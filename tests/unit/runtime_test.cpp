@@ -77,7 +77,7 @@ TEST(Throttle, OneMessagePerPeriodWithTheCountHeldBack) {
 }
 
 TEST(Topics, AreNamespacedByRobot) {
-  EXPECT_EQ(rt::topic_name("alpha", rt::Topic<facetrack::msg::FaceObservation>::suffix),
+  EXPECT_EQ(rt::topic_name("alpha", rt::Topic<facetrack::msg::FaceObservation>::spec.suffix),
             "facetrack/alpha/face_observation");
   EXPECT_NE(rt::topic_name("alpha", "wheel_command"), rt::topic_name("beta", "wheel_command"));
   EXPECT_TRUE(rt::valid_robot_name("robot_7"));

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <iostream>
+
 namespace facetrack::app {
 
 Options& Options::flag(const char* name, bool& out) {
@@ -31,7 +33,10 @@ bool Options::parse() {
   bool have_positional = false;
   for (std::size_t i = 0; i < args_.size(); ++i) {
     const std::string& arg = args_[i];
-    if (arg == "-h" || arg == "--help") return false;
+    if (arg == "-h" || arg == "--help") {
+      std::cout << usage_;
+      return false;
+    }
     const Option* opt = nullptr;
     for (const Option& o : options_)
       if (o.name == arg) opt = &o;

@@ -85,15 +85,19 @@ void derive_shared_facts(Deployment& d, const ConfigSite& site) {
   d.driver.context.tilt_max = c.limits.tilt_max;
   // ε is the device's step: a real base or tilt sets it, and a different hand-set value is refused.
   const base_tilt_driver::DeviceLimits base = d.driver.base_limits(), tilt = d.driver.tilt_limits();
-  if (base.step > 0.0) {
-    if (site.present(q, "wheel_step") && d.quantizer.wheel_step != base.step)
-      site.fail(q, "wheel_step", "is set by the " + d.driver.base + " base (" + text(base.step) + " m/s); remove it");
-    d.quantizer.wheel_step = base.step;
-  }
-  if (tilt.step > 0.0) {
-    if (site.present(q, "tilt_step") && d.quantizer.tilt_step != tilt.step)
-      site.fail(q, "tilt_step", "is set by the " + d.driver.tilt + " tilt (" + text(tilt.step) + " rad/s); remove it");
-    d.quantizer.tilt_step = tilt.step;
+  struct DeviceStep {
+    const char* key;
+    double& step;
+    double device_step;
+    std::string device;  // "the create2 base"
+    const char* unit;
+  };
+  for (DeviceStep s : {DeviceStep{"wheel_step", d.quantizer.wheel_step, base.step, d.driver.base + " base", "m/s"},
+                       DeviceStep{"tilt_step", d.quantizer.tilt_step, tilt.step, d.driver.tilt + " tilt", "rad/s"}}) {
+    if (!(s.device_step > 0.0)) continue;  // the sim takes any value: the key decides
+    if (site.present(q, s.key) && s.step != s.device_step)
+      site.fail(q, s.key, "is set by the " + s.device + " (" + text(s.device_step) + " " + s.unit + "); remove it");
+    s.step = s.device_step;
   }
   if (d.clock == runtime::ClockMode::Lockstep && (d.driver.base != "sim" || d.driver.tilt != "sim"))
     site.fail(drv, d.driver.base != "sim" ? "base" : "tilt", "real hardware runs in real time: set clock: realtime");
@@ -142,24 +146,22 @@ void print_deployment(std::ostream& out, const Deployment& d) {
   declare(printer, copy);
 }
 
+namespace {
+
+// Builds component Node from its config in the deployment.
+template <class Node, auto Config>
+runtime::ComponentPtr make(const Deployment& d, const runtime::RunContext& ctx) {
+  return runtime::make_component<Node>(ctx, d.*Config);
+}
+
+}  // namespace
+
 const std::vector<ComponentEntry>& registry() {
   static const std::vector<ComponentEntry> entries{
-      {"base_tilt_driver",
-       [](const Deployment& d, const runtime::RunContext& ctx) -> runtime::ComponentPtr {
-         return runtime::make_component<base_tilt_driver::BaseTiltDriverNode>(ctx, d.driver);
-       }},
-      {"quantizer_robust_law",
-       [](const Deployment& d, const runtime::RunContext& ctx) -> runtime::ComponentPtr {
-         return runtime::make_component<quantizer_robust_law::QuantizerNode>(ctx, d.quantizer);
-       }},
-      {"tracking_controller",
-       [](const Deployment& d, const runtime::RunContext& ctx) -> runtime::ComponentPtr {
-         return runtime::make_component<tracking_controller::TrackingControllerNode>(ctx, d.controller);
-       }},
-      {"camera_face_detector",
-       [](const Deployment& d, const runtime::RunContext& ctx) -> runtime::ComponentPtr {
-         return runtime::make_component<camera_face_detector::CameraFaceDetectorNode>(ctx, d.camera_component);
-       }},
+      {"base_tilt_driver", make<base_tilt_driver::BaseTiltDriverNode, &Deployment::driver>},
+      {"quantizer_robust_law", make<quantizer_robust_law::QuantizerNode, &Deployment::quantizer>},
+      {"tracking_controller", make<tracking_controller::TrackingControllerNode, &Deployment::controller>},
+      {"camera_face_detector", make<camera_face_detector::CameraFaceDetectorNode, &Deployment::camera_component>},
   };
   return entries;
 }

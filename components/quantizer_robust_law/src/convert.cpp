@@ -1,9 +1,25 @@
 #include "facetrack/quantizer_robust_law/convert.h"
 
+#include "facetrack/runtime/convert.h"
+
 namespace facetrack::quantizer_robust_law {
 
 static_assert(static_cast<int>(Reason::ZeroInvalidInput) == msg::QUANTIZER_ZERO_INVALID_INPUT);
 static_assert(static_cast<int>(Reason::Clamped) == msg::QUANTIZER_CLAMPED);
+
+namespace {
+
+// Every field a WheelCommand carries, both ways. (17)'s terms stay in the core.
+constexpr auto wheel_fields = [](auto& w, auto& out, auto copy) {
+  copy(w.v_left(), out.v_left), copy(w.v_right(), out.v_right), copy(w.w_t(), out.w_t);
+  copy(w.left_steps(), out.left_steps), copy(w.right_steps(), out.right_steps), copy(w.tilt_steps(), out.tilt_steps);
+  copy(w.v_left_ideal(), out.v_left_ideal), copy(w.v_right_ideal(), out.v_right_ideal);
+  copy(w.w_t_ideal(), out.w_t_ideal);
+  copy(w.delta_f_before(), out.delta_f_before), copy(w.delta_f_after(), out.delta_f_after);
+  copy(w.lyapunov(), out.lyapunov), copy(w.robust_branches(), out.robust_branches), copy(w.reason(), out.reason);
+};
+
+}  // namespace
 
 QuantizerInput to_core(const msg::TrackingCommand& cmd) {
   QuantizerInput in;
@@ -15,43 +31,11 @@ QuantizerInput to_core(const msg::TrackingCommand& cmd) {
 }
 
 msg::WheelCommand to_msg(const QuantizerOutput& out, std::int64_t stamp_ns, std::uint32_t seq) {
-  msg::WheelCommand w;
-  w.stamp_ns(stamp_ns);
-  w.seq(seq);
-  w.v_left(out.v_left);
-  w.v_right(out.v_right);
-  w.w_t(out.w_t);
-  w.left_steps(out.left_steps);
-  w.right_steps(out.right_steps);
-  w.tilt_steps(out.tilt_steps);
-  w.v_left_ideal(out.v_left_ideal);
-  w.v_right_ideal(out.v_right_ideal);
-  w.w_t_ideal(out.w_t_ideal);
-  w.delta_f_before(out.delta_f_before);
-  w.delta_f_after(out.delta_f_after);
-  w.lyapunov(out.lyapunov);
-  w.robust_branches(out.robust_branches);
-  w.reason(static_cast<msg::QuantizerReason>(out.reason));
-  return w;
+  return runtime::stamped_message<msg::WheelCommand>(out, stamp_ns, seq, wheel_fields);
 }
 
 QuantizerOutput to_core(const msg::WheelCommand& w) {
-  QuantizerOutput out;
-  out.v_left = w.v_left();
-  out.v_right = w.v_right();
-  out.w_t = w.w_t();
-  out.left_steps = w.left_steps();
-  out.right_steps = w.right_steps();
-  out.tilt_steps = w.tilt_steps();
-  out.v_left_ideal = w.v_left_ideal();
-  out.v_right_ideal = w.v_right_ideal();
-  out.w_t_ideal = w.w_t_ideal();
-  out.delta_f_before = w.delta_f_before();
-  out.delta_f_after = w.delta_f_after();
-  out.lyapunov = w.lyapunov();
-  out.robust_branches = w.robust_branches();
-  out.reason = static_cast<Reason>(w.reason());
-  return out;
+  return runtime::core_of<QuantizerOutput>(w, wheel_fields);
 }
 
 }  // namespace facetrack::quantizer_robust_law

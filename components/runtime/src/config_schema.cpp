@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <type_traits>
 
 namespace facetrack::config {
 
@@ -32,31 +33,36 @@ void Fields::one_of(const char* name, std::string& v, const std::vector<std::str
 
 // ---- reading ----
 
-void FieldReader::value(const Key& k, double& v) { v = node_.number(k.name, v, k.rule); }
-void FieldReader::value(const Key& k, int& v) {
-  v = static_cast<int>(node_.integer(k.name, v, k.rule));
+void FieldReader::value(const Key& k, ValueRef ref) {
+  std::visit(
+      [&](auto v) {
+        using T = decltype(v);
+        if constexpr (std::is_same_v<T, double*>) {
+          *v = node_.number(k.name, *v, k.rule);
+        } else if constexpr (std::is_same_v<T, bool*>) {
+          *v = node_.boolean(k.name, *v);
+        } else if constexpr (std::is_same_v<T, std::string*>) {
+          *v = node_.string(k.name, *v);
+        } else if constexpr (std::is_same_v<T, Eigen::Vector3d*>) {
+          const auto a = node_.vector3(k.name, {v->x(), v->y(), v->z()}, k.rule);
+          *v = {a[0], a[1], a[2]};
+        } else if constexpr (std::is_same_v<T, RowsRef>) {
+          const bool given = node_.has(k.name);
+          auto rows = node_.rows(k.name, v.columns);  // marks the key read, given or not
+          if (given) *v.rows = std::move(rows);
+        } else if constexpr (std::is_same_v<T, ChoiceRef>) {
+          const auto& names = *v.names;
+          const std::string chosen = node_.choice(k.name, names[*v.index], names);
+          for (std::size_t i = 0; i < names.size(); ++i)
+            if (names[i] == chosen) *v.index = i;
+        } else {
+          using N = std::remove_pointer_t<T>;
+          *v = static_cast<N>(node_.integer(k.name, static_cast<long>(*v), k.rule));
+        }
+      },
+      ref);
 }
-void FieldReader::value(const Key& k, std::uint32_t& v) {
-  v = static_cast<std::uint32_t>(node_.integer(k.name, static_cast<long>(v), k.rule));
-}
-void FieldReader::value(const Key& k, std::uint64_t& v) {
-  v = static_cast<std::uint64_t>(node_.integer(k.name, static_cast<long>(v), k.rule));
-}
-void FieldReader::value(const Key& k, bool& v) { v = node_.boolean(k.name, v); }
-void FieldReader::value(const Key& k, std::string& v) { v = node_.string(k.name, v); }
-void FieldReader::value(const Key& k, Eigen::Vector3d& v) {
-  const auto a = node_.vector3(k.name, {v.x(), v.y(), v.z()}, k.rule);
-  v = {a[0], a[1], a[2]};
-}
-void FieldReader::rows(const Key& k, std::vector<std::vector<double>>& v, std::size_t columns) {
-  if (node_.has(k.name)) v = node_.rows(k.name, columns);
-  else node_.rows(k.name, columns);  // marks it read
-}
-void FieldReader::choice(const Key& k, std::size_t& index, const std::vector<std::string>& names) {
-  const std::string v = node_.choice(k.name, names[index], names);
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == v) index = i;
-}
+
 void FieldReader::section(const char* name, const char*, bool required,
                           const std::function<void(Fields&)>& body) {
   FieldReader sub(node_.child(name, required));
@@ -96,29 +102,38 @@ void FieldPrinter::line(const Key& k, const std::string& text, const std::string
   out_ << l << "\n";
 }
 
-void FieldPrinter::value(const Key& k, double& v) { line(k, exact_number(v)); }
-void FieldPrinter::value(const Key& k, int& v) { line(k, std::to_string(v), "integer"); }
-void FieldPrinter::value(const Key& k, std::uint32_t& v) { line(k, std::to_string(v), "integer"); }
-void FieldPrinter::value(const Key& k, std::uint64_t& v) { line(k, std::to_string(v), "integer"); }
-void FieldPrinter::value(const Key& k, bool& v) { line(k, v ? "true" : "false"); }
-void FieldPrinter::value(const Key& k, std::string& v) { line(k, quoted(v)); }
-void FieldPrinter::value(const Key& k, Eigen::Vector3d& v) {
-  line(k, "[" + exact_number(v.x()) + ", " + exact_number(v.y()) + ", " + exact_number(v.z()) + "]");
+void FieldPrinter::value(const Key& k, ValueRef ref) {
+  std::visit(
+      [&](auto v) {
+        using T = decltype(v);
+        if constexpr (std::is_same_v<T, double*>) {
+          line(k, exact_number(*v));
+        } else if constexpr (std::is_same_v<T, bool*>) {
+          line(k, *v ? "true" : "false");
+        } else if constexpr (std::is_same_v<T, std::string*>) {
+          line(k, quoted(*v));
+        } else if constexpr (std::is_same_v<T, Eigen::Vector3d*>) {
+          line(k, "[" + exact_number(v->x()) + ", " + exact_number(v->y()) + ", " + exact_number(v->z()) + "]");
+        } else if constexpr (std::is_same_v<T, RowsRef>) {
+          std::string text = "[";
+          for (std::size_t r = 0; r < v.rows->size(); ++r) {
+            text += r ? ", [" : "[";
+            const auto& row = (*v.rows)[r];
+            for (std::size_t c = 0; c < row.size(); ++c) text += (c ? ", " : "") + exact_number(row[c]);
+            text += "]";
+          }
+          line(k, text + "]", "rows of " + std::to_string(v.columns));
+        } else if constexpr (std::is_same_v<T, ChoiceRef>) {
+          std::string list;
+          for (const auto& n : *v.names) list += (list.empty() ? "" : " | ") + n;
+          line(k, (*v.names)[*v.index], list);
+        } else {
+          line(k, std::to_string(*v), "integer");
+        }
+      },
+      ref);
 }
-void FieldPrinter::rows(const Key& k, std::vector<std::vector<double>>& v, std::size_t columns) {
-  std::string text = "[";
-  for (std::size_t r = 0; r < v.size(); ++r) {
-    text += r ? ", [" : "[";
-    for (std::size_t c = 0; c < v[r].size(); ++c) text += (c ? ", " : "") + exact_number(v[r][c]);
-    text += "]";
-  }
-  line(k, text + "]", "rows of " + std::to_string(columns));
-}
-void FieldPrinter::choice(const Key& k, std::size_t& index, const std::vector<std::string>& names) {
-  std::string list;
-  for (const auto& n : names) list += (list.empty() ? "" : " | ") + n;
-  line(k, names[index], list);
-}
+
 void FieldPrinter::section(const char* name, const char* doc, bool,
                            const std::function<void(Fields&)>& body) {
   std::string l = std::string(static_cast<std::size_t>(indent_), ' ') + name + ":";

@@ -8,7 +8,7 @@ const std::vector<TopicInfo>& topic_table() {
     for_each_topic([&rows](const auto& sample) {
       using T = Topic<std::decay_t<decltype(sample)>>;
       typename T::PubSubType type;
-      TopicInfo row{T::suffix, type.getName(), T::kind, T::publisher, {}};
+      TopicInfo row{T::spec.suffix, type.getName(), T::spec.kind, T::spec.publisher, {}};
       T::fields(sample, [&row](const char* name, const auto&) { row.columns.emplace_back(name); });
       rows.push_back(row);
     });

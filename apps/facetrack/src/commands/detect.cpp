@@ -39,17 +39,15 @@ int detect_main(const std::vector<std::string>& args) {
   std::string input, model;
   bool track = false, json = false;
   cf::DetectorConfig config = cf::DetectorConfig::from_environment();
-  if (!Options("detect", args)
+  if (!Options("detect", kUsage, args)
            .positional("INPUT", input)
            .value("--detector", config.kind)
            .value("--cascade", config.cascade)
            .value("--model", model)
            .flag("--track", track)
            .flag("--json", json)
-           .parse()) {
-    std::cout << kUsage;
+           .parse())
     return 0;
-  }
   if (!model.empty()) config.model_front = model, config.model_back = "";  // one model, as given
   cf::Detectors detectors;
   std::unique_ptr<cf::FileSource> source;

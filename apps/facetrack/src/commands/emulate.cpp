@@ -25,10 +25,7 @@ const char* kUsage =
 
 int emulate_main(const std::vector<std::string>& args) {
   std::string device, link;
-  if (!Options("emulate", args).positional("DEVICE", device).value("--link", link).parse()) {
-    std::cout << kUsage;
-    return 0;
-  }
+  if (!Options("emulate", kUsage, args).positional("DEVICE", device).value("--link", link).parse()) return 0;
   if (device != "create2" && device != "dynamixel") {
     std::cerr << "facetrack: emulate: unknown device '" << device << "' (create2, dynamixel)\n";
     return 2;

@@ -20,10 +20,7 @@ const char* kUsage =
 
 int report_main(const std::vector<std::string>& args) {
   std::string run_dir, out_dir;
-  if (!Options("report", args).positional("RUN_DIR", run_dir).value("--out", out_dir).parse()) {
-    std::cout << kUsage;
-    return 0;
-  }
+  if (!Options("report", kUsage, args).positional("RUN_DIR", run_dir).value("--out", out_dir).parse()) return 0;
   try {
     write_report(run_dir, out_dir);
   } catch (const ReportError& e) {

@@ -53,13 +53,14 @@ struct RunArgs {
 
 // Parses the options run and launch share; false on --help.
 bool parse(const char* command, const std::vector<std::string>& args, RunArgs& a) {
-  Options o(command, args);
+  const bool run = std::string(command) == "run";
+  Options o(command, run ? kRunUsage : kLaunchUsage, args);
   o.positional("CONFIG", a.config)
       .value("--run-dir", a.run_dir)
       .flag("--view", a.view)
       .repeated("--record-video", a.overrides, "components.camera_face_detector.record_video=")
       .repeated("--set", a.overrides);
-  if (std::string(command) == "run") o.value("--only", a.only);
+  if (run) o.value("--only", a.only);
   if (!o.parse()) return false;
   if (a.view) a.overrides.push_back("components.camera_face_detector.view=true");
   if (a.only) {
@@ -108,20 +109,12 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
 
 int run_main(const std::vector<std::string>& args) {
   RunArgs a;
-  if (!parse("run", args, a)) {
-    std::cout << kRunUsage;
-    return 0;
-  }
-  return run_deployment("composed", a);
+  return parse("run", args, a) ? run_deployment("composed", a) : 0;
 }
 
 int launch_main(const std::vector<std::string>& args) {
   RunArgs a;
-  if (!parse("launch", args, a)) {
-    std::cout << kLaunchUsage;
-    return 0;
-  }
-  return run_deployment("launch", a);
+  return parse("launch", args, a) ? run_deployment("launch", a) : 0;
 }
 
 }  // namespace facetrack::app

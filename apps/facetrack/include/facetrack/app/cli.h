@@ -26,8 +26,9 @@ const std::vector<Command>& commands();
 // extra and missing positional arguments with the messages the tests read.
 class Options {
  public:
-  Options(std::string command, std::vector<std::string> args)
-      : command_(std::move(command)), args_(std::move(args)) {}
+  // `usage` is printed for -h or --help.
+  Options(std::string command, const char* usage, std::vector<std::string> args)
+      : command_(std::move(command)), usage_(usage), args_(std::move(args)) {}
   Options& flag(const char* name, bool& out);
   Options& value(const char* name, std::string& out);
   Options& value(const char* name, std::optional<std::string>& out);
@@ -35,7 +36,7 @@ class Options {
   Options& repeated(const char* name, std::vector<std::string>& out, const std::string& prefix = "");
   // The one positional argument, called `what` (CONFIG, RUN_DIR, ...) in messages.
   Options& positional(const char* what, std::string& out);
-  // False when --help was given (print the usage and exit 0).
+  // False when --help was given: the usage is printed, and the command exits 0.
   bool parse();
 
  private:
@@ -48,6 +49,7 @@ class Options {
     std::string prefix;
   };
   std::string command_;
+  const char* usage_;
   std::vector<std::string> args_;
   std::vector<Option> options_;
   const char* positional_name_ = nullptr;

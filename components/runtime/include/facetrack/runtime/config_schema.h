@@ -17,6 +17,7 @@
 #include <ostream>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "facetrack/runtime/config_reader.h"
@@ -31,22 +32,33 @@ struct Key {
   const char* doc;
 };
 
+// A list of rows of `columns` numbers each, and one of `names` (its position in `index`).
+struct RowsRef {
+  std::vector<std::vector<double>>* rows;
+  std::size_t columns;
+};
+struct ChoiceRef {
+  std::size_t* index;
+  const std::vector<std::string>* names;
+};
+// A key's value, of one of the types a config holds.
+using ValueRef = std::variant<double*, int*, std::uint32_t*, std::uint64_t*, bool*, std::string*,
+                              Eigen::Vector3d*, RowsRef, ChoiceRef>;
+
 class Fields {
  public:
   virtual ~Fields() = default;
 
   // One key of a plain type. The current value is the default.
-  virtual void value(const Key& k, double& v) = 0;
-  virtual void value(const Key& k, int& v) = 0;
-  virtual void value(const Key& k, std::uint32_t& v) = 0;
-  virtual void value(const Key& k, std::uint64_t& v) = 0;
-  virtual void value(const Key& k, bool& v) = 0;
-  virtual void value(const Key& k, std::string& v) = 0;
-  virtual void value(const Key& k, Eigen::Vector3d& v) = 0;
+  virtual void value(const Key& k, ValueRef v) = 0;
   // A list of rows of `columns` numbers each; empty by default.
-  virtual void rows(const Key& k, std::vector<std::vector<double>>& v, std::size_t columns) = 0;
+  void rows(const Key& k, std::vector<std::vector<double>>& v, std::size_t columns) {
+    value(k, RowsRef{&v, columns});
+  }
   // One of `names`; `index` is the position of the current value in it.
-  virtual void choice(const Key& k, std::size_t& index, const std::vector<std::string>& names) = 0;
+  void choice(const Key& k, std::size_t& index, const std::vector<std::string>& names) {
+    value(k, ChoiceRef{&index, &names});
+  }
   // A nested map. `required`: the key must be present in the file.
   virtual void section(const char* name, const char* doc, bool required,
                        const std::function<void(Fields&)>& body) = 0;
@@ -63,7 +75,7 @@ class Fields {
   // Sugar: a key of any supported type.
   template <class T>
   void field(const char* name, T& v, const char* unit, Rule rule, const char* doc) {
-    value(Key{name, unit, std::move(rule), doc}, v);
+    value(Key{name, unit, std::move(rule), doc}, ValueRef(&v));
   }
   // An enum read as one of its names: `options` pairs each name with its value.
   template <class E>
@@ -92,15 +104,7 @@ class Fields {
 class FieldReader : public Fields {
  public:
   explicit FieldReader(ConfigNode node) : node_(std::move(node)) {}
-  void value(const Key& k, double& v) override;
-  void value(const Key& k, int& v) override;
-  void value(const Key& k, std::uint32_t& v) override;
-  void value(const Key& k, std::uint64_t& v) override;
-  void value(const Key& k, bool& v) override;
-  void value(const Key& k, std::string& v) override;
-  void value(const Key& k, Eigen::Vector3d& v) override;
-  void rows(const Key& k, std::vector<std::vector<double>>& v, std::size_t columns) override;
-  void choice(const Key& k, std::size_t& index, const std::vector<std::string>& names) override;
+  void value(const Key& k, ValueRef v) override;
   void section(const char* name, const char* doc, bool required,
                const std::function<void(Fields&)>& body) override;
   using Fields::section;
@@ -117,18 +121,9 @@ class FieldReader : public Fields {
 class FieldPrinter : public Fields {
  public:
   explicit FieldPrinter(std::ostream& out, int indent = 0) : out_(out), indent_(indent) {}
-  void value(const Key& k, double& v) override;
-  void value(const Key& k, int& v) override;
-  void value(const Key& k, std::uint32_t& v) override;
-  void value(const Key& k, std::uint64_t& v) override;
-  void value(const Key& k, bool& v) override;
-  void value(const Key& k, std::string& v) override;
-  void value(const Key& k, Eigen::Vector3d& v) override;
-  void rows(const Key& k, std::vector<std::vector<double>>& v, std::size_t columns) override;
-  void choice(const Key& k, std::size_t& index, const std::vector<std::string>& names) override;
+  void value(const Key& k, ValueRef v) override;
   void section(const char* name, const char* doc, bool required,
                const std::function<void(Fields&)>& body) override;
-  using Fields::section;
 
  private:
   void line(const Key& k, const std::string& text, const std::string& extra_rule = "");
@@ -141,18 +136,9 @@ class KeyLister : public Fields {
  public:
   explicit KeyLister(std::vector<std::string>& keys, std::string prefix = "")
       : keys_(keys), prefix_(std::move(prefix)) {}
-  void value(const Key& k, double&) override { add(k.name); }
-  void value(const Key& k, int&) override { add(k.name); }
-  void value(const Key& k, std::uint32_t&) override { add(k.name); }
-  void value(const Key& k, std::uint64_t&) override { add(k.name); }
-  void value(const Key& k, bool&) override { add(k.name); }
-  void value(const Key& k, std::string&) override { add(k.name); }
-  void value(const Key& k, Eigen::Vector3d&) override { add(k.name); }
-  void rows(const Key& k, std::vector<std::vector<double>>&, std::size_t) override { add(k.name); }
-  void choice(const Key& k, std::size_t&, const std::vector<std::string>&) override { add(k.name); }
+  void value(const Key& k, ValueRef) override { add(k.name); }
   void section(const char* name, const char* doc, bool required,
                const std::function<void(Fields&)>& body) override;
-  using Fields::section;
 
  private:
   void add(const char* name) { keys_.push_back(prefix_ + name); }

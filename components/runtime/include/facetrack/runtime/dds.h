@@ -87,9 +87,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   using Sample = Msg;
 
   explicit Writer(Participant& p) : participant_(p) {
-    const std::string name = topic_name(p.settings().robot, Topic<Msg>::suffix);
+    const std::string name = topic_name(p.settings().robot, Topic<Msg>::spec.suffix);
     writer_ = p.publisher()->create_datawriter(p.topic<typename Topic<Msg>::PubSubType>(name),
-                                               p.writer_qos(Topic<Msg>::kind), this);
+                                               p.writer_qos(Topic<Msg>::spec.kind), this);
     if (writer_ == nullptr) throw DdsError("cannot create writer for " + name);
   }
   ~Writer() {
@@ -136,9 +136,9 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
 
   Reader(Participant& p, std::function<void(const Sample&)> on_sample)
       : participant_(p), on_sample_(std::move(on_sample)) {
-    const std::string name = topic_name(p.settings().robot, Topic<Msg>::suffix);
+    const std::string name = topic_name(p.settings().robot, Topic<Msg>::spec.suffix);
     reader_ = p.subscriber()->create_datareader(p.topic<typename Topic<Msg>::PubSubType>(name),
-                                                p.reader_qos(Topic<Msg>::kind), this);
+                                                p.reader_qos(Topic<Msg>::spec.kind), this);
     if (reader_ == nullptr) throw DdsError("cannot create reader for " + name);
   }
   ~Reader() {

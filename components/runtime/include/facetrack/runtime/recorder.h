@@ -30,7 +30,7 @@ template <class Msg>
 class CsvRecorder {
  public:
   // Records into <run_dir>/<file_stem>.csv (default: the topic's suffix).
-  CsvRecorder(const std::string& run_dir, const std::string& file_stem = Topic<Msg>::suffix)
+  CsvRecorder(const std::string& run_dir, const std::string& file_stem = Topic<Msg>::spec.suffix)
       : file_(run_dir, file_stem) {}
 
   void write(const Msg& s) {
@@ -53,7 +53,7 @@ class CsvRecorder {
     });
     std::fputc('\n', f);
     // Status rows are rare and tell why a run ended: never leave them in a buffer.
-    if (Topic<Msg>::kind == TopicKind::Status) std::fflush(f);
+    if (Topic<Msg>::spec.kind == TopicKind::Status) std::fflush(f);
   }
 
  private:

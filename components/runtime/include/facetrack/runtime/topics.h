@@ -23,150 +23,99 @@ enum class TopicKind { Pipeline, Status };
 // Every component publishes its ComponentStatus.
 inline constexpr const char* kEveryComponent = "every component";
 
-// Traits of one topic's message type. `fields(sample, visit)` calls visit(name, value) for every
-// column, in order; nested structs and arrays are flattened (box_left, b11 ... b33).
+// A topic's name suffix, QoS kind and publishing component.
+struct TopicSpec {
+  const char* suffix;
+  TopicKind kind;
+  const char* publisher;
+};
+template <class PubSub>
+struct TopicOf {
+  using PubSubType = PubSub;
+};
+
+// Traits of one topic's message type: `spec`, the PubSubType, and fields(sample, visit), which
+// calls visit(name, value) for every column, in order; nested structs and arrays are flattened
+// (box_left, b11 ... b33).
 template <class Msg>
 struct Topic;
 
 template <>
-struct Topic<msg::FaceObservation> {
-  using PubSubType = msg::FaceObservationPubSubType;
-  static constexpr const char* suffix = "face_observation";
-  static constexpr TopicKind kind = TopicKind::Pipeline;
-  static constexpr const char* publisher = "camera_face_detector";
+struct Topic<msg::FaceObservation> : TopicOf<msg::FaceObservationPubSubType> {
+  static constexpr TopicSpec spec{"face_observation", TopicKind::Pipeline, "camera_face_detector"};
   template <class V>
   static void fields(const msg::FaceObservation& s, V&& v) {
-    v("stamp_ns", s.stamp_ns());
-    v("seq", s.seq());
-    v("detected", s.detected());
-    v("x_i", s.x_i());
-    v("y_i", s.y_i());
-    v("d_x", s.d_x());
-    v("box_left", s.box().left());
-    v("box_top", s.box().top());
-    v("box_width", s.box().width());
-    v("box_height", s.box().height());
-    v("confidence", s.confidence());
-    v("track_id", s.track_id());
-    v("face_count", s.face_count());
+    v("stamp_ns", s.stamp_ns()), v("seq", s.seq()), v("detected", s.detected());
+    v("x_i", s.x_i()), v("y_i", s.y_i()), v("d_x", s.d_x());
+    v("box_left", s.box().left()), v("box_top", s.box().top());
+    v("box_width", s.box().width()), v("box_height", s.box().height());
+    v("confidence", s.confidence()), v("track_id", s.track_id()), v("face_count", s.face_count());
   }
 };
 
 template <>
-struct Topic<msg::TrackingCommand> {
-  using PubSubType = msg::TrackingCommandPubSubType;
-  static constexpr const char* suffix = "tracking_command";
-  static constexpr TopicKind kind = TopicKind::Pipeline;
-  static constexpr const char* publisher = "tracking_controller";
+struct Topic<msg::TrackingCommand> : TopicOf<msg::TrackingCommandPubSubType> {
+  static constexpr TopicSpec spec{"tracking_command", TopicKind::Pipeline, "tracking_controller"};
   template <class V>
   static void fields(const msg::TrackingCommand& s, V&& v) {
     static const char* const b_names[9] = {"b11", "b12", "b13", "b21", "b22", "b23", "b31", "b32", "b33"};
     static const char* const vh_names[3] = {"v_head_x", "v_head_y", "v_head_z"};
     static const char* const vs_names[3] = {"v_head_std_x", "v_head_std_y", "v_head_std_z"};
-    v("stamp_ns", s.stamp_ns());
-    v("seq", s.seq());
-    v("v", s.v());
-    v("w", s.w());
-    v("w_t", s.w_t());
-    v("x_e", s.x_e());
-    v("y_e", s.y_e());
-    v("d_e", s.d_e());
+    v("stamp_ns", s.stamp_ns()), v("seq", s.seq());
+    v("v", s.v()), v("w", s.w()), v("w_t", s.w_t());
+    v("x_e", s.x_e()), v("y_e", s.y_e()), v("d_e", s.d_e());
     for (std::size_t i = 0; i < 9; ++i) v(b_names[i], s.b_i()[i]);
-    v("si", s.si());
-    v("mode", s.mode());
+    v("si", s.si()), v("mode", s.mode());
     for (std::size_t i = 0; i < 3; ++i) v(vh_names[i], s.v_head()[i]);
     for (std::size_t i = 0; i < 3; ++i) v(vs_names[i], s.v_head_std()[i]);
   }
 };
 
 template <>
-struct Topic<msg::WheelCommand> {
-  using PubSubType = msg::WheelCommandPubSubType;
-  static constexpr const char* suffix = "wheel_command";
-  static constexpr TopicKind kind = TopicKind::Pipeline;
-  static constexpr const char* publisher = "quantizer_robust_law";
+struct Topic<msg::WheelCommand> : TopicOf<msg::WheelCommandPubSubType> {
+  static constexpr TopicSpec spec{"wheel_command", TopicKind::Pipeline, "quantizer_robust_law"};
   template <class V>
   static void fields(const msg::WheelCommand& s, V&& v) {
-    v("stamp_ns", s.stamp_ns());
-    v("seq", s.seq());
-    v("v_left", s.v_left());
-    v("v_right", s.v_right());
-    v("w_t", s.w_t());
-    v("left_steps", s.left_steps());
-    v("right_steps", s.right_steps());
-    v("tilt_steps", s.tilt_steps());
-    v("v_left_ideal", s.v_left_ideal());
-    v("v_right_ideal", s.v_right_ideal());
-    v("w_t_ideal", s.w_t_ideal());
-    v("delta_f_before", s.delta_f_before());
-    v("delta_f_after", s.delta_f_after());
-    v("lyapunov", s.lyapunov());
-    v("robust_branches", s.robust_branches());
-    v("reason", s.reason());
+    v("stamp_ns", s.stamp_ns()), v("seq", s.seq());
+    v("v_left", s.v_left()), v("v_right", s.v_right()), v("w_t", s.w_t());
+    v("left_steps", s.left_steps()), v("right_steps", s.right_steps()), v("tilt_steps", s.tilt_steps());
+    v("v_left_ideal", s.v_left_ideal()), v("v_right_ideal", s.v_right_ideal()), v("w_t_ideal", s.w_t_ideal());
+    v("delta_f_before", s.delta_f_before()), v("delta_f_after", s.delta_f_after()), v("lyapunov", s.lyapunov());
+    v("robust_branches", s.robust_branches()), v("reason", s.reason());
   }
 };
 
 template <>
-struct Topic<msg::RobotState> {
-  using PubSubType = msg::RobotStatePubSubType;
-  static constexpr const char* suffix = "robot_state";
-  static constexpr TopicKind kind = TopicKind::Pipeline;
-  static constexpr const char* publisher = "base_tilt_driver";
+struct Topic<msg::RobotState> : TopicOf<msg::RobotStatePubSubType> {
+  static constexpr TopicSpec spec{"robot_state", TopicKind::Pipeline, "base_tilt_driver"};
   template <class V>
   static void fields(const msg::RobotState& s, V&& v) {
-    v("stamp_ns", s.stamp_ns());
-    v("seq", s.seq());
-    v("z", s.z());
-    v("x", s.x());
-    v("theta", s.theta());
+    v("stamp_ns", s.stamp_ns()), v("seq", s.seq()), v("z", s.z()), v("x", s.x()), v("theta", s.theta());
     v("phi", s.phi());
-    v("v", s.v());
-    v("w", s.w());
-    v("w_t", s.w_t());
-    v("v_left", s.v_left());
-    v("v_right", s.v_right());
-    v("last_command_seq", s.last_command_seq());
-    v("status", s.status());
+    v("v", s.v()), v("w", s.w()), v("w_t", s.w_t()), v("v_left", s.v_left()), v("v_right", s.v_right());
+    v("last_command_seq", s.last_command_seq()), v("status", s.status());
   }
 };
 
 template <>
-struct Topic<msg::PersonState> {
-  using PubSubType = msg::PersonStatePubSubType;
-  static constexpr const char* suffix = "person_state";
-  static constexpr TopicKind kind = TopicKind::Pipeline;
-  static constexpr const char* publisher = "camera_face_detector";  // sim and render sources only
+struct Topic<msg::PersonState> : TopicOf<msg::PersonStatePubSubType> {
+  static constexpr TopicSpec spec{"person_state", TopicKind::Pipeline, "camera_face_detector"};  // sim and render sources only
   template <class V>
   static void fields(const msg::PersonState& s, V&& v) {
-    v("stamp_ns", s.stamp_ns());
-    v("seq", s.seq());
-    v("x", s.x());
-    v("y", s.y());
-    v("z", s.z());
-    v("v_x", s.v_x());
-    v("v_y", s.v_y());
-    v("v_z", s.v_z());
-    v("heading", s.heading());
+    v("stamp_ns", s.stamp_ns()), v("seq", s.seq());
+    v("x", s.x()), v("y", s.y()), v("z", s.z());
+    v("v_x", s.v_x()), v("v_y", s.v_y()), v("v_z", s.v_z()), v("heading", s.heading());
   }
 };
 
 template <>
-struct Topic<msg::ComponentStatus> {
-  using PubSubType = msg::ComponentStatusPubSubType;
-  static constexpr const char* suffix = "component_status";
-  static constexpr TopicKind kind = TopicKind::Status;
-  static constexpr const char* publisher = kEveryComponent;
+struct Topic<msg::ComponentStatus> : TopicOf<msg::ComponentStatusPubSubType> {
+  static constexpr TopicSpec spec{"component_status", TopicKind::Status, kEveryComponent};
   template <class V>
   static void fields(const msg::ComponentStatus& s, V&& v) {
-    v("stamp_ns", s.stamp_ns());
-    v("name", s.name());
-    v("state", s.state());
-    v("samples_in", s.samples_in());
-    v("samples_out", s.samples_out());
-    v("samples_dropped", s.samples_dropped());
-    v("warnings", s.warnings());
-    v("device_errors", s.device_errors());
-    v("last_error", s.last_error());
+    v("stamp_ns", s.stamp_ns()), v("name", s.name()), v("state", s.state());
+    v("samples_in", s.samples_in()), v("samples_out", s.samples_out()), v("samples_dropped", s.samples_dropped());
+    v("warnings", s.warnings()), v("device_errors", s.device_errors()), v("last_error", s.last_error());
   }
 };
 
