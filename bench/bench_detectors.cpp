@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   cf::CascadeDetector haar("haar"), lbp("lbp");
   cf::BlazeFaceDetector front({data + "/face_detection_front_128x128_barracuda.onnx"});
   cf::BlazeFaceDetector back({data + "/face_detection_back_256x256_barracuda.onnx"});
-  std::printf("| size | detector | frames detected on | median ms | p99 ms | median / Haar |\n|---|---|---:|---:|---:|---:|\n");
+  std::printf(
+      "| size | detector | frames detected on | median ms | p99 ms | median / Haar |\n|---|---|---:|---:|---:|---:|\n");
   for (const cv::Size size : {cv::Size(320, 240), cv::Size(640, 480)}) {
     std::vector<cv::Mat> frames;
     for (const auto& r : raw) {
@@ -61,7 +62,8 @@ int main(int argc, char** argv) {
       frames.push_back(m);
     }
     // The detectors on the first 120 frames; the tracking modes on the whole clip, three times over.
-    const std::vector<cv::Mat> first(frames.begin(), frames.begin() + std::min<std::ptrdiff_t>(120, static_cast<std::ptrdiff_t>(frames.size())));
+    const std::vector<cv::Mat> first(
+        frames.begin(), frames.begin() + std::min<std::ptrdiff_t>(120, static_cast<std::ptrdiff_t>(frames.size())));
     std::vector<cf::FaceBox> faces;
     const Stats h = time_frames(first, 1, [&](const cv::Mat& m, int) { haar.detect(m, faces); });
     const Stats l = time_frames(first, 1, [&](const cv::Mat& m, int) { lbp.detect(m, faces); });
@@ -84,8 +86,8 @@ int main(int argc, char** argv) {
     const Stats t = tracking(cf::TrackerConfig{}, flow_share);
     const Stats r = tracking(roi_config, roi_share);
     const auto row = [&](const char* name, double share, const Stats& s) {
-      std::printf("| %dx%d | %s | %.1f%% | %.2f | %.2f | %.3f |\n", size.width, size.height, name, 100 * share, s.median,
-                  s.p99, s.median / h.median);
+      std::printf("| %dx%d | %s | %.1f%% | %.2f | %.2f | %.3f |\n", size.width, size.height, name, 100 * share,
+                  s.median, s.p99, s.median / h.median);
     };
     row("Haar, full frame", 1, h);
     row("LBP, full frame", 1, l);
@@ -113,8 +115,10 @@ int main(int argc, char** argv) {
   cf::FirstOfDetector full(front, back);
   cf::FaceTracker tracker({}, full, front);
   int ran = 0;
-  const Stats w = time_frames(rendered, 1, [&](const cv::Mat& m, int k) { ran += tracker.update(m, k / 30.0).detector_ran ? 1 : 0; });
-  std::printf("\nRendered walk, 320x240, %zu frames: tracking median %.2f ms, p99 %.2f ms, detector on %.1f%% of frames\n",
-              rendered.size(), w.median, w.p99, 100.0 * ran / static_cast<double>(rendered.size()));
+  const Stats w = time_frames(
+      rendered, 1, [&](const cv::Mat& m, int k) { ran += tracker.update(m, k / 30.0).detector_ran ? 1 : 0; });
+  std::printf(
+      "\nRendered walk, 320x240, %zu frames: tracking median %.2f ms, p99 %.2f ms, detector on %.1f%% of frames\n",
+      rendered.size(), w.median, w.p99, 100.0 * ran / static_cast<double>(rendered.size()));
   return 0;
 }

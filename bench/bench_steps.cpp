@@ -51,8 +51,8 @@ std::array<tc::ControllerInput, kCases> controller_inputs() {
 }
 
 void report_allocations(benchmark::State& state, std::uint64_t before) {
-  state.counters["allocs_per_step"] = benchmark::Counter(
-      static_cast<double>(g_allocations.load() - before) / static_cast<double>(state.iterations()));
+  state.counters["allocs_per_step"] =
+      benchmark::Counter(static_cast<double>(g_allocations.load() - before) / static_cast<double>(state.iterations()));
 }
 
 void BM_Baseline_Lu3Solve(benchmark::State& state) {

@@ -91,7 +91,9 @@ std::string relu_onnx() {
   const auto field = [&](int number, const std::string& bytes) {  // length-delimited
     return varint(static_cast<std::uint64_t>(number) << 3 | 2) + varint(bytes.size()) + bytes;
   };
-  const auto integer = [&](int number, std::uint64_t v) { return varint(static_cast<std::uint64_t>(number) << 3) + varint(v); };
+  const auto integer = [&](int number, std::uint64_t v) {
+    return varint(static_cast<std::uint64_t>(number) << 3) + varint(v);
+  };
   const auto value_info = [&](const std::string& name) {
     std::string shape;
     for (int d : {1, 128, 128, 3}) shape += field(1, integer(1, static_cast<std::uint64_t>(d)));
@@ -107,8 +109,9 @@ TEST(BlazeFace, AModelOfTheWrongShapeIsRefusedNamingWhatWasExpected) {
   const std::string dir = ft::fresh_dir("model_shape");
   const std::string path = ft::write_file(dir, "relu.onnx", relu_onnx());
   EXPECT_EQ(error_of([&] { cf::BlazeFaceDetector({path}); }),
-            path + ": expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
-                   "1x512x16, 1x384x16 (896 anchors); this model has 1 output(s)");
+            path +
+                ": expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
+                "1x512x16, 1x384x16 (896 anchors); this model has 1 output(s)");
 }
 
 // Counts the calls through to a detector, so a test can say how often the network ran.
@@ -267,10 +270,10 @@ TEST(Camera, AMissingCameraMeansNoFaceAndAnError) {
 // The whole loop with the camera missing: the camera participant is DEGRADED with the device
 // named in ComponentStatus, it publishes "no face", and nothing moves.
 TEST(Camera, AMissingCameraDegradesTheParticipantAndTheRobotStaysStill) {
-  const std::string dir = ft::run_config("run", ft::source_dir() + "/config/sim.yaml", "camera_missing",
-                                         {"clock=realtime", "duration=2.5",
-                                          "components.camera_face_detector.source=camera",
-                                          "components.camera_face_detector.input=/dev/video99"});
+  const std::string dir =
+      ft::run_config("run", ft::source_dir() + "/config/sim.yaml", "camera_missing",
+                     {"clock=realtime", "duration=2.5", "components.camera_face_detector.source=camera",
+                      "components.camera_face_detector.input=/dev/video99"});
   const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
   ASSERT_GT(obs.rows, 30u);
   for (double d : obs["detected"]) ASSERT_EQ(d, 0.0);
@@ -283,7 +286,8 @@ TEST(Camera, AMissingCameraDegradesTheParticipantAndTheRobotStaysStill) {
     for (double x : wheels[c]) ASSERT_EQ(x, 0.0) << c;
   const std::string status = ft::read_file(dir + "/component_status_camera_face_detector.csv");
   EXPECT_NE(status.find(",4,"), std::string::npos) << "COMPONENT_DEGRADED (4) while the camera is missing\n" << status;
-  EXPECT_NE(status.find("\"camera /dev/video99: cannot open (missing, or busy in another program)\""), std::string::npos)
+  EXPECT_NE(status.find("\"camera /dev/video99: cannot open (missing, or busy in another program)\""),
+            std::string::npos)
       << status;
 }
 
@@ -291,9 +295,9 @@ TEST(Camera, AMissingCameraDegradesTheParticipantAndTheRobotStaysStill) {
 TEST(Camera, OddFramesAreSkippedAndCounted) {
   cf::FramePipeline pipeline(blazeface(), cf::CameraModel{});  // 320 x 240
   EXPECT_FALSE(pipeline.process(cv::Mat(), 0.0).detected);
-  EXPECT_FALSE(pipeline.process(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), 0.1).detected);  // wrong size
-  EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)), 0.2).detected);  // grey
-  EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_16UC3, cv::Scalar(0)), 0.3).detected); // 16 bit
+  EXPECT_FALSE(pipeline.process(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), 0.1).detected);   // wrong size
+  EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)), 0.2).detected);   // grey
+  EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_16UC3, cv::Scalar(0)), 0.3).detected);  // 16 bit
   EXPECT_EQ(pipeline.skipped(), 4u);
   cv::Mat astronaut = cv::imread(data("astronaut.png"));
   cv::resize(astronaut, astronaut, cv::Size(320, 240));
@@ -372,20 +376,24 @@ TEST(DetectCommand, PrintsJsonLinesAndASummary) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("{\"frame\": 0, \"ms\": "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("{\"summary\": {\"detector\": \"lbp\", \"frames\": 1, \"frames_with_face\": 1"),
-            std::string::npos) << r.output;
+            std::string::npos)
+      << r.output;
   const ft::ProcessResult tracked =
       ft::run_facetrack({"detect", data("Megamind.avi"), "--detector", "blazeface", "--track", "--json"}, 120);
   EXPECT_EQ(tracked.exit_code, 0);
   EXPECT_NE(tracked.output.find("\"track_id\": 1, \"faces\": [{"), std::string::npos);
-  EXPECT_NE(tracked.output.find("\"frames\": 270"), std::string::npos) << tracked.output.substr(tracked.output.size() - 300);
+  EXPECT_NE(tracked.output.find("\"frames\": 270"), std::string::npos)
+      << tracked.output.substr(tracked.output.size() - 300);
   // The player's face in messi5 is 38 px of 548: the front model alone misses it, the back one
   // (tried when the front one finds nothing, as in the camera participant) finds it.
-  const ft::ProcessResult small = ft::run_facetrack({"detect", data("messi5.jpg"), "--detector", "blazeface", "--json"}, 60);
+  const ft::ProcessResult small =
+      ft::run_facetrack({"detect", data("messi5.jpg"), "--detector", "blazeface", "--json"}, 60);
   EXPECT_EQ(small.exit_code, 0) << small.output;
   EXPECT_NE(small.output.find("\"frames\": 1, \"frames_with_face\": 1"), std::string::npos) << small.output;
-  const ft::ProcessResult front = ft::run_facetrack(
-      {"detect", data("messi5.jpg"), "--model", data("face_detection_front_128x128_barracuda.onnx"), "--detector",
-       "blazeface", "--json"}, 60);
+  const ft::ProcessResult front =
+      ft::run_facetrack({"detect", data("messi5.jpg"), "--model", data("face_detection_front_128x128_barracuda.onnx"),
+                         "--detector", "blazeface", "--json"},
+                        60);
   EXPECT_NE(front.output.find("\"frames\": 1, \"frames_with_face\": 0"), std::string::npos) << front.output;
   const ft::ProcessResult bad = ft::run_facetrack({"detect", "/nonexistent/face.png"}, 60);
   EXPECT_EQ(bad.exit_code, 2);

@@ -55,35 +55,109 @@ TEST_P(ConfigRefused, WithOneLineNamingFileKeyAndRule) {
 INSTANTIATE_TEST_SUITE_P(
     Kinds, ConfigRefused,
     ::testing::Values(
-        BadConfig{"unknown_top_key", {{"duration:", "duration: 30.0\ndurration: 3"}}, "durration:", " durration: unknown key"},
-        BadConfig{"unknown_nested_key", {{"    si_threshold:", "    si_threshhold: 30"}}, "    si_threshhold:", " components.tracking_controller.si_threshhold: unknown key"},
+        BadConfig{"unknown_top_key",
+                  {{"duration:", "duration: 30.0\ndurration: 3"}},
+                  "durration:",
+                  " durration: unknown key"},
+        BadConfig{"unknown_nested_key",
+                  {{"    si_threshold:", "    si_threshhold: 30"}},
+                  "    si_threshhold:",
+                  " components.tracking_controller.si_threshhold: unknown key"},
         BadConfig{"missing_robot", {{"robot:", ""}}, "", " robot: required key is missing"},
-        BadConfig{"missing_component", {{"  quantizer_robust_law:", "  quantizer_unused:"}}, "", " components.quantizer_robust_law: required key is missing"},
+        BadConfig{"missing_component",
+                  {{"  quantizer_robust_law:", "  quantizer_unused:"}},
+                  "",
+                  " components.quantizer_robust_law: required key is missing"},
         BadConfig{"wrong_type_number", {{"  fx:", "  fx: fast"}}, "  fx:", " camera.fx: must be a number, got 'fast'"},
-        BadConfig{"wrong_type_integer", {{"domain:", "domain: 1.5"}}, "domain:", " domain: must be an integer, got '1.5'"},
-        BadConfig{"wrong_type_list", {{"    rho:", "    rho: 0.1"}}, "    rho:", " components.tracking_controller.rho: must be a list of 3 numbers, got '0.1'"},
-        BadConfig{"wrong_choice", {{"clock:", "clock: sometimes"}}, "clock:", " clock: must be one of lockstep, realtime, got 'sometimes'"},
+        BadConfig{
+            "wrong_type_integer", {{"domain:", "domain: 1.5"}}, "domain:", " domain: must be an integer, got '1.5'"},
+        BadConfig{"wrong_type_list",
+                  {{"    rho:", "    rho: 0.1"}},
+                  "    rho:",
+                  " components.tracking_controller.rho: must be a list of 3 numbers, got '0.1'"},
+        BadConfig{"wrong_choice",
+                  {{"clock:", "clock: sometimes"}},
+                  "clock:",
+                  " clock: must be one of lockstep, realtime, got 'sometimes'"},
         BadConfig{"focal_length_zero", {{"  fx:", "  fx: 0"}}, "  fx:", " camera.fx: must be > 0, got 0"},
         BadConfig{"focal_length_negative", {{"  fy:", "  fy: -312"}}, "  fy:", " camera.fy: must be > 0, got -312"},
-        BadConfig{"wheel_base_zero", {{"  wheel_base:", "  wheel_base: 0"}}, "  wheel_base:", " geometry.wheel_base: must be > 0, got 0"},
-        BadConfig{"rho_negative", {{"    rho:", "    rho: [0.1, -0.25, 0.05]"}}, "    rho:", " components.tracking_controller.rho[1]: must be > 0, got -0.25"},
-        BadConfig{"domain_out_of_range", {{"domain:", "domain: 300"}}, "domain:", " domain: must be in [0, 232], got 300"},
-        BadConfig{"timeout_zero", {{"    command_timeout:", "    command_timeout: 0"}}, "    command_timeout:", " components.base_tilt_driver.command_timeout: must be > 0, got 0"},
-        BadConfig{"bad_robot_name", {{"robot:", "robot: my/robot"}}, "robot:", " robot: must be 1 to 32 letters, digits or '_', got 'my/robot'"},
-        BadConfig{"epsilon_zero", {{"    wheel_step:", "    wheel_step: 0"}}, "    wheel_step:", " components.quantizer_robust_law.wheel_step: must be > 0, got 0"},
-        BadConfig{"epsilon_negative", {{"    tilt_step:", "    tilt_step: -0.028"}}, "    tilt_step:", " components.quantizer_robust_law.tilt_step: must be > 0, got -0.028"},
-        BadConfig{"limit_zero", {{"      w_max:", "      w_max: 0"}}, "      w_max:", " components.tracking_controller.limits.w_max: must be > 0, got 0"},
-        BadConfig{"accel_negative", {{"      accel:", "      accel: [1.0, -3.0, 3.0]"}}, "      accel:", " components.tracking_controller.limits.accel[1]: must be > 0, got -3"},
-        BadConfig{"si_threshold_negative", {{"    si_threshold:", "    si_threshold: -1"}}, "    si_threshold:", " components.tracking_controller.si_threshold: must be >= 0, got -1"},
-        BadConfig{"hysteresis_negative", {{"    si_hysteresis:", "    si_hysteresis: -5"}}, "    si_hysteresis:", " components.tracking_controller.si_hysteresis: must be >= 0, got -5"},
-        BadConfig{"v_max_over_wheels", {{"      v_max:", "      v_max: 0.5"}}, "      v_max:", " components.tracking_controller.limits.v_max: must be <= quantizer_robust_law.wheel_speed_max - wheel_step (0.490000)"},
-        BadConfig{"robust_mode_unknown", {{"    mode: none", "    mode: magic"}}, "    mode:", " components.quantizer_robust_law.mode: must be one of none, round, robust, got 'magic'"},
-        BadConfig{"waypoints_not_rows", {{"      motion: static", "      motion: waypoints"}, {"      waypoints:", "      waypoints: [1, 2]"}}, "      waypoints:", " components.camera_face_detector.person.waypoints[0]: must be a list of rows of 4 numbers"},
-        BadConfig{"waypoints_missing", {{"      motion: static", "      motion: waypoints"}}, "      waypoints:", " components.camera_face_detector.person.waypoints: motion waypoints needs at least one waypoint [t, x, y, z]"},
-        BadConfig{"brightness_zero", {{"      brightness:", "      brightness: 0"}}, "      brightness:", " components.camera_face_detector.render.brightness: must be in [0.05, 4], got 0"},
-        BadConfig{"flow_not_boolean", {{"        flow:", "        flow: maybe"}}, "        flow:", " components.camera_face_detector.detector.tracker.flow: must be true or false, got 'maybe'"},
-        BadConfig{"redetect_every_zero", {{"        redetect_every:", "        redetect_every: 0"}}, "        redetect_every:", " components.camera_face_detector.detector.tracker.redetect_every: must be in [1, 1000], got 0"},
-        BadConfig{"missing_profile_file", {{"  profile:", "  profile: /nonexistent/profile.xml"}}, "  profile:", " dds.profile: file not found: /nonexistent/profile.xml"}),
+        BadConfig{"wheel_base_zero",
+                  {{"  wheel_base:", "  wheel_base: 0"}},
+                  "  wheel_base:",
+                  " geometry.wheel_base: must be > 0, got 0"},
+        BadConfig{"rho_negative",
+                  {{"    rho:", "    rho: [0.1, -0.25, 0.05]"}},
+                  "    rho:",
+                  " components.tracking_controller.rho[1]: must be > 0, got -0.25"},
+        BadConfig{
+            "domain_out_of_range", {{"domain:", "domain: 300"}}, "domain:", " domain: must be in [0, 232], got 300"},
+        BadConfig{"timeout_zero",
+                  {{"    command_timeout:", "    command_timeout: 0"}},
+                  "    command_timeout:",
+                  " components.base_tilt_driver.command_timeout: must be > 0, got 0"},
+        BadConfig{"bad_robot_name",
+                  {{"robot:", "robot: my/robot"}},
+                  "robot:",
+                  " robot: must be 1 to 32 letters, digits or '_', got 'my/robot'"},
+        BadConfig{"epsilon_zero",
+                  {{"    wheel_step:", "    wheel_step: 0"}},
+                  "    wheel_step:",
+                  " components.quantizer_robust_law.wheel_step: must be > 0, got 0"},
+        BadConfig{"epsilon_negative",
+                  {{"    tilt_step:", "    tilt_step: -0.028"}},
+                  "    tilt_step:",
+                  " components.quantizer_robust_law.tilt_step: must be > 0, got -0.028"},
+        BadConfig{"limit_zero",
+                  {{"      w_max:", "      w_max: 0"}},
+                  "      w_max:",
+                  " components.tracking_controller.limits.w_max: must be > 0, got 0"},
+        BadConfig{"accel_negative",
+                  {{"      accel:", "      accel: [1.0, -3.0, 3.0]"}},
+                  "      accel:",
+                  " components.tracking_controller.limits.accel[1]: must be > 0, got -3"},
+        BadConfig{"si_threshold_negative",
+                  {{"    si_threshold:", "    si_threshold: -1"}},
+                  "    si_threshold:",
+                  " components.tracking_controller.si_threshold: must be >= 0, got -1"},
+        BadConfig{"hysteresis_negative",
+                  {{"    si_hysteresis:", "    si_hysteresis: -5"}},
+                  "    si_hysteresis:",
+                  " components.tracking_controller.si_hysteresis: must be >= 0, got -5"},
+        BadConfig{"v_max_over_wheels",
+                  {{"      v_max:", "      v_max: 0.5"}},
+                  "      v_max:",
+                  " components.tracking_controller.limits.v_max: must be <= quantizer_robust_law.wheel_speed_max - "
+                  "wheel_step (0.490000)"},
+        BadConfig{"robust_mode_unknown",
+                  {{"    mode: none", "    mode: magic"}},
+                  "    mode:",
+                  " components.quantizer_robust_law.mode: must be one of none, round, robust, got 'magic'"},
+        BadConfig{
+            "waypoints_not_rows",
+            {{"      motion: static", "      motion: waypoints"}, {"      waypoints:", "      waypoints: [1, 2]"}},
+            "      waypoints:",
+            " components.camera_face_detector.person.waypoints[0]: must be a list of rows of 4 numbers"},
+        BadConfig{"waypoints_missing",
+                  {{"      motion: static", "      motion: waypoints"}},
+                  "      waypoints:",
+                  " components.camera_face_detector.person.waypoints: motion waypoints needs at least one waypoint [t, "
+                  "x, y, z]"},
+        BadConfig{"brightness_zero",
+                  {{"      brightness:", "      brightness: 0"}},
+                  "      brightness:",
+                  " components.camera_face_detector.render.brightness: must be in [0.05, 4], got 0"},
+        BadConfig{"flow_not_boolean",
+                  {{"        flow:", "        flow: maybe"}},
+                  "        flow:",
+                  " components.camera_face_detector.detector.tracker.flow: must be true or false, got 'maybe'"},
+        BadConfig{"redetect_every_zero",
+                  {{"        redetect_every:", "        redetect_every: 0"}},
+                  "        redetect_every:",
+                  " components.camera_face_detector.detector.tracker.redetect_every: must be in [1, 1000], got 0"},
+        BadConfig{"missing_profile_file",
+                  {{"  profile:", "  profile: /nonexistent/profile.xml"}},
+                  "  profile:",
+                  " dds.profile: file not found: /nonexistent/profile.xml"}),
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
 TEST(ConfigRefused, SetOverridesAreCheckedAndNamed) {
@@ -111,7 +185,8 @@ TEST(Calibration, IntrinsicsComeFromTheFileAndClashesAreRefused) {
   const std::string clash = ft::write_file(dir, "clash.yaml", "extends: base.yaml\ncamera:\n  calibration: cam.yaml\n");
   EXPECT_EQ(refused({"run", clash}),
             "facetrack: " + base + ":18: camera.fx: is set by the calibration file " + dir + "/cam.yaml; remove it\n");
-  const std::string missing = ft::write_file(dir, "missing.yaml", "extends: base.yaml\ncamera:\n  calibration: none.yaml\n");
+  const std::string missing =
+      ft::write_file(dir, "missing.yaml", "extends: base.yaml\ncamera:\n  calibration: none.yaml\n");
   EXPECT_EQ(refused({"run", missing}), "facetrack: " + missing +
                                            ":3: camera.calibration: cannot read the OpenCV calibration file " + dir +
                                            "/none.yaml\n");
@@ -127,7 +202,8 @@ TEST(ConfigRefused, ExtendsNamesTheFileOfTheKey) {
   const std::string child2 = ft::write_file(dir, "child2.yaml", "extends: good.yaml\nduration: 5\nbogus: 1\n");
   EXPECT_EQ(refused({"run", child2}), "facetrack: " + child2 + ":3: bogus: unknown key\n");
   const std::string orphan = ft::write_file(dir, "orphan.yaml", "extends: nowhere.yaml\n");
-  EXPECT_EQ(refused({"run", orphan}), "facetrack: " + orphan + ":1: extends: file not found: " + dir + "/nowhere.yaml\n");
+  EXPECT_EQ(refused({"run", orphan}),
+            "facetrack: " + orphan + ":1: extends: file not found: " + dir + "/nowhere.yaml\n");
   const std::string loop = ft::write_file(dir, "loop.yaml", "extends: loop.yaml\n");
   const std::string cycle = refused({"run", loop});
   EXPECT_NE(cycle.find("more than 8 files deep (a cycle?)"), std::string::npos) << cycle;
@@ -159,35 +235,45 @@ TEST_P(CommandLineRefused, WithOneLineAndExitCode2) {
 
 INSTANTIATE_TEST_SUITE_P(
     Kinds, CommandLineRefused,
-    ::testing::Values(
-        BadCli{"no_command", {}, "missing command (see facetrack --help)"},
-        BadCli{"unknown_command", {"fly"}, "unknown command 'fly' (see facetrack --help)"},
-        BadCli{"no_config", {"run"}, "missing CONFIG (see facetrack run --help)"},
-        BadCli{"unknown_option", {"launch", "CONFIG", "--fast"},
-               "unknown option '--fast' (see facetrack launch --help)"},
-        BadCli{"only_unknown", {"run", "CONFIG", "--only", "camera"},
-               "--only: unknown component 'camera' (base_tilt_driver, quantizer_robust_law, "
-               "tracking_controller, camera_face_detector)"},
-        BadCli{"only_without_value", {"run", "CONFIG", "--only"}, "--only needs a value"},
-        BadCli{"only_on_launch", {"launch", "CONFIG", "--only", "tracking_controller"},
-               "unknown option '--only' (see facetrack launch --help)"},
-        BadCli{"two_configs", {"run", "CONFIG", "other.yaml"},
-               "unexpected argument 'other.yaml' (see facetrack run --help)"}),
+    ::testing::Values(BadCli{"no_command", {}, "missing command (see facetrack --help)"},
+                      BadCli{"unknown_command", {"fly"}, "unknown command 'fly' (see facetrack --help)"},
+                      BadCli{"no_config", {"run"}, "missing CONFIG (see facetrack run --help)"},
+                      BadCli{"unknown_option",
+                             {"launch", "CONFIG", "--fast"},
+                             "unknown option '--fast' (see facetrack launch --help)"},
+                      BadCli{"only_unknown",
+                             {"run", "CONFIG", "--only", "camera"},
+                             "--only: unknown component 'camera' (base_tilt_driver, quantizer_robust_law, "
+                             "tracking_controller, camera_face_detector)"},
+                      BadCli{"only_without_value", {"run", "CONFIG", "--only"}, "--only needs a value"},
+                      BadCli{"only_on_launch",
+                             {"launch", "CONFIG", "--only", "tracking_controller"},
+                             "unknown option '--only' (see facetrack launch --help)"},
+                      BadCli{"two_configs",
+                             {"run", "CONFIG", "other.yaml"},
+                             "unexpected argument 'other.yaml' (see facetrack run --help)"}),
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
 TEST(Report, RefusesWhatIsNotARunFolder) {
   const std::string dir = ft::fresh_dir("report");
   EXPECT_EQ(refused({"report", dir + "/absent"}), "facetrack: " + dir + "/absent: not a folder\n");
-  EXPECT_EQ(refused({"report", dir}), "facetrack: " + dir + "/summary.json: cannot read (is this a facetrack run folder?)\n");
+  EXPECT_EQ(refused({"report", dir}),
+            "facetrack: " + dir + "/summary.json: cannot read (is this a facetrack run folder?)\n");
   ft::write_file(dir, "summary.json", "{\"rho_beta\": [0.4, 1.5, 0.2], \"si_threshold_px\": 30}\n");
   EXPECT_EQ(refused({"report", dir}), "facetrack: " + dir + "/tracking_command.csv: missing\n");
   EXPECT_EQ(refused({"report"}), "facetrack: missing RUN_DIR (see facetrack report --help)\n");
 }
 
 TEST(CommandLine, HelpWorksOnEveryCommand) {
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"--help"}, {"help"}, {"run", "--help"}, {"launch", "--help"}, {"report", "--help"},
-        {"config", "--help"}, {"config", "show", "--help"}, {"emulate", "--help"}, {"detect", "--help"}}) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--help"},
+                                               {"help"},
+                                               {"run", "--help"},
+                                               {"launch", "--help"},
+                                               {"report", "--help"},
+                                               {"config", "--help"},
+                                               {"config", "show", "--help"},
+                                               {"emulate", "--help"},
+                                               {"detect", "--help"}}) {
     const ft::ProcessResult r = ft::run_facetrack(args, 30);
     EXPECT_EQ(r.exit_code, 0) << args[0];
     EXPECT_EQ(r.output.rfind("usage: facetrack", 0), 0u) << r.output;
@@ -205,8 +291,8 @@ TEST(ConfigRefused, DuplicateKeysNameBothLines) {
   const std::string file = ft::write_file(dir, "dup.yaml", text);
   const int second = line_of(text, "duration: 12");
   EXPECT_EQ(refused({"run", file}), "facetrack: " + file + ":" + std::to_string(second) +
-                                        ": duration: duplicate key (first given at line " +
-                                        std::to_string(second - 1) + ")\n");
+                                        ": duration: duplicate key (first given at line " + std::to_string(second - 1) +
+                                        ")\n");
 }
 
 TEST(ConfigRefused, AFolderIsNotAConfig) {

@@ -10,17 +10,17 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
 
+#include "dds_support.h"
 #include "facetrack/base_tilt_driver/node.h"
 #include "facetrack/emulators/create2_emulator.h"
 #include "facetrack/emulators/dynamixel_emulator.h"
 #include "spawn.h"
-#include "dds_support.h"
 #include "test_support.h"
 
 namespace ft = facetrack::test;
@@ -32,8 +32,7 @@ namespace dx = facetrack::base_tilt_driver::dynamixel;
 namespace {
 
 struct Devices {
-  explicit Devices(const std::string& dir)
-      : base(dir + "/create2"), tilt(1, dir + "/dynamixel") {}
+  explicit Devices(const std::string& dir) : base(dir + "/create2"), tilt(1, dir + "/dynamixel") {}
   em::Create2Emulator base;
   em::DynamixelEmulator tilt;
   std::vector<std::string> overrides() const {
@@ -48,8 +47,7 @@ TEST(EmulatedHardware, StaticPersonIsReachedThroughBothDevices) {
   const std::string dir = ft::fresh_dir("run");
   Devices devices(ft::fresh_dir("dev"));
   std::vector<std::string> extra{"components.base_tilt_driver.create2.port=" + devices.base.port(),
-                                 "components.base_tilt_driver.dynamixel.port=" + devices.tilt.port(),
-                                 "duration=25"};
+                                 "components.base_tilt_driver.dynamixel.port=" + devices.tilt.port(), "duration=25"};
   const std::string run = ft::run_config("launch", emulated(), "launched", extra);
   const ft::Csv cmd = ft::read_csv(run + "/tracking_command.csv");
   ASSERT_GT(cmd.rows, 600u);
@@ -90,8 +88,8 @@ TEST(EmulatedHardware, DriverStopsTheRobotWhenTheControllerIsKilled) {
   Devices devices(ft::fresh_dir("dev"));
   std::vector<std::unique_ptr<ft::Spawned>> procs;
   for (const char* name : {"base_tilt_driver", "quantizer_robust_law", "camera_face_detector", "tracking_controller"}) {
-    std::vector<std::string> args{"run", emulated(), "--only", name, "--run-dir", run, "--set", ft::domain_setting(),
-                                  "--set", "duration=60"};
+    std::vector<std::string> args{"run",   emulated(),           "--only", name,         "--run-dir", run,
+                                  "--set", ft::domain_setting(), "--set",  "duration=60"};
     for (const auto& o : devices.overrides()) args.push_back(o);
     procs.push_back(std::make_unique<ft::Spawned>(args));
   }
@@ -142,8 +140,8 @@ TEST_P(HardwareRefused, WithOneLineAndExitCode2) {
   Devices devices(ft::fresh_dir("dev"));
   devices.tilt.set_mute(std::string(GetParam().name) == "servo_silent");
   auto fill = [&](std::string s) {
-    for (const auto& [key, value] : {std::pair<std::string, std::string>{"{PORT}", devices.base.port()},
-                                     {"{SERVO}", devices.tilt.port()}})
+    for (const auto& [key, value] :
+         {std::pair<std::string, std::string>{"{PORT}", devices.base.port()}, {"{SERVO}", devices.tilt.port()}})
       for (auto at = s.find(key); at != std::string::npos; at = s.find(key)) s.replace(at, key.size(), value);
     return s;
   };
@@ -161,18 +159,25 @@ TEST_P(HardwareRefused, WithOneLineAndExitCode2) {
 INSTANTIATE_TEST_SUITE_P(
     Kinds, HardwareRefused,
     ::testing::Values(
-        BadDevice{"missing_port", {"components.base_tilt_driver.create2.port=/nonexistent/ttyUSB9"},
+        BadDevice{"missing_port",
+                  {"components.base_tilt_driver.create2.port=/nonexistent/ttyUSB9"},
                   "/nonexistent/ttyUSB9: Create 2 base: no such serial port"},
-        BadDevice{"wrong_baud", {"components.base_tilt_driver.create2.baud=12345"},
+        BadDevice{"wrong_baud",
+                  {"components.base_tilt_driver.create2.baud=12345"},
                   "{PORT}: Create 2 base: unsupported baud rate 12345"},
-        BadDevice{"base_wrong_baud", {"components.base_tilt_driver.create2.baud=9600"},
+        BadDevice{"base_wrong_baud",
+                  {"components.base_tilt_driver.create2.baud=9600"},
                   "{PORT}: Create 2 base: no sensor stream within 1000 ms (powered on, and at 9600 baud?)"},
-        BadDevice{"servo_wrong_baud", {"components.base_tilt_driver.dynamixel.baud=1000000"},
+        BadDevice{"servo_wrong_baud",
+                  {"components.base_tilt_driver.dynamixel.baud=1000000"},
                   "{SERVO}: Dynamixel ID 1: no answer to Ping at 1000000 baud (wrong ID or baud rate?)"},
-        BadDevice{"servo_silent", {}, "{SERVO}: Dynamixel ID 1: no answer to Ping at 57600 baud (wrong ID or baud rate?)"},
-        BadDevice{"servo_wrong_id", {"components.base_tilt_driver.dynamixel.id=7"},
+        BadDevice{
+            "servo_silent", {}, "{SERVO}: Dynamixel ID 1: no answer to Ping at 57600 baud (wrong ID or baud rate?)"},
+        BadDevice{"servo_wrong_id",
+                  {"components.base_tilt_driver.dynamixel.id=7"},
                   "{SERVO}: Dynamixel ID 7: no answer to Ping at 57600 baud (wrong ID or baud rate?)"},
-        BadDevice{"not_a_serial_port", {"components.base_tilt_driver.create2.port=/dev/null"},
+        BadDevice{"not_a_serial_port",
+                  {"components.base_tilt_driver.create2.port=/dev/null"},
                   "/dev/null: Create 2 base: not a serial port: Inappropriate ioctl for device"}),
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
@@ -198,8 +203,9 @@ TEST(HardwareRefused, PermissionDeniedNamesThePortAndTheFix) {
   fs::permissions(mine / "facetrack", fs::perms::others_exec, fs::perm_options::add);
   const std::string cmd = "runuser -u nobody -- " + (mine / "facetrack").string() + " run " +
                           (mine / "config" / "scenarios" / "emulated.yaml").string() +
-                          " --only base_tilt_driver --set " + ft::domain_setting() + " --set components.base_tilt_driver.create2.port=" +
-                          slave + " --run-dir " + (mine / "run" / "r").string() + " 2>&1";
+                          " --only base_tilt_driver --set " + ft::domain_setting() +
+                          " --set components.base_tilt_driver.create2.port=" + slave + " --run-dir " +
+                          (mine / "run" / "r").string() + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
   std::string out;
@@ -209,7 +215,6 @@ TEST(HardwareRefused, PermissionDeniedNamesThePortAndTheFix) {
   EXPECT_EQ(WEXITSTATUS(status), 2) << out;
   EXPECT_EQ(out, "facetrack: " + slave + ": Create 2 base: permission denied (is the user in the dialout group?)\n");
 }
-
 
 // The base's USB adapter is pulled and put back: FAULT with zero speeds, reconnection without a
 // restart, and no motion until a fresh command; the stale one is never acted on.

@@ -210,7 +210,8 @@ TEST(DynamixelBackend, ASilentServoOrWrongIdIsOneLineNamingPortAndServo) {
     bd::DynamixelTilt(c).configure();
     FAIL() << "no error";
   } catch (const bd::SerialError& e) {
-    EXPECT_EQ(std::string(e.what()), c.port + ": Dynamixel ID 1: no answer to Ping at 57600 baud (wrong ID or baud rate?)");
+    EXPECT_EQ(std::string(e.what()),
+              c.port + ": Dynamixel ID 1: no answer to Ping at 57600 baud (wrong ID or baud rate?)");
   }
   servo.set_mute(false);
   c.id = 2;
@@ -218,7 +219,8 @@ TEST(DynamixelBackend, ASilentServoOrWrongIdIsOneLineNamingPortAndServo) {
     bd::DynamixelTilt(c).configure();
     FAIL() << "no error";
   } catch (const bd::SerialError& e) {
-    EXPECT_EQ(std::string(e.what()), c.port + ": Dynamixel ID 2: no answer to Ping at 57600 baud (wrong ID or baud rate?)");
+    EXPECT_EQ(std::string(e.what()),
+              c.port + ": Dynamixel ID 2: no answer to Ping at 57600 baud (wrong ID or baud rate?)");
   }
 }
 

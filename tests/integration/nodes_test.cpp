@@ -7,10 +7,10 @@
 #include <cmath>
 #include <vector>
 
+#include "dds_support.h"
 #include "facetrack/base_tilt_driver/node.h"
 #include "facetrack/quantizer_robust_law/node.h"
 #include "facetrack/tracking_controller/node.h"
-#include "dds_support.h"
 #include "test_support.h"
 
 namespace rt = facetrack::runtime;
@@ -52,10 +52,8 @@ TEST(TrackingControllerNode, DropsBadObservationsAndCommandsZeroWithAReason) {
   rt::Writer<msg::RobotState> states(test);
 
   const double nan = std::nan("");
-  const std::vector<msg::FaceObservation> sent{observation(0, 0, nan, 0, 40),
-                                               observation(1, 10, 0, 0, -3),
-                                               observation(2, 20, 5, INFINITY, 40),
-                                               observation(3, 30, 10, -5, 30)};
+  const std::vector<msg::FaceObservation> sent{observation(0, 0, nan, 0, 40), observation(1, 10, 0, 0, -3),
+                                               observation(2, 20, 5, INFINITY, 40), observation(3, 30, 10, -5, 30)};
   for (const auto& o : sent) {
     states.write(state_at(o.seq(), o.stamp_ns()));
     obs.write(o);
@@ -180,14 +178,10 @@ TEST(BaseTiltDriverNode, WatchdogStopsTheRobotWhenCommandsStop) {
   cmd.w_t(0.05);
   writer.write(cmd);
   const auto sent = std::chrono::steady_clock::now();
-  ASSERT_TRUE(states.wait([](const auto& s) {
-    return !s.empty() && s.back().status() == msg::DRIVER_OK && s.back().v() > 0.0;
-  }));
-  ASSERT_TRUE(states.wait([](const auto& s) {
-    return !s.empty() && s.back().status() == msg::DRIVER_WATCHDOG_STOP;
-  }));
-  const double stopped_after =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_TRUE(states.wait(
+      [](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_OK && s.back().v() > 0.0; }));
+  ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_WATCHDOG_STOP; }));
+  const double stopped_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
   const msg::RobotState last = states.samples.back();
   EXPECT_EQ(last.v(), 0.0);
   EXPECT_EQ(last.w_t(), 0.0);

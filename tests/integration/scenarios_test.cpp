@@ -116,10 +116,10 @@ TEST(Walking, EstimatedVelocityAtLeastHalvesTheErrorOfLaw22) {
   EXPECT_LE(estimate.first, 0.5 * zero.first);
   EXPECT_LE(estimate.second, 0.5 * zero.second);
   EXPECT_LT(truth.first, estimate.first) << "the truth is the bound the estimate approaches";
-  RecordProperty("rms_x_e_zero_estimate_truth", std::to_string(zero.first) + " " +
-                                                    std::to_string(estimate.first) + " " + std::to_string(truth.first));
-  RecordProperty("rms_d_e_zero_estimate_truth", std::to_string(zero.second) + " " +
-                                                    std::to_string(estimate.second) + " " + std::to_string(truth.second));
+  RecordProperty("rms_x_e_zero_estimate_truth",
+                 std::to_string(zero.first) + " " + std::to_string(estimate.first) + " " + std::to_string(truth.first));
+  RecordProperty("rms_d_e_zero_estimate_truth", std::to_string(zero.second) + " " + std::to_string(estimate.second) +
+                                                    " " + std::to_string(truth.second));
 }
 
 // No command changes by more than accel · T between frames.
@@ -220,11 +220,10 @@ TEST(Render, StaticPersonIsReachedThroughRenderedFrames) {
 
 // The same through a dim, blurred, noisy camera that delivers each frame 100 ms late.
 TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
-  const std::string dir = ft::run_config("run", scenario("render"), "render_effects",
-                                         {"components.camera_face_detector.render.noise=6",
-                                          "components.camera_face_detector.render.blur=1.2",
-                                          "components.camera_face_detector.render.brightness=0.45",
-                                          "components.camera_face_detector.delay=0.1"});
+  const std::string dir = ft::run_config(
+      "run", scenario("render"), "render_effects",
+      {"components.camera_face_detector.render.noise=6", "components.camera_face_detector.render.blur=1.2",
+       "components.camera_face_detector.render.brightness=0.45", "components.camera_face_detector.delay=0.1"});
   const ft::Csv obs = expect_static_person_reached(dir);
   ASSERT_GT(obs.rows, 10u);
   // Delivered 3 frames after capture: each observation is stamped with its capture time.
@@ -234,9 +233,10 @@ TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
 // --record-video writes the overlay (boxes, error vector, SI, mode, commands) frame by frame.
 TEST(Render, RecordVideoWritesEveryFrameWithTheOverlay) {
   const std::string dir = ft::fresh_dir("rec");
-  const ft::ProcessResult r = ft::run_facetrack({"run", scenario("render"), "--run-dir", dir + "/run", "--set", ft::domain_setting(),
-                                                 "--set", "duration=3", "--record-video", dir + "/overlay.avi"},
-                                                120);
+  const ft::ProcessResult r =
+      ft::run_facetrack({"run", scenario("render"), "--run-dir", dir + "/run", "--set", ft::domain_setting(), "--set",
+                         "duration=3", "--record-video", dir + "/overlay.avi"},
+                        120);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string video = ft::read_file(dir + "/overlay.avi");
   EXPECT_GT(video.size(), 10000u);
@@ -254,11 +254,11 @@ TEST(Render, RecordVideoWritesEveryFrameWithTheOverlay) {
 // shows the frames as they come (a slow window drops frames; it never slows the loop).
 TEST(Render, ViewShowsTheFramesInAWindow) {
   const std::string dir = ft::fresh_dir("view");
-  const ft::ProcessResult r = ft::run_facetrack_under(
-      {"xvfb-run", "-a", "-s", "-screen 0 640x480x24 -nolisten tcp"},
-      {"run", scenario("render"), "--run-dir", dir + "/run", "--set", ft::domain_setting(), "--set", "clock=realtime", "--set",
-       "duration=3", "--view"},
-      120);
+  const ft::ProcessResult r =
+      ft::run_facetrack_under({"xvfb-run", "-a", "-s", "-screen 0 640x480x24 -nolisten tcp"},
+                              {"run", scenario("render"), "--run-dir", dir + "/run", "--set", ft::domain_setting(),
+                               "--set", "clock=realtime", "--set", "duration=3", "--view"},
+                              120);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("view: showing the frames in the window 'facetrack render'"), std::string::npos) << r.output;
   const std::size_t shown_at = r.output.find(" frames shown");

@@ -16,12 +16,11 @@ namespace ft = facetrack::test;
 
 namespace {
 
-const char* kTrajectoryFiles[] = {"face_observation", "tracking_command", "wheel_command",
-                                  "robot_state", "person_state"};
+const char* kTrajectoryFiles[] = {"face_observation", "tracking_command", "wheel_command", "robot_state",
+                                  "person_state"};
 
 // Runs config/sim.yaml (static person, no quantization) with `extra` overrides.
-std::string run_sim(const std::string& command, const std::string& name,
-                    const std::vector<std::string>& extra = {}) {
+std::string run_sim(const std::string& command, const std::string& name, const std::vector<std::string>& extra = {}) {
   return ft::run_config(command, ft::config_path("sim.yaml"), name, extra);
 }
 
@@ -42,13 +41,9 @@ void expect_static_person_reached(const std::string& dir) {
   EXPECT_NE(summary.find("\"final_mode\": \"TRACKING\""), std::string::npos) << summary;
 }
 
-TEST(StaticPerson, ReachedWithin30SecondsComposed) {
-  expect_static_person_reached(run_sim("run", "composed"));
-}
+TEST(StaticPerson, ReachedWithin30SecondsComposed) { expect_static_person_reached(run_sim("run", "composed")); }
 
-TEST(StaticPerson, ReachedWithin30SecondsLaunched) {
-  expect_static_person_reached(run_sim("launch", "launched"));
-}
+TEST(StaticPerson, ReachedWithin30SecondsLaunched) { expect_static_person_reached(run_sim("launch", "launched")); }
 
 TEST(Lockstep, ComposedAndLaunchedRunsLogTheSameTrajectory) {
   const std::string a = run_sim("run", "composed", {"components.camera_face_detector.pixel_noise=0.5"});
@@ -72,25 +67,21 @@ class DecayRate : public ::testing::TestWithParam<Channel> {};
 // log|e(t)| is fitted by least squares; its slope must be within 10% of -ρβ.
 TEST_P(DecayRate, MatchesEquation20WithinTenPercent) {
   const Channel ch = GetParam();
-  const std::string dir = run_sim("run", ch.column,
-                                  {"components.quantizer_robust_law.mode=none"});
+  const std::string dir = run_sim("run", ch.column, {"components.quantizer_robust_law.mode=none"});
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   const double slope = ft::log_slope(cmd, ch.column, ch.from, ch.to);
   EXPECT_NEAR(-slope, ch.rate, 0.1 * ch.rate) << ch.column << " decays at " << -slope << " 1/s";
 }
 
 INSTANTIATE_TEST_SUITE_P(Errors, DecayRate,
-                         ::testing::Values(Channel{"x_e", 0.4, 0.0, 15.0},
-                                           Channel{"y_e", 1.5, 0.0, 5.0},
+                         ::testing::Values(Channel{"x_e", 0.4, 0.0, 15.0}, Channel{"y_e", 1.5, 0.0, 5.0},
                                            Channel{"d_e", 0.2, 0.0, 25.0}),
                          [](const auto& case_info) { return std::string(case_info.param.column); });
 
 TEST(TwoRobots, OnOneDomainNeitherSeesTheOther) {
   // alpha alone, then alpha and beta at once on one domain: alpha's run must not change at all.
   const std::string alone = run_sim("run", "alpha_alone", {"robot=alpha"});
-  auto alpha = std::async(std::launch::async, [] {
-    return run_sim("run", "alpha_shared", {"robot=alpha"});
-  });
+  auto alpha = std::async(std::launch::async, [] { return run_sim("run", "alpha_shared", {"robot=alpha"}); });
   auto beta = std::async(std::launch::async, [] {
     return run_sim("launch", "beta_shared",
                    {"robot=beta", "components.camera_face_detector.person.start=[-0.3, 1.5, 2.0]"});
@@ -110,8 +101,8 @@ TEST(TwoRobots, OnOneDomainNeitherSeesTheOther) {
 // launch: a child that dies takes the run down with a non-zero exit, and the others are stopped.
 TEST(Launch, ExitsNonZeroWhenAComponentDies) {
   const std::string dir = ft::fresh_dir("killed");
-  ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
-                        ft::domain_setting(), "--set", "clock=realtime", "--set", "duration=120"});
+  ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set", ft::domain_setting(), "--set",
+                        "clock=realtime", "--set", "duration=120"});
   ASSERT_TRUE(launcher.read_until("tracking_controller | ")) << launcher.output();
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
   const auto victim = ft::find_processes({"--only", "quantizer_robust_law", dir});
@@ -129,8 +120,8 @@ TEST(Launch, ExitsNonZeroWhenAComponentDies) {
 
 TEST(Launch, StopsEveryComponentOnSigterm) {
   const std::string dir = ft::fresh_dir("sigterm");
-  ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
-                        ft::domain_setting(), "--set", "clock=realtime", "--set", "duration=120"});
+  ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set", ft::domain_setting(), "--set",
+                        "clock=realtime", "--set", "duration=120"});
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
   kill(launcher.pid(), SIGTERM);
   EXPECT_EQ(launcher.finish(), 0) << launcher.output();

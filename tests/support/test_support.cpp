@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -18,7 +19,6 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <sys/wait.h>
 
 namespace facetrack::test {
 
@@ -110,8 +110,7 @@ std::string sim_config_with(const std::vector<std::pair<std::string, std::string
   // The profile path is relative to the config file; point it at the repository's.
   const std::string rel = "  profile: fastdds_loopback.xml";
   const auto at = out.find(rel);
-  if (at != std::string::npos)
-    out.replace(at, rel.size(), "  profile: " + config_path("fastdds_loopback.xml"));
+  if (at != std::string::npos) out.replace(at, rel.size(), "  profile: " + config_path("fastdds_loopback.xml"));
   return out;
 }
 

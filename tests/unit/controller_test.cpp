@@ -103,10 +103,10 @@ TEST(TrackingController, SaturationFavoursCentringOverApproach) {
   const tc::ControllerOutput out = ctl.step(in);
   ASSERT_EQ(out.mode, tc::Mode::Tracking);
   expect_inside_limits(out.u, c.limits);
-  EXPECT_NEAR(std::abs(out.u.x()), 0.05, 1e-12);  // approach saturated
+  EXPECT_NEAR(std::abs(out.u.x()), 0.05, 1e-12);   // approach saturated
   const Eigen::Vector3d rates = -(out.b * out.u);  // X_e rates with V_h = 0
   const Eigen::Vector3d wanted = -c.rho.cwiseProduct(c.beta).cwiseProduct(out.x_e);
-  EXPECT_NEAR(rates.x(), wanted.x(), 1e-9);        // centring untouched
+  EXPECT_NEAR(rates.x(), wanted.x(), 1e-9);  // centring untouched
   EXPECT_NEAR(rates.y(), wanted.y(), 1e-9);
   EXPECT_LT(std::abs(rates.z()), std::abs(wanted.z()));  // approach slowed
   EXPECT_GT(rates.z() * wanted.z(), 0.0);                // but still the right way
@@ -158,16 +158,15 @@ TEST_P(ControllerBadInput, IsRefusedWithZeroCommandAndAReason) {
 const double kNaN = std::nan("");
 const double kInf = INFINITY;
 
-INSTANTIATE_TEST_SUITE_P(
-    Cases, ControllerBadInput,
-    ::testing::Values(BadInput{"nan_x", seen(kNaN, 0, 40), tc::Mode::InvalidInput},
-                      BadInput{"inf_y", seen(0, kInf, 40), tc::Mode::InvalidInput},
-                      BadInput{"nan_width", seen(0, 0, kNaN), tc::Mode::InvalidInput},
-                      BadInput{"zero_width", seen(0, 0, 0), tc::Mode::InvalidInput},
-                      BadInput{"negative_width", seen(0, 0, -5), tc::Mode::InvalidInput},
-                      BadInput{"nan_tilt", seen(0, 0, 40, kNaN), tc::Mode::InvalidInput},
-                      BadInput{"no_face", tc::ControllerInput{}, tc::Mode::NoFace}),
-    [](const auto& case_info) { return std::string(case_info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Cases, ControllerBadInput,
+                         ::testing::Values(BadInput{"nan_x", seen(kNaN, 0, 40), tc::Mode::InvalidInput},
+                                           BadInput{"inf_y", seen(0, kInf, 40), tc::Mode::InvalidInput},
+                                           BadInput{"nan_width", seen(0, 0, kNaN), tc::Mode::InvalidInput},
+                                           BadInput{"zero_width", seen(0, 0, 0), tc::Mode::InvalidInput},
+                                           BadInput{"negative_width", seen(0, 0, -5), tc::Mode::InvalidInput},
+                                           BadInput{"nan_tilt", seen(0, 0, 40, kNaN), tc::Mode::InvalidInput},
+                                           BadInput{"no_face", tc::ControllerInput{}, tc::Mode::NoFace}),
+                         [](const auto& case_info) { return std::string(case_info.param.name); });
 
 // Bad measurements in the middle of tracking: the mode says so at once, and the command goes to
 // exactly zero at the acceleration limit (a stop that jumps would break the bumpless rule).
@@ -323,7 +322,8 @@ TEST(HeadVelocityEstimator, ConvergesToTheTrueVelocity) {
   }
   const Eigen::Vector3d err = est.velocity() - v_true, std = est.velocity_std();
   EXPECT_LT(err.norm(), 0.03) << est.velocity().transpose() << " std " << std.transpose();
-  for (int j = 0; j < 3; ++j) EXPECT_LT(std::abs(err[j]), 3 * std[j]) << "axis " << j << ": the 1σ it reports is honest";
+  for (int j = 0; j < 3; ++j)
+    EXPECT_LT(std::abs(err[j]), 3 * std[j]) << "axis " << j << ": the 1σ it reports is honest";
   EXPECT_LT(est.velocity_std().norm(), first_std);
   EXPECT_TRUE(est.velocity_std().allFinite());
 }

@@ -103,7 +103,7 @@ TEST(SharedFacts, AreCopiedToEveryComponentThatNeedsThem) {
 TEST(SharedFacts, TheDriverNeverAllowsMoreThanTheDeviceOrTheQuantizer) {
   fa::Deployment d;
   d.controller.limits.v_max = 0.4;
-  d.quantizer.tilt_rate_max = 1.0;  // the sim tilt allows 2 rad/s
+  d.quantizer.tilt_rate_max = 1.0;    // the sim tilt allows 2 rad/s
   d.quantizer.wheel_speed_max = 0.6;  // the sim base allows 0.5 m/s
   d.controller.limits.w_t_max = 0.9;
   fa::derive_shared_facts(d, no_file());

@@ -81,8 +81,8 @@ TEST_P(ImageModelSweep, EveryColumnOfBiMatchesTheGeometry) {
     for (int j = 0; j < 3; ++j) {
       const Eigen::Vector3d numeric = numeric_robot_rate(s, Eigen::Vector3d::Unit(j), kStep);
       ASSERT_LT(relative_error(m.b.col(j), numeric), kTolerance)
-          << "column " << j + 1 << " of B_i, state " << n << ": analytic " << m.b.col(j).transpose()
-          << " numeric " << numeric.transpose();
+          << "column " << j + 1 << " of B_i, state " << n << ": analytic " << m.b.col(j).transpose() << " numeric "
+          << numeric.transpose();
     }
   }
 }
@@ -96,8 +96,7 @@ TEST_P(ImageModelSweep, AiXiPlusCiMatchesAMovingHead) {
     const Eigen::Vector3d analytic = m.a_diag.cwiseProduct(x_i) + m.c;
     const Eigen::Vector3d numeric = numeric_head_rate(s, kStep);
     ASSERT_LT(relative_error(analytic, numeric), kTolerance)
-        << "state " << n << ": analytic " << analytic.transpose() << " numeric "
-        << numeric.transpose();
+        << "state " << n << ": analytic " << analytic.transpose() << " numeric " << numeric.transpose();
   }
 }
 
@@ -139,8 +138,8 @@ TEST_P(ImageModelSweep, SingularSurfaceIsWhereSiIsZero) {
     const double phi = 0.6 * u(rng);
     const fm::ImageModel off = fm::image_model(x_i, phi, 0.0, Eigen::Vector3d::Zero(), p);
     const Eigen::Matrix3d& b = off.b;
-    const double det8 = b(0, 0) * b(1, 1) * b(2, 2) + b(0, 1) * b(1, 2) * b(2, 0) -
-                        b(1, 0) * b(0, 1) * b(2, 2) - b(0, 0) * b(1, 2) * b(2, 1);
+    const double det8 = b(0, 0) * b(1, 1) * b(2, 2) + b(0, 1) * b(1, 2) * b(2, 0) - b(1, 0) * b(0, 1) * b(2, 2) -
+                        b(0, 0) * b(1, 2) * b(2, 1);
     EXPECT_NEAR(det8, b.determinant(), 1e-9 * std::abs(b.determinant()));
     if (fm::singularity_index(x_i, phi, p) > 1.0) {
       EXPECT_GT(std::abs(b.determinant()), 0.0);

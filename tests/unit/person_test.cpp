@@ -53,7 +53,7 @@ TEST(SimProjection, FaceBehindOrOutsideTheFrameIsNotDetected) {
   cf::PersonConfig person;
   person.start << 0.0, 1.6, -1.0;  // behind the robot
   EXPECT_FALSE(cf::SimProjectionSource(cam, {}, person, 0.0, 1).observe(0, {}).detected);
-  person.start << 3.0, 1.6, 1.0;   // far to the left, outside the field of view
+  person.start << 3.0, 1.6, 1.0;  // far to the left, outside the field of view
   EXPECT_FALSE(cf::SimProjectionSource(cam, {}, person, 0.0, 1).observe(0, {}).detected);
 }
 

@@ -5,10 +5,10 @@
 
 #include <vector>
 
+#include "dds_support.h"
 #include "facetrack/app/deployment.h"
 #include "facetrack/base_tilt_driver/driver.h"
 #include "facetrack/camera_face_detector/pipeline.h"
-#include "dds_support.h"
 
 namespace bd = facetrack::base_tilt_driver;
 namespace cf = facetrack::camera_face_detector;

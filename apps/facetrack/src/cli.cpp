@@ -59,8 +59,7 @@ bool Options::parse() {
       throw UsageError{"unexpected argument '" + arg + "'" + see};
     }
   }
-  if (positional_ != nullptr && !have_positional)
-    throw UsageError{std::string("missing ") + positional_name_ + see};
+  if (positional_ != nullptr && !have_positional) throw UsageError{std::string("missing ") + positional_name_ + see};
   return true;
 }
 

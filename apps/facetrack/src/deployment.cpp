@@ -108,11 +108,13 @@ void derive_shared_facts(Deployment& d, const ConfigSite& site) {
   // always move a saturated command by a step.
   c.limits.wheel_speed_max = d.quantizer.wheel_speed_max - d.quantizer.wheel_step;
   if (c.limits.v_max > c.limits.wheel_speed_max)
-    site.fail(lim, "v_max", "must be <= quantizer_robust_law.wheel_speed_max - wheel_step (" +
-                                std::to_string(c.limits.wheel_speed_max) + ")");
+    site.fail(lim, "v_max",
+              "must be <= quantizer_robust_law.wheel_speed_max - wheel_step (" +
+                  std::to_string(c.limits.wheel_speed_max) + ")");
   if (c.limits.w_t_max > d.quantizer.tilt_rate_max - d.quantizer.tilt_step)
-    site.fail(lim, "w_t_max", "must be <= quantizer_robust_law.tilt_rate_max - tilt_step (" +
-                                  std::to_string(d.quantizer.tilt_rate_max - d.quantizer.tilt_step) + ")");
+    site.fail(lim, "w_t_max",
+              "must be <= quantizer_robust_law.tilt_rate_max - tilt_step (" +
+                  std::to_string(d.quantizer.tilt_rate_max - d.quantizer.tilt_step) + ")");
 }
 
 Deployment load_deployment(const std::string& file, const std::vector<std::string>& overrides) {

@@ -40,8 +40,7 @@ std::vector<double> json_numbers(const std::string& json, const std::string& key
 double first_value(const std::string& csv_path, const std::string& column) {
   std::ifstream in(csv_path);
   std::string header, row;
-  if (!std::getline(in, header) || !std::getline(in, row))
-    throw ReportError(csv_path + ": no data rows");
+  if (!std::getline(in, header) || !std::getline(in, row)) throw ReportError(csv_path + ": no data rows");
   std::istringstream hs(header), rs(row);
   for (std::string h, v; std::getline(hs, h, ',') && std::getline(rs, v, ',');)
     if (h == column) return std::stod(v);
@@ -59,8 +58,7 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg) {
   const double threshold = json_numbers(summary, "si_threshold_px", summary_path).at(0);
   if (rates.size() != 3) throw ReportError(summary_path + ": rho_beta must hold 3 numbers");
   for (const char* f : {"tracking_command", "robot_state", "person_state", "wheel_command"})
-    if (!fs::is_regular_file(run_dir + "/" + f + ".csv"))
-      throw ReportError(run_dir + "/" + f + ".csv: missing");
+    if (!fs::is_regular_file(run_dir + "/" + f + ".csv")) throw ReportError(run_dir + "/" + f + ".csv: missing");
   const std::string cmd = run_dir + "/tracking_command.csv";
   const std::array<double, 3> e0{first_value(cmd, "x_e"), first_value(cmd, "y_e"), first_value(cmd, "d_e")};
 
@@ -95,8 +93,8 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg) {
   const char* names[3] = {"x_e", "y_e", "d_e"};
   gp << "plot ";
   for (int j = 0; j < 3; ++j)
-    gp << "cmd using (t('stamp_ns')):(column('" << names[j] << "')) with lines lw 2 lc " << j + 1
-       << " title '" << names[j] << "', \\\n     " << e0[static_cast<std::size_t>(j)] << " * exp(-"
+    gp << "cmd using (t('stamp_ns')):(column('" << names[j] << "')) with lines lw 2 lc " << j + 1 << " title '"
+       << names[j] << "', \\\n     " << e0[static_cast<std::size_t>(j)] << " * exp(-"
        << rates[static_cast<std::size_t>(j)] << " * x) with lines dt 3 lc " << j + 1 << " title '" << names[j]
        << " (20)'" << (j < 2 ? ", \\\n     " : "\n");
   gp << "set output '" << out << "/commands.png'\n"

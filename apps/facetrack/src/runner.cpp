@@ -22,7 +22,6 @@
 #include <stdexcept>
 #include <thread>
 
-
 namespace facetrack::app {
 namespace {
 
@@ -33,8 +32,6 @@ sigset_t stop_signals() {
   sigaddset(&set, SIGTERM);
   return set;
 }
-
-
 
 }  // namespace
 
@@ -48,8 +45,7 @@ std::string make_run_dir(const Deployment& d, const std::string& explicit_dir) {
     localtime_r(&now, &tm);
     char stamp[32];
     std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
-    dir = std::filesystem::path(d.run_root) /
-          (d.robot + "-" + stamp + "-" + std::to_string(::getpid()));
+    dir = std::filesystem::path(d.run_root) / (d.robot + "-" + stamp + "-" + std::to_string(::getpid()));
   }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -57,8 +53,7 @@ std::string make_run_dir(const Deployment& d, const std::string& explicit_dir) {
   return std::filesystem::absolute(dir).lexically_normal().string();
 }
 
-int run_components(const Deployment& d, const std::string& run_dir,
-                   const std::optional<std::string>& only) {
+int run_components(const Deployment& d, const std::string& run_dir, const std::optional<std::string>& only) {
   // Block the stop signals before any thread exists, so every thread (DDS ones included) inherits
   // the mask and only the watcher below receives them.
   const sigset_t signals = stop_signals();
@@ -94,8 +89,7 @@ int run_components(const Deployment& d, const std::string& run_dir,
       failed = failed || c->failed();
     }
     if (all) break;
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const bool timeout = !ctx.lockstep() && elapsed >= d.duration;
     if (!stopping && (failed || signalled.load() != 0 || timeout)) {
       stopping = true;
@@ -107,8 +101,7 @@ int run_components(const Deployment& d, const std::string& run_dir,
       c->pump_gui();
       gui = true;
     }
-    wake.wait(seen, gui ? std::chrono::milliseconds(runtime::Component::gui_period)
-                        : std::chrono::milliseconds(200));
+    wake.wait(seen, gui ? std::chrono::milliseconds(runtime::Component::gui_period) : std::chrono::milliseconds(200));
   }
   int code = 0;
   for (auto& c : components) {
@@ -190,8 +183,8 @@ int launch(const Deployment& d, const std::string& run_dir, const std::string& s
     if (poll(fds.data(), fds.size(), 1000) < 0 && errno != EINTR) break;
     if (fds[0].revents & POLLIN) {
       signalfd_siginfo info{};
-      if (read(sfd, &info, sizeof info) == sizeof info &&
-          (info.ssi_signo == SIGINT || info.ssi_signo == SIGTERM) && !stopping) {
+      if (read(sfd, &info, sizeof info) == sizeof info && (info.ssi_signo == SIGINT || info.ssi_signo == SIGTERM) &&
+          !stopping) {
         std::cout << "launch: signal " << info.ssi_signo << ", stopping every component\n";
         stopping = true;
         stop_all();
@@ -222,8 +215,7 @@ int launch(const Deployment& d, const std::string& run_dir, const std::string& s
       c.exited = true;
       c.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       if (c.code != 0) {
-        std::cout << "launch: " << c.name << " exited with code " << c.code
-                  << "; stopping the others\n";
+        std::cout << "launch: " << c.name << " exited with code " << c.code << "; stopping the others\n";
         code = 1;
         if (!stopping) {
           stopping = true;
@@ -239,8 +231,7 @@ int launch(const Deployment& d, const std::string& run_dir, const std::string& s
   return code;
 }
 
-Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode,
-                      double wall_time) {
+Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time) {
   Summary s;
   s.wall_time = wall_time;
   std::ifstream in(run_dir + "/tracking_command.csv");
@@ -266,8 +257,7 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
     mode = std::stoi(f[col["mode"]]);
     const double si = std::stod(f[col["si"]]);
     // SI means something only where a face was measured.
-    if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK)
-      s.min_si = std::min(s.min_si, si);
+    if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK) s.min_si = std::min(s.min_si, si);
   }
   if (!std::isfinite(s.min_si)) s.min_si = 0.0;
   const double period = 1.0 / d.camera_component.rate;
@@ -280,8 +270,7 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
   out << "{\n"
       << "  \"robot\": \"" << d.robot << "\",\n"
       << "  \"run_mode\": \"" << run_mode << "\",\n"
-      << "  \"clock\": \"" << (d.clock == runtime::ClockMode::Lockstep ? "lockstep" : "realtime")
-      << "\",\n"
+      << "  \"clock\": \"" << (d.clock == runtime::ClockMode::Lockstep ? "lockstep" : "realtime") << "\",\n"
       << "  \"frames\": " << s.frames << ",\n"
       << "  \"final_abs_x_e_px\": " << s.x_e << ",\n"
       << "  \"final_abs_y_e_px\": " << s.y_e << ",\n"
@@ -289,8 +278,7 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
       << "  \"min_si_px\": " << s.min_si << ",\n"
       << "  \"final_mode\": \"" << s.final_mode << "\",\n"
       << "  \"rho_beta\": [" << d.controller.rho.x() * d.controller.beta.x() << ", "
-      << d.controller.rho.y() * d.controller.beta.y() << ", "
-      << d.controller.rho.z() * d.controller.beta.z() << "],\n"
+      << d.controller.rho.y() * d.controller.beta.y() << ", " << d.controller.rho.z() * d.controller.beta.z() << "],\n"
       << "  \"si_threshold_px\": " << d.controller.si_threshold << ",\n"
       << "  \"sim_time_s\": " << s.sim_time << ",\n"
       << "  \"wall_time_s\": " << s.wall_time << "\n"

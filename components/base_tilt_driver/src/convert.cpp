@@ -19,8 +19,8 @@ constexpr auto state_fields = [](auto& s, auto& hw, auto copy) {
 
 WheelSpeeds to_core(const msg::WheelCommand& cmd) { return {cmd.v_left(), cmd.v_right(), cmd.w_t()}; }
 
-msg::RobotState to_msg(const HardwareState& hw, double wheel_base, DriverStatus status,
-                       std::int64_t stamp_ns, std::uint32_t seq, std::uint32_t last_command_seq) {
+msg::RobotState to_msg(const HardwareState& hw, double wheel_base, DriverStatus status, std::int64_t stamp_ns,
+                       std::uint32_t seq, std::uint32_t last_command_seq) {
   msg::RobotState s = runtime::stamped_message<msg::RobotState>(hw, stamp_ns, seq, state_fields);
   s.v((hw.measured.v_left + hw.measured.v_right) / 2.0);
   s.w((hw.measured.v_right - hw.measured.v_left) / wheel_base);
@@ -29,8 +29,6 @@ msg::RobotState to_msg(const HardwareState& hw, double wheel_base, DriverStatus 
   return s;
 }
 
-HardwareState to_core(const msg::RobotState& s) {
-  return runtime::core_of<HardwareState>(s, state_fields);
-}
+HardwareState to_core(const msg::RobotState& s) { return runtime::core_of<HardwareState>(s, state_fields); }
 
 }  // namespace facetrack::base_tilt_driver

@@ -19,13 +19,59 @@ std::array<std::uint8_t, 6> stream_request() {
 
 int packet_size(std::uint8_t id) {
   switch (id) {
-    case 7: case 8: case 9: case 10: case 11: case 12: case 13: case 14: case 15: case 16:
-    case 17: case 18: case 21: case 24: case 32: case 34: case 35: case 36: case 37: case 38:
-    case 45: case 52: case 53: case 58:
+    case 7:
+    case 8:
+    case 9:
+    case 10:
+    case 11:
+    case 12:
+    case 13:
+    case 14:
+    case 15:
+    case 16:
+    case 17:
+    case 18:
+    case 21:
+    case 24:
+    case 32:
+    case 34:
+    case 35:
+    case 36:
+    case 37:
+    case 38:
+    case 45:
+    case 52:
+    case 53:
+    case 58:
       return 1;
-    case 19: case 20: case 22: case 23: case 25: case 26: case 27: case 28: case 29: case 30:
-    case 31: case 33: case 39: case 40: case 41: case 42: case 43: case 44: case 46: case 47:
-    case 48: case 49: case 50: case 51: case 54: case 55: case 56: case 57:
+    case 19:
+    case 20:
+    case 22:
+    case 23:
+    case 25:
+    case 26:
+    case 27:
+    case 28:
+    case 29:
+    case 30:
+    case 31:
+    case 33:
+    case 39:
+    case 40:
+    case 41:
+    case 42:
+    case 43:
+    case 44:
+    case 46:
+    case 47:
+    case 48:
+    case 49:
+    case 50:
+    case 51:
+    case 54:
+    case 55:
+    case 56:
+    case 57:
       return 2;
     default:
       return 0;
@@ -83,10 +129,22 @@ bool StreamParser::parse(std::size_t total, SensorFrame& f) const {
     const int n = packet_size(id);
     if (n == 0 || i + static_cast<std::size_t>(n) > end) return false;
     const std::uint16_t value = n == 1 ? buf_[i] : static_cast<std::uint16_t>((buf_[i] << 8) | buf_[i + 1]);
-    if (id == kPacketLeftCount) { f.left_count = value; have_left = true; }
-    if (id == kPacketRightCount) { f.right_count = value; have_right = true; }
-    if (id == kPacketOiMode) { f.oi_mode = static_cast<std::uint8_t>(value); f.has_mode = true; }
-    if (id == kPacketBumps) { f.bumps_wheeldrops = static_cast<std::uint8_t>(value); f.has_bumps = true; }
+    if (id == kPacketLeftCount) {
+      f.left_count = value;
+      have_left = true;
+    }
+    if (id == kPacketRightCount) {
+      f.right_count = value;
+      have_right = true;
+    }
+    if (id == kPacketOiMode) {
+      f.oi_mode = static_cast<std::uint8_t>(value);
+      f.has_mode = true;
+    }
+    if (id == kPacketBumps) {
+      f.bumps_wheeldrops = static_cast<std::uint8_t>(value);
+      f.has_bumps = true;
+    }
     i += static_cast<std::size_t>(n);
   }
   f.has_counts = have_left && have_right;

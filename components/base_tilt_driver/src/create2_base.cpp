@@ -6,9 +6,7 @@
 namespace facetrack::base_tilt_driver {
 
 Create2Base::Create2Base(const Create2Config& config)
-    : config_(config),
-      parser_([this](const create2::SensorFrame& f) { on_frame(f); }),
-      odometry_(config.wheel_base) {}
+    : config_(config), parser_([this](const create2::SensorFrame& f) { on_frame(f); }), odometry_(config.wheel_base) {}
 
 void Create2Base::send(const std::uint8_t* data, std::size_t n) { port_->write(data, n); }
 
@@ -56,9 +54,12 @@ void Create2Base::on_frame(const create2::SensorFrame& f) {
   }
   if (f.has_mode) state_.oi_mode = f.oi_mode;
   std::string event;
-  if (f.has_bumps && (f.bumps_wheeldrops & 0x0C)) event = "wheel drop";
-  else if (f.has_bumps && (f.bumps_wheeldrops & 0x03)) event = "bump";
-  else if (f.has_mode && f.oi_mode < 2) event = "OI mode fell to " + std::string(f.oi_mode == 1 ? "Passive" : "Off");
+  if (f.has_bumps && (f.bumps_wheeldrops & 0x0C))
+    event = "wheel drop";
+  else if (f.has_bumps && (f.bumps_wheeldrops & 0x03))
+    event = "bump";
+  else if (f.has_mode && f.oi_mode < 2)
+    event = "OI mode fell to " + std::string(f.oi_mode == 1 ? "Passive" : "Off");
   if (!event.empty() && !state_.safety_stop) {
     state_.safety_stop = true;
     state_.event = event;

@@ -21,8 +21,7 @@ void declare(config::Fields& f, DriverConfig& c) {
   f.field("rate", c.rate, "Hz", in_range(1.0, 1000.0), "RobotState rate in real time");
   f.field("command_timeout", c.command_timeout, "s", positive(),
           "without a WheelCommand for this long the driver stops the robot");
-  f.field("reconnect_period", c.reconnect_period, "s", positive(),
-          "between attempts to reopen a device that has gone");
+  f.field("reconnect_period", c.reconnect_period, "s", positive(), "between attempts to reopen a device that has gone");
   // One section per backend name; a base and a tilt of the same name (sim) share it.
   std::set<std::string> names;
   for (const auto& [name, options] : c.bases) names.insert(name);

@@ -5,8 +5,8 @@
 namespace facetrack::base_tilt_driver::dynamixel {
 namespace {
 
-Packet finish(std::uint8_t id, std::uint8_t inst, const std::uint8_t* params, std::size_t n,
-              std::uint8_t error, bool is_status) {
+Packet finish(std::uint8_t id, std::uint8_t inst, const std::uint8_t* params, std::size_t n, std::uint8_t error,
+              bool is_status) {
   Packet p;
   std::uint8_t* b = p.bytes.data();
   b[0] = 0xFF, b[1] = 0xFF, b[2] = 0xFD, b[3] = 0x00, b[4] = id;
@@ -34,8 +34,7 @@ std::uint16_t crc16(const std::uint8_t* data, std::size_t size) {
   std::uint16_t crc = 0;
   for (std::size_t i = 0; i < size; ++i) {
     crc = static_cast<std::uint16_t>(crc ^ (data[i] << 8));
-    for (int bit = 0; bit < 8; ++bit)
-      crc = static_cast<std::uint16_t>((crc & 0x8000) ? (crc << 1) ^ 0x8005 : crc << 1);
+    for (int bit = 0; bit < 8; ++bit) crc = static_cast<std::uint16_t>((crc & 0x8000) ? (crc << 1) ^ 0x8005 : crc << 1);
   }
   return crc;
 }
@@ -72,22 +71,31 @@ Packet write_i32(std::uint8_t id, std::uint16_t address, std::int32_t value) {
 
 std::int32_t Status::i32(std::size_t at) const {
   if (at + 4 > size) return 0;
-  return static_cast<std::int32_t>(static_cast<std::uint32_t>(params[at]) | (static_cast<std::uint32_t>(params[at + 1]) << 8) |
-                                   (static_cast<std::uint32_t>(params[at + 2]) << 16) |
-                                   (static_cast<std::uint32_t>(params[at + 3]) << 24));
+  return static_cast<std::int32_t>(
+      static_cast<std::uint32_t>(params[at]) | (static_cast<std::uint32_t>(params[at + 1]) << 8) |
+      (static_cast<std::uint32_t>(params[at + 2]) << 16) | (static_cast<std::uint32_t>(params[at + 3]) << 24));
 }
 
 const char* error_text(std::uint8_t error) {
   switch (error & 0x7F) {
-    case 0: return (error & 0x80) ? "hardware alert" : "ok";
-    case 1: return "result fail";
-    case 2: return "instruction error";
-    case 3: return "CRC error";
-    case 4: return "data range error";
-    case 5: return "data length error";
-    case 6: return "data limit error";
-    case 7: return "access error";
-    default: return "unknown error";
+    case 0:
+      return (error & 0x80) ? "hardware alert" : "ok";
+    case 1:
+      return "result fail";
+    case 2:
+      return "instruction error";
+    case 3:
+      return "CRC error";
+    case 4:
+      return "data range error";
+    case 5:
+      return "data length error";
+    case 6:
+      return "data limit error";
+    case 7:
+      return "access error";
+    default:
+      return "unknown error";
   }
 }
 
@@ -135,8 +143,7 @@ void PacketParser::drain() {
     const std::uint8_t inst = buf_[7];
     for (std::size_t i = 8; i < total - 2; ++i) {
       // Stuffing: in the raw bytes from INST on, an FD after FF FF FD was added by the sender.
-      if (i >= 11 && buf_[i] == 0xFD && buf_[i - 1] == 0xFD && buf_[i - 2] == 0xFF && buf_[i - 3] == 0xFF)
-        continue;
+      if (i >= 11 && buf_[i] == 0xFD && buf_[i - 1] == 0xFD && buf_[i - 2] == 0xFF && buf_[i - 3] == 0xFF) continue;
       if (i == 8 && inst == kStatus) {
         s.error = buf_[i];
         continue;

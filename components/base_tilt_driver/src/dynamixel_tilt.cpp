@@ -21,7 +21,8 @@ bool DynamixelTilt::transact(const dx::Packet& p, dx::Status& out) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(config_.response_timeout_ms);
   std::uint8_t buf[128];
   while (!got_) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
     if (left <= 0) return false;
     const std::size_t n = port_->read(buf, sizeof buf, static_cast<int>(left));
     parser_.feed(buf, n);
@@ -55,7 +56,8 @@ void DynamixelTilt::configure() {
 bool DynamixelTilt::read(std::int64_t, double& phi, double& w_t) {
   dx::Status s;
   try {
-    if (!transact(dx::read(static_cast<std::uint8_t>(config_.id), dx::kPresentVelocity, 8), s) || s.size < 8) return false;
+    if (!transact(dx::read(static_cast<std::uint8_t>(config_.id), dx::kPresentVelocity, 8), s) || s.size < 8)
+      return false;
   } catch (const SerialError&) {
     return false;
   }
@@ -69,7 +71,8 @@ bool DynamixelTilt::write(std::int64_t, double w_t, double phi) {
   const auto units = static_cast<std::int32_t>(std::lround(w_t / dx::kVelocityUnit));
   dx::Status s;
   try {
-    return transact(dx::write_i32(static_cast<std::uint8_t>(config_.id), dx::kGoalVelocity, units), s) && !(s.error & 0x7F);
+    return transact(dx::write_i32(static_cast<std::uint8_t>(config_.id), dx::kGoalVelocity, units), s) &&
+           !(s.error & 0x7F);
   } catch (const SerialError&) {
     return false;
   }

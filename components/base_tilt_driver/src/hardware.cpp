@@ -4,8 +4,7 @@
 
 namespace facetrack::base_tilt_driver {
 
-SimBase::SimBase(double wheel_base, const model::RobotPose& initial)
-    : wheel_base_(wheel_base), pose_(initial) {}
+SimBase::SimBase(double wheel_base, const model::RobotPose& initial) : wheel_base_(wheel_base), pose_(initial) {}
 
 void SimBase::advance_to(std::int64_t now_ns) {
   if (t_ns_ >= 0 && now_ns > t_ns_) {
@@ -60,9 +59,7 @@ using config::in_range;
 
 class SimBaseOptions : public BackendOptions<BaseBackend> {
  public:
-  void declare(config::Fields& f) override {
-    f.field("pose", pose_, "m, m, rad", {}, "start z, x, θ of the sim base");
-  }
+  void declare(config::Fields& f) override { f.field("pose", pose_, "m, m, rad", {}, "start z, x, θ of the sim base"); }
   DeviceLimits limits() const override { return {SimBase::kMaxSpeed, 0.0}; }
   std::unique_ptr<BaseBackend> open(const BackendContext& ctx) const override {
     model::RobotPose p;
@@ -82,9 +79,7 @@ class SimTiltOptions : public BackendOptions<TiltBackend> {
     f.field("tilt", tilt_, "rad", in_range(-M_PI / 2, M_PI / 2), "start tilt φ of the sim tilt");
   }
   DeviceLimits limits() const override { return {SimTilt::kMaxRate, 0.0}; }
-  std::unique_ptr<TiltBackend> open(const BackendContext&) const override {
-    return std::make_unique<SimTilt>(tilt_);
-  }
+  std::unique_ptr<TiltBackend> open(const BackendContext&) const override { return std::make_unique<SimTilt>(tilt_); }
 
  private:
   double tilt_ = 0.0;

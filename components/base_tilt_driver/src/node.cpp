@@ -28,8 +28,7 @@ void BaseTiltDriverNode::on_exit() {
   log_->info("stopped: zero speeds written to {}", core_.describe());
 }
 
-void BaseTiltDriverNode::publish_state(std::uint32_t seq, std::int64_t stamp_ns,
-                                       const HardwareState& hw) {
+void BaseTiltDriverNode::publish_state(std::uint32_t seq, std::int64_t stamp_ns, const HardwareState& hw) {
   states_.publish(to_msg(hw, config_.context.wheel_base, core_.status(), stamp_ns, seq, last_command_seq_));
 }
 
@@ -44,8 +43,8 @@ void BaseTiltDriverNode::run_lockstep() {
     if (!commands_.pop(cmd)) {
       if (resend_due()) {
         states_.resend();  // ask the pipeline again for frame `expected`
-        warn_throttled(resend_throttle_, "no WheelCommand for frame {} yet; re-sent RobotState {}",
-                       expected, states_.last().seq());
+        warn_throttled(resend_throttle_, "no WheelCommand for frame {} yet; re-sent RobotState {}", expected,
+                       states_.last().seq());
       }
       idle(std::chrono::milliseconds(50));
       continue;

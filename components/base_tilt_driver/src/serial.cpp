@@ -13,27 +13,40 @@ namespace {
 
 speed_t speed_of(int baud) {
   switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 921600: return B921600;
-    case 1000000: return B1000000;
-    case 2000000: return B2000000;
-    case 3000000: return B3000000;
-    case 4000000: return B4000000;
-    default: return B0;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 500000:
+      return B500000;
+    case 921600:
+      return B921600;
+    case 1000000:
+      return B1000000;
+    case 2000000:
+      return B2000000;
+    case 3000000:
+      return B3000000;
+    case 4000000:
+      return B4000000;
+    default:
+      return B0;
   }
 }
 
 }  // namespace
 
-SerialPort::SerialPort(const std::string& path, int baud, const std::string& device)
-    : path_(path), device_(device) {
+SerialPort::SerialPort(const std::string& path, int baud, const std::string& device) : path_(path), device_(device) {
   const speed_t speed = speed_of(baud);
   if (speed == B0) throw SerialError(path + ": " + device + ": unsupported baud rate " + std::to_string(baud));
   fd_ = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);

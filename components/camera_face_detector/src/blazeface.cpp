@@ -11,8 +11,9 @@
 namespace facetrack::camera_face_detector {
 
 namespace {
-const char* kExpected = "expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
-                        "1x512x16, 1x384x16 (896 anchors)";
+const char* kExpected =
+    "expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
+    "1x512x16, 1x384x16 (896 anchors)";
 }
 
 BlazeFaceDetector::BlazeFaceDetector(const BlazeFaceConfig& config) : config_(config) {
@@ -67,7 +68,8 @@ bool BlazeFaceDetector::probe(int size) {
   for (int h = 0; h < 2; ++h) {
     const int n = anchors(scores[static_cast<std::size_t>(h)]);
     if (n != anchors(boxes[static_cast<std::size_t>(h)]) || n % (grids[h] * grids[h]) != 0) return false;
-    heads_[h] = {grids[h], n / (grids[h] * grids[h]), scores[static_cast<std::size_t>(h)], boxes[static_cast<std::size_t>(h)]};
+    heads_[h] = {grids[h], n / (grids[h] * grids[h]), scores[static_cast<std::size_t>(h)],
+                 boxes[static_cast<std::size_t>(h)]};
   }
   if (anchors(scores[0]) + anchors(scores[1]) != 896) return false;
   size_ = size;

@@ -13,9 +13,7 @@ using config::in_range;
 using config::non_negative;
 using config::positive;
 
-std::uint32_t CameraConfig::delay_frames() const {
-  return static_cast<std::uint32_t>(std::llround(delay * rate));
-}
+std::uint32_t CameraConfig::delay_frames() const { return static_cast<std::uint32_t>(std::llround(delay * rate)); }
 
 namespace {
 
@@ -86,13 +84,13 @@ void declare(config::Fields& f, RenderConfig& c) {
   if (c.background_crop[2] > 0)
     crop = {{double(c.background_crop[0]), double(c.background_crop[1]), double(c.background_crop[2]),
              double(c.background_crop[3])}};
-  f.rows(config::Key{"background_crop", "px", {}, "at most one row [x, y, w, h] of the photo to use; []: all"},
-         crop, 4);
+  f.rows(config::Key{"background_crop", "px", {}, "at most one row [x, y, w, h] of the photo to use; []: all"}, crop,
+         4);
   if (f.reading()) {
     if (crop.size() > 1) f.fail("background_crop", "must be one row [x, y, w, h]");
     if (crop.size() == 1)
-      c.background_crop = {static_cast<int>(crop[0][0]), static_cast<int>(crop[0][1]),
-                           static_cast<int>(crop[0][2]), static_cast<int>(crop[0][3])};
+      c.background_crop = {static_cast<int>(crop[0][0]), static_cast<int>(crop[0][1]), static_cast<int>(crop[0][2]),
+                           static_cast<int>(crop[0][3])};
   }
   f.option("facing", c.face_camera, {{"camera", true}, {"heading", false}},
            "camera: the person looks at the robot | heading: the face turns with the walking direction");
@@ -145,7 +143,8 @@ void declare(config::Fields& f, CameraConfig& c) {
   f.field("seed", c.seed, "", non_negative(), "of the sim source's noise");
   f.section("person", c.person, "the simulated person (sim and render)");
   f.field("delay", c.delay, "s", in_range(0.0, 2.0), "from capture to delivery (lockstep, rounded to whole frames)");
-  f.field("occlusion_start", c.occlusion_start, "s", {}, "the face is hidden from here for occlusion_duration (< 0: never)");
+  f.field("occlusion_start", c.occlusion_start, "s", {},
+          "the face is hidden from here for occlusion_duration (< 0: never)");
   f.field("occlusion_duration", c.occlusion_duration, "s", non_negative(), "");
 }
 

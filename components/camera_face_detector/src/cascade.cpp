@@ -83,8 +83,8 @@ FileSource::FileSource(const std::string& path, bool loop_images) : path_(path),
 }
 
 bool FileSource::next(Frame& frame) {
-  frame.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                       std::chrono::system_clock::now().time_since_epoch()).count();
+  frame.stamp_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   frame.seq = seq_++;
   if (video_.isOpened()) return video_.read(frame.image) && !frame.image.empty();
   if (images_.empty() || (!loop_ && index_ >= images_.size())) return false;

@@ -28,7 +28,8 @@ void declare(config::Fields& f, TrackerConfig& c) {
   f.field("flow", c.flow, "", {},
           "optical flow carries the face between detections; false: the detector searches around it every frame");
   f.field("roi_scale", c.roi_scale, "", in_range(1.0, 10.0), "search region around the face, times its box");
-  f.field("stickiness", c.stickiness, "s", non_negative(), "a lost person is kept this long before another face may be picked");
+  f.field("stickiness", c.stickiness, "s", non_negative(),
+          "a lost person is kept this long before another face may be picked");
   f.option("first_pick", c.first_pick,
            {{"confident", FirstPick::Confident}, {"largest", FirstPick::Largest}, {"central", FirstPick::Central}},
            "which face a new track starts on");
@@ -42,9 +43,11 @@ void declare(config::Fields& f, TrackerConfig& c) {
 
 void declare(config::Fields& f, DetectorConfig& c) {
   f.one_of("kind", c.kind, DetectorRegistry::instance().names(), "the face detector");
-  f.field("data_dir", c.data_dir, "", {}, "models and photos (scripts/fetch-data); default $FACETRACK_DATA or .cache/data");
+  f.field("data_dir", c.data_dir, "", {},
+          "models and photos (scripts/fetch-data); default $FACETRACK_DATA or .cache/data");
   f.field("model_front", c.model_front, "", {}, "BlazeFace's front model, in data_dir unless absolute");
-  f.field("model_back", c.model_back, "", {}, "BlazeFace's back model, tried on full frames where the front one finds none (\"\": never)");
+  f.field("model_back", c.model_back, "", {},
+          "BlazeFace's back model, tried on full frames where the front one finds none (\"\": never)");
   f.field("cascade", c.cascade, "", {}, "a cascade file instead of the installed one (haar, lbp)");
   f.section("tracker", c.tracker, "keeps one person between detections");
 }

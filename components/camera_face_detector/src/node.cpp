@@ -9,8 +9,7 @@
 
 namespace facetrack::camera_face_detector {
 
-CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx,
-                                               const CameraConfig& config)
+CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx, const CameraConfig& config)
     : Component("camera_face_detector", ctx),
       config_(config),
       truth_(config.camera, config.geometry, config.person, config.pixel_noise, config.seed),
@@ -19,7 +18,8 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx,
       observations_(output<msg::FaceObservation>()),
       persons_(output<msg::PersonState>()) {
   if (config.view && std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr)
-    throw std::runtime_error("camera_face_detector: --view needs a display (DISPLAY is not set); try --record-video FILE");
+    throw std::runtime_error(
+        "camera_face_detector: --view needs a display (DISPLAY is not set); try --record-video FILE");
   if (config.view || !config.record_video.empty()) {
     commands_ = &input<msg::TrackingCommand, 8>();
     if (!config.record_video.empty()) {
@@ -74,8 +74,8 @@ void CameraFaceDetectorNode::close_gui() {
   log_->info("view: {} frames shown", shown_);
 }
 
-void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns,
-                                        std::int64_t run_time_ns, const model::RobotPose& pose) {
+void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns, std::int64_t run_time_ns,
+                                        const model::RobotPose& pose) {
   // Ground truth exists only where the person is simulated (sim and render sources).
   if (source_->needs_pose()) persons_.publish(to_msg(truth_.person(run_time_ns), stamp_ns, seq));
 

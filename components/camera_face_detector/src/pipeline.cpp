@@ -8,7 +8,6 @@
 
 namespace facetrack::camera_face_detector {
 
-
 FramePipeline::FramePipeline(const DetectorConfig& config, const CameraModel& camera)
     : camera_(camera), detectors_(DetectorRegistry::instance().make(config)) {
   FaceDetector& primary = *detectors_.primary;
@@ -34,12 +33,14 @@ FaceMeasurement FramePipeline::process(const cv::Mat& frame, double t) {
   return m;
 }
 
-CaptureSource::CaptureSource(const std::string& kind, const std::string& input, const CameraModel& camera,
-                             double fps, const DetectorConfig& detector)
+CaptureSource::CaptureSource(const std::string& kind, const std::string& input, const CameraModel& camera, double fps,
+                             const DetectorConfig& detector)
     : kind_(kind), input_(input), camera_(camera), fps_(fps), pipeline_(detector, camera) {
   // Files must be readable at start (a bad path is a config mistake); a camera may come later.
-  if (kind_ != "camera") file_ = std::make_unique<FileSource>(input_, kind_ == "image");
-  else open();
+  if (kind_ != "camera")
+    file_ = std::make_unique<FileSource>(input_, kind_ == "image");
+  else
+    open();
 }
 
 bool CaptureSource::open() {
@@ -99,9 +100,13 @@ void draw_overlay(cv::Mat& frame, const CameraModel& camera, const Eigen::Vector
   cv::putText(frame, text, {4, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
 }
 
-RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry& geometry,
-                           const PersonConfig& person, const RenderConfig& render, const DetectorConfig& detector)
-    : camera_(camera), geometry_(geometry), person_(person), config_(render), pipeline_(detector, camera),
+RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry& geometry, const PersonConfig& person,
+                           const RenderConfig& render, const DetectorConfig& detector)
+    : camera_(camera),
+      geometry_(geometry),
+      person_(person),
+      config_(render),
+      pipeline_(detector, camera),
       rng_(render.seed) {
   cv::Mat bg = cv::imread(render.background, cv::IMREAD_COLOR);
   if (bg.empty()) throw FrameError(render.background + ": not a readable image (render background)");
@@ -132,7 +137,8 @@ RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry
 void RenderSource::draw_face(const std::vector<cv::Point2f>& dst) {
   // Image x grows with -x_c (left in the world is left in the image when facing the camera), so
   // the photo's left edge goes to the billboard corner with the larger world x.
-  const std::vector<cv::Point2f> src{{0.f, 0.f}, {static_cast<float>(face_.cols), 0.f},
+  const std::vector<cv::Point2f> src{{0.f, 0.f},
+                                     {static_cast<float>(face_.cols), 0.f},
                                      {static_cast<float>(face_.cols), static_cast<float>(face_.rows)},
                                      {0.f, static_cast<float>(face_.rows)}};
   std::vector<cv::Point2f> d2{dst[1], dst[0], dst[3], dst[2]};
@@ -154,10 +160,9 @@ void RenderSource::render(double t, const model::RobotPose& pose) {
   const Eigen::Vector3d right(std::cos(h), 0.0, -std::sin(h));
   const Eigen::Vector3d up(0.0, 1.0, 0.0);
   const Eigen::Vector3d c = p.position;
-  const Eigen::Vector3d corners[4] = {c - right * extent_w_ / 2 + up * extent_h_ / 2,
-                                      c + right * extent_w_ / 2 + up * extent_h_ / 2,
-                                      c + right * extent_w_ / 2 - up * extent_h_ / 2,
-                                      c - right * extent_w_ / 2 - up * extent_h_ / 2};
+  const Eigen::Vector3d corners[4] = {
+      c - right * extent_w_ / 2 + up * extent_h_ / 2, c + right * extent_w_ / 2 + up * extent_h_ / 2,
+      c + right * extent_w_ / 2 - up * extent_h_ / 2, c - right * extent_w_ / 2 - up * extent_h_ / 2};
   std::vector<cv::Point2f> dst;
   for (const auto& w : corners) {
     const Eigen::Vector3d xc = model::camera_point(w, pose, geometry_);

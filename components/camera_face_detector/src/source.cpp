@@ -2,17 +2,14 @@
 
 namespace facetrack::camera_face_detector {
 
-Eigen::Vector3d image_state_from_box(const CameraModel& cam, double left, double top, double width,
-                                     double /*height*/) {
+Eigen::Vector3d image_state_from_box(const CameraModel& cam, double left, double top, double width, double /*height*/) {
   const double u = left + width / 2.0;
   const double v = top + width / 2.0;
   return {u - cam.cx, cam.cy - v, width};
 }
 
-SimProjectionSource::SimProjectionSource(const CameraModel& camera,
-                                         const model::RobotGeometry& geometry,
-                                         const PersonConfig& person, double pixel_noise,
-                                         std::uint64_t seed)
+SimProjectionSource::SimProjectionSource(const CameraModel& camera, const model::RobotGeometry& geometry,
+                                         const PersonConfig& person, double pixel_noise, std::uint64_t seed)
     : camera_(camera), geometry_(geometry), person_(person), pixel_noise_(pixel_noise), rng_(seed) {}
 
 PersonSample SimProjectionSource::person(std::int64_t stamp_ns) const {

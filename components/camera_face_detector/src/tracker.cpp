@@ -64,8 +64,12 @@ int FaceTracker::pick(const std::vector<FaceBox>& faces, const cv::Size& frame) 
     if (f.confidence < config_.min_confidence) continue;
     double score = 0;
     switch (config_.first_pick) {
-      case FirstPick::Largest: score = f.width * f.height; break;
-      case FirstPick::Central: score = -std::hypot(f.left + f.width / 2 - cx, f.top + f.height / 2 - cy); break;
+      case FirstPick::Largest:
+        score = f.width * f.height;
+        break;
+      case FirstPick::Central:
+        score = -std::hypot(f.left + f.width / 2 - cx, f.top + f.height / 2 - cy);
+        break;
       case FirstPick::Confident:
         // Confidence first; an implausibly large "face" (a false positive in a crowd) is penalised.
         score = f.confidence - (f.width > config_.max_width_fraction * frame.width ? 1.0 : 0.0);
@@ -201,7 +205,8 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   if (has_track_) predict(t);
 
   // A miss searches the whole next frame: the face may have moved beyond the region (a cut).
-  const bool full = !has_track_ || missed_ || since_full_ >= static_cast<std::uint32_t>(std::max(1, config_.redetect_every));
+  const bool full =
+      !has_track_ || missed_ || since_full_ >= static_cast<std::uint32_t>(std::max(1, config_.redetect_every));
   // Flow first on other frames; on full frames only if the detector does not find the track.
   FaceBox flowed;
   bool flow_tried = false, flow_ok = false;
@@ -218,8 +223,8 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   if (full) {
     since_full_ = 0;
     full_.detect(frame, faces_);
-    face_count_ = static_cast<std::uint32_t>(
-        std::count_if(faces_.begin(), faces_.end(), [&](const FaceBox& f) { return f.confidence >= config_.min_confidence; }));
+    face_count_ = static_cast<std::uint32_t>(std::count_if(
+        faces_.begin(), faces_.end(), [&](const FaceBox& f) { return f.confidence >= config_.min_confidence; }));
   } else if (roi) {
     search_roi(frame, box());
   }
@@ -227,7 +232,8 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   int found = has_track_ && out.detector_ran ? match(faces_, box()) : -1;
   // Flow alone carries a track the detector cannot find for stickiness s at most.
   if (found < 0 && out.detector_ran && has_track_ && unconfirmed_since_ < 0) unconfirmed_since_ = t;
-  const bool carried = found < 0 && has_track_ && try_flow() && (unconfirmed_since_ < 0 || t - unconfirmed_since_ <= config_.stickiness);
+  const bool carried =
+      found < 0 && has_track_ && try_flow() && (unconfirmed_since_ < 0 || t - unconfirmed_since_ <= config_.stickiness);
   if (found < 0 && !carried && has_track_ && t - last_seen_ > config_.stickiness) has_track_ = false;
   bool picked = false;
   if (!has_track_ && full) {

@@ -8,17 +8,13 @@ Eigen::Matrix3d rotation(double phi, double theta) {
   const double sp = std::sin(phi), cp = std::cos(phi);
   const double st = std::sin(theta), ct = std::cos(theta);
   Eigen::Matrix3d r;
-  r << ct, 0.0, -st,
-       -sp * st, cp, -sp * ct,
-       cp * st, sp, cp * ct;
+  r << ct, 0.0, -st, -sp * st, cp, -sp * ct, cp * st, sp, cp * ct;
   return r;
 }
 
-Eigen::Vector3d camera_point(const Eigen::Vector3d& head_world, const RobotPose& pose,
-                             const RobotGeometry& geometry) {
+Eigen::Vector3d camera_point(const Eigen::Vector3d& head_world, const RobotPose& pose, const RobotGeometry& geometry) {
   const Eigen::Vector3d tilt_axis(pose.x, geometry.tilt_axis_height, pose.z);
-  return rotation(pose.phi, pose.theta) * (head_world - tilt_axis) -
-         Eigen::Vector3d(0.0, geometry.camera_offset, 0.0);
+  return rotation(pose.phi, pose.theta) * (head_world - tilt_axis) - Eigen::Vector3d(0.0, geometry.camera_offset, 0.0);
 }
 
 Eigen::Vector3d image_state(const Eigen::Vector3d& x_c, const Intrinsics& k) {
@@ -30,12 +26,10 @@ Eigen::Vector3d camera_point_from_image(const Eigen::Vector3d& x_i, const Intrin
   return {-x_i.x() * z / k.fx, x_i.y() * z / k.fy, z};
 }
 
-Eigen::Vector3d world_point(const Eigen::Vector3d& x_c, const RobotPose& pose,
-                            const RobotGeometry& geometry) {
+Eigen::Vector3d world_point(const Eigen::Vector3d& x_c, const RobotPose& pose, const RobotGeometry& geometry) {
   const Eigen::Vector3d tilt_axis(pose.x, geometry.tilt_axis_height, pose.z);
   // R is a rotation, so its inverse is its transpose.
-  return rotation(pose.phi, pose.theta).transpose() *
-             (x_c + Eigen::Vector3d(0.0, geometry.camera_offset, 0.0)) +
+  return rotation(pose.phi, pose.theta).transpose() * (x_c + Eigen::Vector3d(0.0, geometry.camera_offset, 0.0)) +
          tilt_axis;
 }
 

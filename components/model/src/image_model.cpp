@@ -4,8 +4,8 @@
 
 namespace facetrack::model {
 
-ImageModel image_model(const Eigen::Vector3d& x_i, double phi, double theta,
-                       const Eigen::Vector3d& v_head, const ImageModelParams& params) {
+ImageModel image_model(const Eigen::Vector3d& x_i, double phi, double theta, const Eigen::Vector3d& v_head,
+                       const ImageModelParams& params) {
   const double fx = params.intrinsics.fx, fy = params.intrinsics.fy;
   const double face = params.intrinsics.face_width, dy = params.camera_offset;
   const double xi = x_i.x(), yi = x_i.y(), dx = x_i.z();
@@ -23,19 +23,11 @@ ImageModel image_model(const Eigen::Vector3d& x_i, double phi, double theta,
   m.a_diag << a1, a2, a1;
 
   const double g = sp + yi / fy * cp;
-  m.b << kx / fx * xi * cp,
-         (xi * xi + fx * fx) / fx * cp - (kx * dy + kx / ky * yi) * sp,
-         -(ky * xi * dy + xi * yi) / fy,
-         ky * g,
-         ky / kx * xi * g,
-         -(yi * yi + fy * fy + ky * yi * dy) / fy,
-         kx / fx * dx * cp,
-         xi * dx / fx * cp,
-         -(ky * dx * dy + yi * dx) / fy;
+  m.b << kx / fx * xi * cp, (xi * xi + fx * fx) / fx * cp - (kx * dy + kx / ky * yi) * sp,
+      -(ky * xi * dy + xi * yi) / fy, ky * g, ky / kx * xi * g, -(yi * yi + fy * fy + ky * yi * dy) / fy,
+      kx / fx * dx * cp, xi * dx / fx * cp, -(ky * dx * dy + yi * dx) / fy;
 
-  m.c << kx * (vz * st - vx * ct),
-         ky * (vy * cp - vx * sp * st - vz * sp * ct),
-         0.0;
+  m.c << kx * (vz * st - vx * ct), ky * (vy * cp - vx * sp * st - vz * sp * ct), 0.0;
   return m;
 }
 

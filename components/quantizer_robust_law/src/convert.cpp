@@ -34,8 +34,6 @@ msg::WheelCommand to_msg(const QuantizerOutput& out, std::int64_t stamp_ns, std:
   return runtime::stamped_message<msg::WheelCommand>(out, stamp_ns, seq, wheel_fields);
 }
 
-QuantizerOutput to_core(const msg::WheelCommand& w) {
-  return runtime::core_of<QuantizerOutput>(w, wheel_fields);
-}
+QuantizerOutput to_core(const msg::WheelCommand& w) { return runtime::core_of<QuantizerOutput>(w, wheel_fields); }
 
 }  // namespace facetrack::quantizer_robust_law

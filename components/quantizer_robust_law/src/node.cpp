@@ -26,8 +26,7 @@ void QuantizerNode::run() {
     if (out.reason == Reason::ZeroInvalidInput) {
       ++samples_dropped_;
       warn_throttled(invalid_throttle_,
-                     "TrackingCommand seq {} has a non-finite u, B_i or X_e; commanding zero wheel speeds",
-                     cmd.seq());
+                     "TrackingCommand seq {} has a non-finite u, B_i or X_e; commanding zero wheel speeds", cmd.seq());
     }
     wheels_.publish(to_msg(out, cmd.stamp_ns(), cmd.seq()));
     progress();

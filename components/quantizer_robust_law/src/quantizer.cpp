@@ -35,12 +35,9 @@ QuantizerOutput Quantizer::step(const QuantizerInput& in) const {
   out.w_t_ideal = in.u.z();
 
   bool clamped = false;
-  const Quantized l = quantize(out.v_left_ideal, config_.wheel_speed_max, config_.wheel_step,
-                               config_.mode, clamped);
-  const Quantized r = quantize(out.v_right_ideal, config_.wheel_speed_max, config_.wheel_step,
-                               config_.mode, clamped);
-  const Quantized t =
-      quantize(out.w_t_ideal, config_.tilt_rate_max, config_.tilt_step, config_.mode, clamped);
+  const Quantized l = quantize(out.v_left_ideal, config_.wheel_speed_max, config_.wheel_step, config_.mode, clamped);
+  const Quantized r = quantize(out.v_right_ideal, config_.wheel_speed_max, config_.wheel_step, config_.mode, clamped);
+  const Quantized t = quantize(out.w_t_ideal, config_.tilt_rate_max, config_.tilt_step, config_.mode, clamped);
   out.v_left = l.value;
   out.v_right = r.value;
   out.w_t = t.value;
@@ -57,18 +54,14 @@ QuantizerOutput Quantizer::step(const QuantizerInput& in) const {
                               std::clamp(out.w_t_ideal, -limit_t, limit_t));
   // (17): the coefficient of each channel's error in δf.
   const Eigen::Vector3d gamma = in.b.transpose() * in.x_e;
-  const Eigen::Vector3d coeff(gamma.x() / 2.0 - gamma.y() / d, gamma.x() / 2.0 + gamma.y() / d,
-                              gamma.z());
+  const Eigen::Vector3d coeff(gamma.x() / 2.0 - gamma.y() / d, gamma.x() / 2.0 + gamma.y() / d, gamma.z());
   // Evaluated into a Vector3d: an Eigen expression here would outlive its temporary.
-  auto errors = [&]() -> Eigen::Vector3d {
-    return Eigen::Vector3d(out.v_left, out.v_right, out.w_t) - ideal;
-  };
+  auto errors = [&]() -> Eigen::Vector3d { return Eigen::Vector3d(out.v_left, out.v_right, out.w_t) - ideal; };
   out.terms = coeff.cwiseProduct(errors());
   out.delta_f_before = out.terms.sum();
 
-  const bool act = config_.condition == RobustCondition::EachTerm
-                       ? (out.terms.array() < 0.0).any()
-                       : out.delta_f_before < 0.0;
+  const bool act =
+      config_.condition == RobustCondition::EachTerm ? (out.terms.array() < 0.0).any() : out.delta_f_before < 0.0;
   const bool resting = config_.deadband > 0.0 && in.x_e.cwiseAbs().maxCoeff() <= config_.deadband;
   if (config_.mode == QuantizationMode::Robust && act && !resting) {
     double* value[3] = {&out.v_left, &out.v_right, &out.w_t};

@@ -6,8 +6,7 @@
 namespace facetrack::runtime {
 
 std::int64_t system_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
@@ -93,12 +92,10 @@ bool Component::resend_due() {
 
 void Component::check_stall() const {
   if (!ctx_.lockstep()) return;
-  const double idle =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - last_progress_).count();
+  const double idle = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_progress_).count();
   if (idle > ctx_.stall_timeout)
     throw std::runtime_error("lockstep stalled: no input for " + std::to_string(ctx_.stall_timeout) +
-                             " s (is every component running on domain " +
-                             std::to_string(ctx_.dds.domain) + "?)");
+                             " s (is every component running on domain " + std::to_string(ctx_.dds.domain) + "?)");
 }
 
 void Component::set_state(msg::ComponentState s) {

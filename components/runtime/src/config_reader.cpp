@@ -65,8 +65,8 @@ void refuse_duplicates(const YAML::Node& node, const std::string& prefix, const 
     const int line = it->first.Mark().line + 1;
     auto [at, fresh] = first_line.emplace(key, line);
     if (!fresh)
-      throw ConfigError(file + ":" + std::to_string(line) + ": " + kp +
-                        ": duplicate key (first given at line " + std::to_string(at->second) + ")");
+      throw ConfigError(file + ":" + std::to_string(line) + ": " + kp + ": duplicate key (first given at line " +
+                        std::to_string(at->second) + ")");
     refuse_duplicates(it->second, kp, file);
   }
 }
@@ -74,8 +74,7 @@ void refuse_duplicates(const YAML::Node& node, const std::string& prefix, const 
 // A config file's text: refused when it is not a readable text file.
 std::string read_text(const std::string& file) {
   std::error_code ec;
-  if (std::filesystem::is_directory(file, ec))
-    throw ConfigError(file + ": is a folder, not a config file");
+  if (std::filesystem::is_directory(file, ec)) throw ConfigError(file + ": is a folder, not a config file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(file + ": cannot open config file");
   std::ostringstream text;
@@ -86,8 +85,7 @@ std::string read_text(const std::string& file) {
     const auto u = static_cast<unsigned char>(c);
     if (c == '\n') ++line;
     if ((u < 0x20 && c != '\n' && c != '\r' && c != '\t') || u == 0x7f)
-      throw ConfigError(file + ":" + std::to_string(line) +
-                        ": not a text file (control byte 0x" + hex_byte(u) + ")");
+      throw ConfigError(file + ":" + std::to_string(line) + ": not a text file (control byte 0x" + hex_byte(u) + ")");
   }
   return s;
 }
@@ -112,8 +110,7 @@ YAML::Node load_file(const std::string& file, std::map<std::string, std::string>
   if (depth > 8) throw ConfigError(at + ": more than 8 files deep (a cycle?)");
   std::filesystem::path base_path = ext.Scalar();
   if (base_path.is_relative()) base_path = std::filesystem::path(file).parent_path() / base_path;
-  if (!std::filesystem::is_regular_file(base_path))
-    throw ConfigError(at + ": file not found: " + base_path.string());
+  if (!std::filesystem::is_regular_file(base_path)) throw ConfigError(at + ": file not found: " + base_path.string());
   YAML::Node base = load_file(base_path.string(), file_of, depth + 1);
   root.remove("extends");
   record_files(root, "", file, file_of);
@@ -131,8 +128,7 @@ Rule non_negative() {
 }
 Rule in_range(double lo, double hi) {
   const std::string text = "in [" + format_number(lo) + ", " + format_number(hi) + "]";
-  return {[lo, hi, text](double v) { return (v >= lo && v <= hi) ? std::string() : "must be " + text; },
-          text};
+  return {[lo, hi, text](double v) { return (v >= lo && v <= hi) ? std::string() : "must be " + text; }, text};
 }
 
 ConfigNode::ConfigNode(YAML::Node node, std::string path, std::shared_ptr<const Source> source)
@@ -149,8 +145,7 @@ ConfigNode ConfigNode::load(const std::string& file, const std::vector<std::stri
 
   for (const std::string& ov : overrides) {
     const auto eq = ov.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw ConfigError("--set " + ov + ": expected key.path=value");
+    if (eq == std::string::npos || eq == 0) throw ConfigError("--set " + ov + ": expected key.path=value");
     const std::string key = ov.substr(0, eq);
     if (eq + 1 == ov.size())
       throw ConfigError("--set " + key + ": empty value (give a YAML value, e.g. null for the default)");
@@ -185,9 +180,7 @@ ConfigNode ConfigNode::load(const std::string& file, const std::vector<std::stri
   return ConfigNode(root, "", source);
 }
 
-std::string ConfigNode::key_path(const std::string& key) const {
-  return path_.empty() ? key : path_ + "." + key;
-}
+std::string ConfigNode::key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
 std::string ConfigNode::file_of(const std::string& key) const {
   const std::string kp = key_path(key);
@@ -235,18 +228,15 @@ double ConfigNode::to_number(const YAML::Node& n, const std::string& key, bool i
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size() || !std::isfinite(value) ||
-      (integral && value != std::floor(value)))
+  if (used == 0 || used != text.size() || !std::isfinite(value) || (integral && value != std::floor(value)))
     throw ConfigError(where(n, key) + ": must be " + kind + ", got '" + text + "'");
   return value;
 }
 
-void ConfigNode::check(const YAML::Node& n, const std::string& key, double value,
-                       const Rule& rule) const {
+void ConfigNode::check(const YAML::Node& n, const std::string& key, double value, const Rule& rule) const {
   if (!rule) return;
   const std::string broken = rule(value);
-  if (!broken.empty())
-    throw ConfigError(where(n, key) + ": " + broken + ", got " + format_number(value));
+  if (!broken.empty()) throw ConfigError(where(n, key) + ": " + broken + ", got " + format_number(value));
 }
 
 double ConfigNode::number(const std::string& key, double fallback, const Rule& rule) {
@@ -293,8 +283,7 @@ std::string ConfigNode::string(const std::string& key, const std::string& fallba
   read_->insert(key);
   YAML::Node n = get(key);
   if (!n.IsDefined() || n.IsNull()) return fallback;
-  if (!n.IsScalar())
-    throw ConfigError(where(n, key_path(key)) + ": must be a string, got " + scalar_text(n));
+  if (!n.IsScalar()) throw ConfigError(where(n, key_path(key)) + ": must be a string, got " + scalar_text(n));
   return n.Scalar();
 }
 
@@ -310,12 +299,10 @@ std::string ConfigNode::choice(const std::string& key, const std::string& fallba
     if (c == v) return v;
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-  throw ConfigError(where(get(key), key_path(key)) + ": must be one of " + list + ", got '" + v +
-                    "'");
+  throw ConfigError(where(get(key), key_path(key)) + ": must be one of " + list + ", got '" + v + "'");
 }
 
-std::array<double, 3> ConfigNode::vector3(const std::string& key,
-                                          const std::array<double, 3>& fallback,
+std::array<double, 3> ConfigNode::vector3(const std::string& key, const std::array<double, 3>& fallback,
                                           const Rule& rule) {
   read_->insert(key);
   YAML::Node n = get(key);
@@ -341,8 +328,7 @@ std::vector<std::vector<double>> ConfigNode::rows(const std::string& key, std::s
   if (!n.IsSequence()) throw ConfigError(where(n, key_path(key)) + ": " + rule + ", got " + scalar_text(n));
   for (std::size_t r = 0; r < n.size(); ++r) {
     const std::string kp = key_path(key) + "[" + std::to_string(r) + "]";
-    if (!n[r].IsSequence() || n[r].size() != columns)
-      throw ConfigError(where(n[r], kp) + ": " + rule);
+    if (!n[r].IsSequence() || n[r].size() != columns) throw ConfigError(where(n[r], kp) + ": " + rule);
     std::vector<double> row;
     for (std::size_t c = 0; c < columns; ++c) row.push_back(to_number(n[r][c], kp, false));
     out.push_back(row);

@@ -18,12 +18,9 @@ std::string exact_number(double v) {
   return s;
 }
 
-void Fields::fail(const char* key, const std::string& rule) const {
-  throw ConfigError(std::string(key) + ": " + rule);
-}
+void Fields::fail(const char* key, const std::string& rule) const { throw ConfigError(std::string(key) + ": " + rule); }
 
-void Fields::one_of(const char* name, std::string& v, const std::vector<std::string>& names,
-                    const char* doc) {
+void Fields::one_of(const char* name, std::string& v, const std::vector<std::string>& names, const char* doc) {
   std::size_t index = 0;
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == v) index = i;
@@ -63,8 +60,7 @@ void FieldReader::value(const Key& k, ValueRef ref) {
       ref);
 }
 
-void FieldReader::section(const char* name, const char*, bool required,
-                          const std::function<void(Fields&)>& body) {
+void FieldReader::section(const char* name, const char*, bool required, const std::function<void(Fields&)>& body) {
   FieldReader sub(node_.child(name, required));
   body(sub);
 }
@@ -134,8 +130,7 @@ void FieldPrinter::value(const Key& k, ValueRef ref) {
       ref);
 }
 
-void FieldPrinter::section(const char* name, const char* doc, bool,
-                           const std::function<void(Fields&)>& body) {
+void FieldPrinter::section(const char* name, const char* doc, bool, const std::function<void(Fields&)>& body) {
   std::string l = std::string(static_cast<std::size_t>(indent_), ' ') + name + ":";
   if (doc != nullptr && *doc != '\0') {
     if (l.size() < 40) l.resize(40, ' ');
@@ -148,8 +143,7 @@ void FieldPrinter::section(const char* name, const char* doc, bool,
 
 // ---- listing ----
 
-void KeyLister::section(const char* name, const char*, bool,
-                        const std::function<void(Fields&)>& body) {
+void KeyLister::section(const char* name, const char*, bool, const std::function<void(Fields&)>& body) {
   add(name);
   KeyLister sub(keys_, prefix_ + name + ".");
   body(sub);

@@ -16,8 +16,7 @@ void load_profiles_once(const std::string& file) {
   static std::set<std::string> loaded;
   std::lock_guard<std::mutex> lock(mutex);
   if (loaded.count(file)) return;
-  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
-      ReturnCode_t::RETCODE_OK)
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK)
     throw DdsError(file + ": cannot load the Fast DDS XML profiles file");
   loaded.insert(file);
 }
@@ -29,10 +28,8 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
   auto* factory = DomainParticipantFactory::get_instance();
   load_profiles_once(settings.profile_file);
   DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(settings.profile_name, qos) !=
-      ReturnCode_t::RETCODE_OK)
-    throw DdsError(settings.profile_file + ": no participant profile named '" +
-                   settings.profile_name + "'");
+  if (factory->get_participant_qos_from_profile(settings.profile_name, qos) != ReturnCode_t::RETCODE_OK)
+    throw DdsError(settings.profile_file + ": no participant profile named '" + settings.profile_name + "'");
   qos.name("facetrack." + settings.robot + "." + component);
   participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domain), qos);
   if (participant_ == nullptr)

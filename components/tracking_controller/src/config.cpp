@@ -12,7 +12,8 @@ void declare(config::Fields& f, Limits& c) {
   f.field("v_max", c.v_max, "m/s", positive(), "at most quantizer wheel_speed_max - wheel_step");
   f.field("w_max", c.w_max, "rad/s", positive(), "");
   f.field("w_t_max", c.w_t_max, "rad/s", positive(), "at most quantizer tilt_rate_max - tilt_step");
-  f.field("tilt_min", c.tilt_min, "rad", in_range(-M_PI / 2, 0.0), "the tilt mechanism's range; the driver holds it too");
+  f.field("tilt_min", c.tilt_min, "rad", in_range(-M_PI / 2, 0.0),
+          "the tilt mechanism's range; the driver holds it too");
   f.field("tilt_max", c.tilt_max, "rad", in_range(0.0, M_PI / 2), "");
   f.field("accel", c.accel, "m/s², rad/s², rad/s²", positive(), "no command changes faster");
 }
@@ -26,7 +27,8 @@ void declare(config::Fields& f, PidGains& c) {
 
 void declare(config::Fields& f, LostFace& c) {
   f.field("hold_time", c.hold_time, "s", non_negative(), "coasting on the model after the face is lost (HOLD)");
-  f.field("search_time", c.search_time, "s", non_negative(), "turning toward where it was last seen (SEARCH), then STOPPED");
+  f.field("search_time", c.search_time, "s", non_negative(),
+          "turning toward where it was last seen (SEARCH), then STOPPED");
   f.field("search_w", c.search_w, "rad/s", non_negative(), "");
   f.field("search_w_t", c.search_w_t, "rad/s", non_negative(), "");
 }
@@ -39,8 +41,7 @@ void declare(config::Fields& f, EstimatorConfig& c) {
 
 void declare(config::Fields& f, TrackingControllerConfig& c) {
   f.field("desired", c.desired, "px", {}, "X_f = (x̄_i, ȳ_i, d̄_x) (Table I)");
-  if (f.reading() && !(c.desired.z() > 0.0))
-    f.fail("desired", "the desired face width d_x (third value) must be > 0");
+  if (f.reading() && !(c.desired.z() > 0.0)) f.fail("desired", "the desired face width d_x (third value) must be > 0");
   f.field("rho", c.rho, "", positive(), "(ρ_1, ρ_2, ρ_3) (Table I)");
   f.field("beta", c.beta, "", positive(), "(β_1, β_2, β_3) (Table I); ρβ are the decay rates of (20)");
   f.option("velocity_source", c.velocity_source,

@@ -9,14 +9,22 @@ namespace facetrack::tracking_controller {
 
 const char* mode_name(Mode m) {
   switch (m) {
-    case Mode::Starting: return "STARTING";
-    case Mode::Tracking: return "TRACKING";
-    case Mode::PidFallback: return "PID_FALLBACK";
-    case Mode::Hold: return "HOLD";
-    case Mode::Search: return "SEARCH";
-    case Mode::Stopped: return "STOPPED";
-    case Mode::NoFace: return "NO_FACE";
-    case Mode::InvalidInput: return "INVALID_INPUT";
+    case Mode::Starting:
+      return "STARTING";
+    case Mode::Tracking:
+      return "TRACKING";
+    case Mode::PidFallback:
+      return "PID_FALLBACK";
+    case Mode::Hold:
+      return "HOLD";
+    case Mode::Search:
+      return "SEARCH";
+    case Mode::Stopped:
+      return "STOPPED";
+    case Mode::NoFace:
+      return "NO_FACE";
+    case Mode::InvalidInput:
+      return "INVALID_INPUT";
   }
   return "UNKNOWN";
 }
@@ -26,14 +34,13 @@ TrackingController::TrackingController(const TrackingControllerConfig& config)
       rates_(config.rho.cwiseProduct(config.beta)),
       estimator_(config.estimator, config.model.intrinsics, config.geometry) {}
 
-bool TrackingController::law(const Eigen::Vector3d& x_i, const model::RobotPose& pose,
-                             const Eigen::Vector3d& v_head, double dt, ControllerOutput& out) const {
+bool TrackingController::law(const Eigen::Vector3d& x_i, const model::RobotPose& pose, const Eigen::Vector3d& v_head,
+                             double dt, ControllerOutput& out) const {
   const model::ImageModel m = model::image_model(x_i, pose.phi, pose.theta, v_head, config_.model);
   out.b = m.b;
   // K X_e - A_i X_f - C_i with K = diag(ρβ + A): the error rates the law asks for.
   const Eigen::Vector3d x_e = config_.desired - x_i;
-  const Eigen::Vector3d rhs =
-      (rates_ + m.a_diag).cwiseProduct(x_e) - m.a_diag.cwiseProduct(config_.desired) - m.c;
+  const Eigen::Vector3d rhs = (rates_ + m.a_diag).cwiseProduct(x_e) - m.a_diag.cwiseProduct(config_.desired) - m.c;
   const Eigen::PartialPivLU<Eigen::Matrix3d> lu(m.b);
   const Eigen::Vector3d u_centre = lu.solve(Eigen::Vector3d(rhs.x(), rhs.y(), 0.0));
   const Eigen::Vector3d u_approach = lu.solve(Eigen::Vector3d(0.0, 0.0, rhs.z()));
@@ -48,8 +55,7 @@ Eigen::Vector3d TrackingController::pid(const Eigen::Vector3d& x_e, double dt) {
   pid_integral_ = (pid_integral_ + x_e * dt).cwiseMax(-lim).cwiseMin(lim);
   const Eigen::Vector3d deriv = (x_e - pid_prev_error_) / dt;
   pid_prev_error_ = x_e;
-  const Eigen::Vector3d e =
-      g.kp.cwiseProduct(x_e) + g.ki.cwiseProduct(pid_integral_) + g.kd.cwiseProduct(deriv);
+  const Eigen::Vector3d e = g.kp.cwiseProduct(x_e) + g.ki.cwiseProduct(pid_integral_) + g.kd.cwiseProduct(deriv);
   return {e.z(), e.x(), -e.y()};  // (v from d_e, w from x_e, w_t against y_e)
 }
 
@@ -63,8 +69,8 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
 
   ControllerOutput out;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
-  const bool pose_ok = std::isfinite(pose.phi) && std::isfinite(pose.theta) && std::isfinite(pose.z) &&
-                       std::isfinite(pose.x);
+  const bool pose_ok =
+      std::isfinite(pose.phi) && std::isfinite(pose.theta) && std::isfinite(pose.z) && std::isfinite(pose.x);
   const bool finite = in.x_i.allFinite() && in.v_head.allFinite() && pose_ok;
 
   if (in.detected && (!finite || in.x_i.z() <= 0.0)) {
@@ -75,12 +81,15 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
     last_x_i_ = in.x_i;
     estimator_.update(t, in.x_i, pose);
     switch (config_.velocity_source) {
-      case VelocitySource::Zero: break;
+      case VelocitySource::Zero:
+        break;
       case VelocitySource::Estimate:
         out.v_head = estimator_.velocity();
         out.v_head_std = estimator_.velocity_std().cwiseMin(1e6);
         break;
-      case VelocitySource::Truth: out.v_head = in.v_head; break;
+      case VelocitySource::Truth:
+        out.v_head = in.v_head;
+        break;
     }
     out.x_e = config_.desired - in.x_i;
     out.si = model::singularity_index(in.x_i, pose.phi, config_.model);

@@ -46,8 +46,8 @@ Eigen::Vector3d base_of(const Eigen::Vector3d& u) { return {u.x(), u.y(), 0.0}; 
 
 }  // namespace
 
-double feasible_fraction(const Eigen::Vector3d& u0, const Eigen::Vector3d& d, double /*phi*/,
-                         double /*dt*/, const Limits& limits) {
+double feasible_fraction(const Eigen::Vector3d& u0, const Eigen::Vector3d& d, double /*phi*/, double /*dt*/,
+                         const Limits& limits) {
   Constraint cs[4];
   base_constraints(limits, cs);
   double s = 1.0;
@@ -65,8 +65,8 @@ Eigen::Vector3d limit_scaled(const Eigen::Vector3d& u, double phi, double dt, co
   return out;
 }
 
-Eigen::Vector3d limit_prioritised(const Eigen::Vector3d& u_centre, const Eigen::Vector3d& u_approach,
-                                  double phi, double dt, const Limits& limits) {
+Eigen::Vector3d limit_prioritised(const Eigen::Vector3d& u_centre, const Eigen::Vector3d& u_approach, double phi,
+                                  double dt, const Limits& limits) {
   const Eigen::Vector3d centre = base_of(u_centre), approach = base_of(u_approach);
   const double beta = feasible_fraction(Eigen::Vector3d::Zero(), centre, phi, dt, limits);
   // Centring alone saturates: scale it, no approach. Otherwise as much approach as fits.

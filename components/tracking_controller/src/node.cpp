@@ -6,8 +6,7 @@
 
 namespace facetrack::tracking_controller {
 
-TrackingControllerNode::TrackingControllerNode(const runtime::RunContext& ctx,
-                                               const TrackingControllerConfig& config)
+TrackingControllerNode::TrackingControllerNode(const runtime::RunContext& ctx, const TrackingControllerConfig& config)
     : Component("tracking_controller", ctx),
       core_(config),
       observations_(input<msg::FaceObservation>()),
@@ -67,15 +66,15 @@ bool TrackingControllerNode::pose_at(std::int64_t stamp_ns, model::RobotPose& po
   const msg::RobotState* before =
       state_history_.find_if([stamp_ns](const msg::RobotState& s) { return s.stamp_ns() <= stamp_ns; });
   if (before == nullptr) return false;
-  const msg::RobotState* after = state_history_.find_oldest_if(
-      [stamp_ns](const msg::RobotState& s) { return s.stamp_ns() > stamp_ns; });
+  const msg::RobotState* after =
+      state_history_.find_oldest_if([stamp_ns](const msg::RobotState& s) { return s.stamp_ns() > stamp_ns; });
   // Exact, or nothing newer: no arithmetic, so lockstep runs stay bit-equal.
   if (before->stamp_ns() == stamp_ns || after == nullptr) {
     pose = pose_of(*before);
     return true;
   }
-  const double a = static_cast<double>(stamp_ns - before->stamp_ns()) /
-                   static_cast<double>(after->stamp_ns() - before->stamp_ns());
+  const double a =
+      static_cast<double>(stamp_ns - before->stamp_ns()) / static_cast<double>(after->stamp_ns() - before->stamp_ns());
   const model::RobotPose p0 = pose_of(*before), p1 = pose_of(*after);
   pose = {p0.z + a * (p1.z - p0.z), p0.x + a * (p1.x - p0.x), p0.theta + a * (p1.theta - p0.theta),
           p0.phi + a * (p1.phi - p0.phi)};
@@ -103,18 +102,17 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const model
   log_progress(obs, out);
 }
 
-void TrackingControllerNode::log_progress(const msg::FaceObservation& obs,
-                                          const ControllerOutput& out) {
+void TrackingControllerNode::log_progress(const msg::FaceObservation& obs, const ControllerOutput& out) {
   if (first_stamp_ns_ < 0) first_stamp_ns_ = obs.stamp_ns();
   const double t = static_cast<double>(obs.stamp_ns() - first_stamp_ns_) * 1e-9;
   // The epsilon keeps frame 30 at 30 Hz (0.99999999 s in integer ns) in second 1.
   const auto second = static_cast<std::int64_t>(std::floor(t + 1e-6));
   if (second == last_progress_second_) return;
   last_progress_second_ = second;
-  log_->info("t={:7.2f} s  x_e={:+8.3f} y_e={:+8.3f} d_e={:+8.3f} px  SI={:7.1f}  mode={:<13} "
-             "v={:+.4f} m/s w={:+.4f} rad/s w_t={:+.4f} rad/s",
-             t, out.x_e.x(), out.x_e.y(), out.x_e.z(), out.si, mode_name(out.mode), out.u.x(),
-             out.u.y(), out.u.z());
+  log_->info(
+      "t={:7.2f} s  x_e={:+8.3f} y_e={:+8.3f} d_e={:+8.3f} px  SI={:7.1f}  mode={:<13} "
+      "v={:+.4f} m/s w={:+.4f} rad/s w_t={:+.4f} rad/s",
+      t, out.x_e.x(), out.x_e.y(), out.x_e.z(), out.si, mode_name(out.mode), out.u.x(), out.u.y(), out.u.z());
 }
 
 }  // namespace facetrack::tracking_controller

@@ -26,8 +26,7 @@ int config_main(const std::vector<std::string>& args) {
   std::string file;
   std::vector<std::string> overrides;
   const std::vector<std::string> rest(args.empty() ? args.begin() : args.begin() + (args[0] == "show"), args.end());
-  if (!Options("config show", kUsage, rest).positional("CONFIG", file).repeated("--set", overrides).parse())
-    return 0;
+  if (!Options("config show", kUsage, rest).positional("CONFIG", file).repeated("--set", overrides).parse()) return 0;
   try {
     const Deployment d = load_deployment(file, overrides);
     std::cout << "# facetrack config show " << file << ": every key, resolved\n";

@@ -95,10 +95,11 @@ int detect_main(const std::vector<std::string>& args) {
   }
   const double mean = frames ? total_ms / static_cast<double>(frames) : 0.0;
   if (json)
-    std::printf("{\"summary\": {\"detector\": \"%s\", \"frames\": %llu, \"frames_with_face\": %llu, \"mean_ms\": %.3f, "
-                "\"track_switches\": %llu}}\n",
-                config.kind.c_str(), static_cast<unsigned long long>(frames), static_cast<unsigned long long>(with_face),
-                mean, static_cast<unsigned long long>(switches));
+    std::printf(
+        "{\"summary\": {\"detector\": \"%s\", \"frames\": %llu, \"frames_with_face\": %llu, \"mean_ms\": %.3f, "
+        "\"track_switches\": %llu}}\n",
+        config.kind.c_str(), static_cast<unsigned long long>(frames), static_cast<unsigned long long>(with_face), mean,
+        static_cast<unsigned long long>(switches));
   else
     std::printf("summary: %s, %llu frames, a face in %llu, %.2f ms per frame\n", config.kind.c_str(),
                 static_cast<unsigned long long>(frames), static_cast<unsigned long long>(with_face), mean);

@@ -88,10 +88,11 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
     if (top) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const Summary s = write_summary(d, run_dir, mode, wall);
-      std::printf("summary: %s, %llu frames, %.2f s simulated in %.2f s wall; final |x_e| %.4f "
-                  "|y_e| %.4f |d_e| %.4f px; min SI %.1f px; final mode %s\n",
-                  mode.c_str(), static_cast<unsigned long long>(s.frames), s.sim_time, s.wall_time, s.x_e,
-                  s.y_e, s.d_e, s.min_si, s.final_mode.c_str());
+      std::printf(
+          "summary: %s, %llu frames, %.2f s simulated in %.2f s wall; final |x_e| %.4f "
+          "|y_e| %.4f |d_e| %.4f px; min SI %.1f px; final mode %s\n",
+          mode.c_str(), static_cast<unsigned long long>(s.frames), s.sim_time, s.wall_time, s.x_e, s.y_e, s.d_e,
+          s.min_si, s.final_mode.c_str());
       std::printf("summary file: %s/summary.json\n", run_dir.c_str());
     }
     return code;

@@ -1,6 +1,5 @@
 #include "facetrack/emulators/create2_emulator.h"
 
-
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -92,18 +91,41 @@ void Create2Emulator::on_byte(std::uint8_t b) {
   const std::uint8_t op = cmd_[0];
   std::size_t need = 1;
   switch (op) {
-    case c2::kDriveDirect: need = 5; break;
-    case c2::kPauseResume: need = 2; break;
-    case c2::kStream: need = cmd_.size() >= 2 ? 2 + cmd_[1] : 2; break;
-    case c2::kStart: case c2::kSafe: case c2::kFull: case c2::kStop: need = 1; break;
-    default: cmd_.clear(); return;  // an opcode this emulator does not play: ignored
+    case c2::kDriveDirect:
+      need = 5;
+      break;
+    case c2::kPauseResume:
+      need = 2;
+      break;
+    case c2::kStream:
+      need = cmd_.size() >= 2 ? 2 + cmd_[1] : 2;
+      break;
+    case c2::kStart:
+    case c2::kSafe:
+    case c2::kFull:
+    case c2::kStop:
+      need = 1;
+      break;
+    default:
+      cmd_.clear();
+      return;  // an opcode this emulator does not play: ignored
   }
   if (cmd_.size() < need) return;
   switch (op) {
-    case c2::kStart: mode_ = 1; break;
-    case c2::kSafe: if (mode_ > 0) mode_ = 2; break;
-    case c2::kFull: if (mode_ > 0) mode_ = 3; break;
-    case c2::kStop: mode_ = 0; streaming_ = false; right_ = left_ = 0; break;
+    case c2::kStart:
+      mode_ = 1;
+      break;
+    case c2::kSafe:
+      if (mode_ > 0) mode_ = 2;
+      break;
+    case c2::kFull:
+      if (mode_ > 0) mode_ = 3;
+      break;
+    case c2::kStop:
+      mode_ = 0;
+      streaming_ = false;
+      right_ = left_ = 0;
+      break;
     case c2::kDriveDirect: {
       const int r = static_cast<std::int16_t>((cmd_[1] << 8) | cmd_[2]);
       const int l = static_cast<std::int16_t>((cmd_[3] << 8) | cmd_[4]);
@@ -118,8 +140,11 @@ void Create2Emulator::on_byte(std::uint8_t b) {
       stream_ids_.assign(cmd_.begin() + 2, cmd_.end());
       streaming_ = mode_ > 0 && !stream_ids_.empty();
       break;
-    case c2::kPauseResume: streaming_ = cmd_[1] != 0 && mode_ > 0; break;
-    default: break;
+    case c2::kPauseResume:
+      streaming_ = cmd_[1] != 0 && mode_ > 0;
+      break;
+    default:
+      break;
   }
   cmd_.clear();
   changed_.notify_all();
@@ -134,8 +159,10 @@ void Create2Emulator::send_frame(double dt) {
   for (std::uint8_t id : stream_ids_) {
     f.push_back(id);
     std::uint16_t v = 0;
-    if (id == c2::kPacketLeftCount) v = static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(left_counts_)) & 0xFFFF);
-    if (id == c2::kPacketRightCount) v = static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(right_counts_)) & 0xFFFF);
+    if (id == c2::kPacketLeftCount)
+      v = static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(left_counts_)) & 0xFFFF);
+    if (id == c2::kPacketRightCount)
+      v = static_cast<std::uint16_t>(static_cast<std::int64_t>(std::floor(right_counts_)) & 0xFFFF);
     if (id == c2::kPacketOiMode) v = static_cast<std::uint16_t>(mode_);
     if (id == c2::kPacketBumps) v = bumps_;
     if (c2::packet_size(id) == 2) f.push_back(static_cast<std::uint8_t>(v >> 8));

@@ -1,6 +1,5 @@
 #include "facetrack/emulators/dynamixel_emulator.h"
 
-
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -15,8 +14,8 @@ DynamixelEmulator::DynamixelEmulator(std::uint8_t id, const std::string& link)
   table_[0] = 0x24, table_[1] = 0x04;  // model number 1060 (XL430-W250)
   table_[6] = 46;                      // firmware
   table_[7] = id;
-  table_[8] = 1;                       // 57600 baud
-  table_[dx::kOperatingMode] = 3;      // position mode, the factory default
+  table_[8] = 1;                   // 57600 baud
+  table_[dx::kOperatingMode] = 3;  // position mode, the factory default
   put32(dx::kPresentPosition, static_cast<std::int32_t>(position_));
   thread_ = std::thread([this] { run(); });
 }
@@ -101,16 +100,28 @@ void DynamixelEmulator::on_packet(const dx::Status& p, std::uint8_t inst) {
       break;
     }
     case dx::kRead: {
-      if (p.size < 4) { reply(5, nullptr, 0); break; }
+      if (p.size < 4) {
+        reply(5, nullptr, 0);
+        break;
+      }
       const std::size_t a = p.params[0] | (p.params[1] << 8), n = p.params[2] | (p.params[3] << 8);
-      if (a + n > table_.size() || n > 64) { reply(4, nullptr, 0); break; }
+      if (a + n > table_.size() || n > 64) {
+        reply(4, nullptr, 0);
+        break;
+      }
       reply(0, table_.data() + a, n);
       break;
     }
     case dx::kWrite: {
-      if (p.size < 3) { reply(5, nullptr, 0); break; }
+      if (p.size < 3) {
+        reply(5, nullptr, 0);
+        break;
+      }
       const std::size_t a = p.params[0] | (p.params[1] << 8), n = p.size - 2;
-      if (a + n > table_.size()) { reply(4, nullptr, 0); break; }
+      if (a + n > table_.size()) {
+        reply(4, nullptr, 0);
+        break;
+      }
       // EEPROM (below 64) only with torque off; goals refused while the watchdog has tripped.
       const bool goal = a <= dx::kGoalVelocity && a + n > dx::kGoalVelocity;
       if ((a < dx::kTorqueEnable && torque) || (goal && tripped_)) {
@@ -130,7 +141,8 @@ void DynamixelEmulator::on_packet(const dx::Status& p, std::uint8_t inst) {
       changed_.notify_all();
       break;
     }
-    default: reply(2, nullptr, 0);  // instruction error
+    default:
+      reply(2, nullptr, 0);  // instruction error
   }
 }
 

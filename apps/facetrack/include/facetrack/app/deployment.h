@@ -37,12 +37,12 @@ struct Deployment {
   std::vector<std::string> overrides;
   std::string robot;
   int domain = 0;
-  std::string profile_file;       // absolute
+  std::string profile_file;  // absolute
   std::string profile_name = "facetrack";
   runtime::ClockMode clock = runtime::ClockMode::Realtime;
-  double duration = 30.0;         // s of run time
+  double duration = 30.0;  // s of run time
   std::string run_root = "runs";
-  double stall_timeout = 10.0;    // s
+  double stall_timeout = 10.0;  // s
 
   camera_face_detector::CameraModel camera;  // `camera:`, shared by the detector and the controller
   Geometry geometry;

@@ -15,8 +15,7 @@ std::string make_run_dir(const Deployment& d, const std::string& explicit_dir);
 
 // Runs the named components (all four when `only` is empty) until the run completes, a component
 // fails, or SIGINT/SIGTERM. Returns the exit code: 0, or 1 when a component failed.
-int run_components(const Deployment& d, const std::string& run_dir,
-                   const std::optional<std::string>& only);
+int run_components(const Deployment& d, const std::string& run_dir, const std::optional<std::string>& only);
 
 // Starts `self_exe run CONFIG --only NAME` per component, prefixes each output line with the
 // component's name, stops all on SIGINT/SIGTERM, and fails when any child fails.
@@ -32,7 +31,6 @@ struct Summary {
 };
 
 // Reads <run_dir>/tracking_command.csv; writes <run_dir>/summary.json and returns the figures.
-Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode,
-                      double wall_time);
+Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time);
 
 }  // namespace facetrack::app

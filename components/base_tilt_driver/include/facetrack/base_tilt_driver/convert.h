@@ -12,8 +12,8 @@
 namespace facetrack::base_tilt_driver {
 
 WheelSpeeds to_core(const msg::WheelCommand& cmd);
-msg::RobotState to_msg(const HardwareState& hw, double wheel_base, DriverStatus status,
-                       std::int64_t stamp_ns, std::uint32_t seq, std::uint32_t last_command_seq);
+msg::RobotState to_msg(const HardwareState& hw, double wheel_base, DriverStatus status, std::int64_t stamp_ns,
+                       std::uint32_t seq, std::uint32_t last_command_seq);
 HardwareState to_core(const msg::RobotState& s);
 
 }  // namespace facetrack::base_tilt_driver

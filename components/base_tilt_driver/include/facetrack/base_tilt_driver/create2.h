@@ -19,11 +19,10 @@
 
 namespace facetrack::base_tilt_driver::create2 {
 
-constexpr std::uint8_t kStart = 128, kSafe = 131, kFull = 132, kStop = 173, kDriveDirect = 145,
-                       kStream = 148, kPauseResume = 150;
+constexpr std::uint8_t kStart = 128, kSafe = 131, kFull = 132, kStop = 173, kDriveDirect = 145, kStream = 148,
+                       kPauseResume = 150;
 constexpr std::uint8_t kFrameHeader = 19;
-constexpr std::uint8_t kPacketBumps = 7, kPacketOiMode = 35, kPacketLeftCount = 43,
-                       kPacketRightCount = 44;
+constexpr std::uint8_t kPacketBumps = 7, kPacketOiMode = 35, kPacketLeftCount = 43, kPacketRightCount = 44;
 constexpr double kMmPerCount = 3.14159265358979323846 * 72.0 / 508.8;
 constexpr double kWheelBase = 0.235;  // m
 constexpr int kMaxSpeed = 500;        // mm/s per wheel

@@ -20,8 +20,8 @@ namespace facetrack::base_tilt_driver::dynamixel {
 constexpr std::uint8_t kPing = 0x01, kRead = 0x02, kWrite = 0x03, kReboot = 0x08, kStatus = 0x55;
 constexpr std::uint8_t kBroadcast = 0xFE;
 // XM430/XL430 control table.
-constexpr std::uint16_t kOperatingMode = 11, kTorqueEnable = 64, kBusWatchdog = 98,
-                        kGoalVelocity = 104, kPresentVelocity = 128, kPresentPosition = 132;
+constexpr std::uint16_t kOperatingMode = 11, kTorqueEnable = 64, kBusWatchdog = 98, kGoalVelocity = 104,
+                        kPresentVelocity = 128, kPresentPosition = 132;
 constexpr std::uint8_t kVelocityMode = 1;
 constexpr double kVelocityUnit = 0.229 * 2.0 * 3.14159265358979323846 / 60.0;  // rad/s per unit
 constexpr double kRadPerPulse = 2.0 * 3.14159265358979323846 / 4096.0;

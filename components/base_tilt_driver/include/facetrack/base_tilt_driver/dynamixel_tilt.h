@@ -42,7 +42,7 @@ class DynamixelTilt : public TiltBackend {
   std::uint64_t crc_errors() const { return parser_.crc_errors(); }
   std::uint64_t garbage_bytes() const { return parser_.garbage_bytes(); }
   static double step() { return dynamixel::kVelocityUnit; }  // rad/s: the quantizer's ε_t
-  static constexpr double kMaxRate = 2.0;  // rad/s: the tilt mechanism's rate limit
+  static constexpr double kMaxRate = 2.0;                    // rad/s: the tilt mechanism's rate limit
 
  private:
   // Sends a packet and waits for this servo's status; false on timeout. Throws on a dead port.

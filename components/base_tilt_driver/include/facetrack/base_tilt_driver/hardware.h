@@ -80,9 +80,9 @@ class TiltBackend {
 
 // What every backend is built with: the robot's shared facts (derived once, from the deployment).
 struct BackendContext {
-  double wheel_base = 0.40;      // m, D
-  double tilt_min = -0.6;        // rad, the mechanism's range
-  double tilt_max = 1.2;         // rad
+  double wheel_base = 0.40;  // m, D
+  double tilt_min = -0.6;    // rad, the mechanism's range
+  double tilt_max = 1.2;     // rad
 };
 
 // A backend's config keys, its limits, and how to open it.

@@ -19,7 +19,7 @@
 namespace facetrack::camera_face_detector {
 
 struct BlazeFaceConfig {
-  std::string model;             // the .onnx path
+  std::string model;  // the .onnx path
   double score_threshold = 0.5;
   double nms_iou = 0.3;
 };

@@ -22,21 +22,21 @@
 namespace facetrack::camera_face_detector {
 
 struct CameraConfig {
-  std::string source = "sim";    // a source_names() entry: sim | render | camera | video | image
-  std::string input;             // camera: device index or path ("0" by default); video/image: the file(s)
+  std::string source = "sim";  // a source_names() entry: sim | render | camera | video | image
+  std::string input;           // camera: device index or path ("0" by default); video/image: the file(s)
   DetectorConfig detector = DetectorConfig::from_environment();  // render, camera, video, image
-  RenderConfig render;           // file names in detector.data_dir unless absolute
-  double rate = 30.0;            // Hz
-  PersonConfig person;           // sim and render sources
-  double pixel_noise = 0.0;      // px, standard deviation, sim source
+  RenderConfig render;                                           // file names in detector.data_dir unless absolute
+  double rate = 30.0;                                            // Hz
+  PersonConfig person;                                           // sim and render sources
+  double pixel_noise = 0.0;                                      // px, standard deviation, sim source
   std::uint64_t seed = 1;
   // Sim source, lockstep: frames reach the controller `delay` s after capture (rounded to whole
   // frames), stamped with their capture time.
-  double delay = 0.0;              // s
-  double occlusion_start = -1.0;   // s; the face is hidden from here (negative: never)
-  double occlusion_duration = 0.0; // s
-  bool view = false;               // a window with the overlay (needs a display)
-  std::string record_video;        // write the overlay to this video file (.avi, MJPG)
+  double delay = 0.0;               // s
+  double occlusion_start = -1.0;    // s; the face is hidden from here (negative: never)
+  double occlusion_duration = 0.0;  // s
+  bool view = false;                // a window with the overlay (needs a display)
+  std::string record_video;         // write the overlay to this video file (.avi, MJPG)
 
   // Not keys: the deployment's shared facts (derived once).
   CameraModel camera;

@@ -21,11 +21,11 @@
 namespace facetrack::camera_face_detector {
 
 struct DetectorConfig {
-  std::string kind = "blazeface";  // a DetectorRegistry name: blazeface | haar | lbp
+  std::string kind = "blazeface";        // a DetectorRegistry name: blazeface | haar | lbp
   std::string data_dir = ".cache/data";  // models live here; $FACETRACK_DATA when set
   std::string model_front = "face_detection_front_128x128_barracuda.onnx";  // in data_dir unless absolute
   std::string model_back = "face_detection_back_256x256_barracuda.onnx";    // "": no fallback
-  std::string cascade;             // override of the installed cascade
+  std::string cascade;                                                      // override of the installed cascade
   TrackerConfig tracker;
 
   // The config's defaults, with data_dir from $FACETRACK_DATA when it is set.

@@ -22,8 +22,7 @@ class CameraFaceDetectorNode : public runtime::Component {
   bool has_gui() const override { return config_.view; }
   void pump_gui() override;
   void close_gui() override;
-  void take_frame(std::uint32_t seq, std::int64_t stamp_ns, std::int64_t run_time_ns,
-                  const model::RobotPose& pose);
+  void take_frame(std::uint32_t seq, std::int64_t stamp_ns, std::int64_t run_time_ns, const model::RobotPose& pose);
   void show(const FaceMeasurement& m);
 
   CameraConfig config_;

@@ -23,11 +23,11 @@ struct Waypoint {
 
 struct PersonConfig {
   PersonMotion motion = PersonMotion::Static;
-  Eigen::Vector3d start{0.2, 1.6, 1.5};  // m: 20 cm to the side, 1.6 m tall, 1.5 m ahead
-  double speed = 0.1;                    // m/s (10 cm/s in (19))
+  Eigen::Vector3d start{0.2, 1.6, 1.5};                         // m: 20 cm to the side, 1.6 m tall, 1.5 m ahead
+  double speed = 0.1;                                           // m/s (10 cm/s in (19))
   double turn_per_step = 5.0 * 3.14159265358979323846 / 180.0;  // rad
-  double step_period = 1.0;              // s
-  std::vector<Waypoint> waypoints;       // Waypoints: sorted by t; still before the first, after the last
+  double step_period = 1.0;                                     // s
+  std::vector<Waypoint> waypoints;  // Waypoints: sorted by t; still before the first, after the last
 };
 
 struct PersonSample {

@@ -79,14 +79,14 @@ void draw_overlay(cv::Mat& frame, const CameraModel& camera, const Eigen::Vector
 // the intrinsics; optional blur, brightness and pixel noise (seeded), in that order, as a lens,
 // an exposure and a sensor would add them. Frame delay is the node's `delay`.
 struct RenderConfig {
-  std::string background = "messi5.jpg";  // photo path (any size; resized to the frame)
+  std::string background = "messi5.jpg";           // photo path (any size; resized to the frame)
   std::array<int, 4> background_crop{0, 0, 0, 0};  // px [x, y, w, h] of the photo to use; w = 0: all
-  bool face_camera = true;    // the person looks at the robot; false: the face turns with the heading
-  std::string face = "astronaut.png";     // photo path
+  bool face_camera = true;             // the person looks at the robot; false: the face turns with the heading
+  std::string face = "astronaut.png";  // photo path
   double face_left = 178, face_top = 68, face_width = 94, face_height = 114;  // the face in it, px
-  double noise = 0.0;         // px std of Gaussian pixel noise (0-255 scale)
-  double blur = 0.0;          // px, Gaussian blur sigma
-  double brightness = 1.0;    // gain on every pixel, saturating (0.5: a dim room)
+  double noise = 0.0;       // px std of Gaussian pixel noise (0-255 scale)
+  double blur = 0.0;        // px, Gaussian blur sigma
+  double brightness = 1.0;  // gain on every pixel, saturating (0.5: a dim room)
   std::uint64_t seed = 1;
 };
 

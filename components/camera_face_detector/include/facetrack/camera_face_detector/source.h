@@ -28,7 +28,7 @@ struct CameraModel {
 
 struct FaceMeasurement {
   bool detected = false;
-  Eigen::Vector3d x_i = Eigen::Vector3d::Zero();  // px
+  Eigen::Vector3d x_i = Eigen::Vector3d::Zero();    // px
   double left = 0, top = 0, width = 0, height = 0;  // px box, rows down
   double confidence = 0.0;
   std::int32_t track_id = -1;
@@ -36,8 +36,7 @@ struct FaceMeasurement {
 };
 
 // Pixel box to the paper's image state, and back.
-Eigen::Vector3d image_state_from_box(const CameraModel& cam, double left, double top, double width,
-                                     double height);
+Eigen::Vector3d image_state_from_box(const CameraModel& cam, double left, double top, double width, double height);
 
 // Produces one measurement per frame.
 class ObservationSource {
@@ -65,8 +64,8 @@ struct FaceBox {
 // robot pose and tilt at the capture time. Optional Gaussian pixel noise with a fixed seed.
 class SimProjectionSource : public ObservationSource {
  public:
-  SimProjectionSource(const CameraModel& camera, const model::RobotGeometry& geometry,
-                      const PersonConfig& person, double pixel_noise, std::uint64_t seed);
+  SimProjectionSource(const CameraModel& camera, const model::RobotGeometry& geometry, const PersonConfig& person,
+                      double pixel_noise, std::uint64_t seed);
   FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) override;
   bool needs_pose() const override { return true; }
   PersonSample person(std::int64_t stamp_ns) const;

@@ -51,22 +51,22 @@ struct TrackerConfig {
   double max_width_fraction = 0.45;  // a "face" wider than this share of the frame is implausible
   double min_confidence = 0.5;
   FirstPick first_pick = FirstPick::Confident;
-  double process_noise = 2000.0;     // px²/s³
-  double measurement_noise = 2.0;    // px
-  double flow_face_width = 40.0;     // px: larger faces are tracked on a scaled-down crop
-  double flow_max_error = 1.0;       // px (at flow scale): median forward-backward error allowed
+  double process_noise = 2000.0;   // px²/s³
+  double measurement_noise = 2.0;  // px
+  double flow_face_width = 40.0;   // px: larger faces are tracked on a scaled-down crop
+  double flow_max_error = 1.0;     // px (at flow scale): median forward-backward error allowed
 };
 
 enum class Measured { None, Detector, Flow };
 
 struct TrackResult {
-  bool tracking = false;   // a track exists (measured now, or coasting within stickiness)
-  bool measured = false;   // the face was found this frame
+  bool tracking = false;  // a track exists (measured now, or coasting within stickiness)
+  bool measured = false;  // the face was found this frame
   Measured by = Measured::None;
-  FaceBox box;             // smoothed
+  FaceBox box;  // smoothed
   std::int32_t track_id = -1;
   std::uint32_t face_count = 0;
-  bool full_frame = false; // this frame searched the whole image
+  bool full_frame = false;  // this frame searched the whole image
   bool detector_ran = false;
 };
 

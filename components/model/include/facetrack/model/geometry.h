@@ -21,9 +21,9 @@
 namespace facetrack::model {
 
 struct Intrinsics {
-  double fx = 294.0;        // px (Table I)
-  double fy = 312.0;        // px (Table I)
-  double face_width = 0.15; // m, F (Table I)
+  double fx = 294.0;         // px (Table I)
+  double fy = 312.0;         // px (Table I)
+  double face_width = 0.15;  // m, F (Table I)
 };
 
 struct RobotGeometry {
@@ -42,8 +42,7 @@ struct RobotPose {
 Eigen::Matrix3d rotation(double phi, double theta);
 
 // X_c of (2), with the offset along y_c (see the erratum above).
-Eigen::Vector3d camera_point(const Eigen::Vector3d& head_world, const RobotPose& pose,
-                             const RobotGeometry& geometry);
+Eigen::Vector3d camera_point(const Eigen::Vector3d& head_world, const RobotPose& pose, const RobotGeometry& geometry);
 
 // The diffeomorphism X_c -> X_i. Only meaningful for z_c > 0.
 Eigen::Vector3d image_state(const Eigen::Vector3d& x_c, const Intrinsics& intrinsics);
@@ -51,8 +50,7 @@ Eigen::Vector3d image_state(const Eigen::Vector3d& x_c, const Intrinsics& intrin
 // The inverse of image_state: the head in the camera frame from X_i (d_x > 0), and the camera
 // frame back to world coordinates. Together they turn a detection into a world position.
 Eigen::Vector3d camera_point_from_image(const Eigen::Vector3d& x_i, const Intrinsics& intrinsics);
-Eigen::Vector3d world_point(const Eigen::Vector3d& x_c, const RobotPose& pose,
-                            const RobotGeometry& geometry);
+Eigen::Vector3d world_point(const Eigen::Vector3d& x_c, const RobotPose& pose, const RobotGeometry& geometry);
 
 // Unicycle and tilt kinematics (1) integrated exactly over dt for constant (v, w, w_t).
 RobotPose integrate(const RobotPose& pose, double v, double w, double w_t, double dt);

@@ -31,8 +31,8 @@ struct ImageModel {
   Eigen::Vector3d c;       // C_i, px/s
 };
 
-ImageModel image_model(const Eigen::Vector3d& x_i, double phi, double theta,
-                       const Eigen::Vector3d& v_head, const ImageModelParams& params);
+ImageModel image_model(const Eigen::Vector3d& x_i, double phi, double theta, const Eigen::Vector3d& v_head,
+                       const ImageModelParams& params);
 
 // SI = |f_y - (y_i + S d_x) tan φ| with S = f_y δy / (f_x F), equation (10). B_i is singular exactly
 // where SI = 0, equation (9); at x_i = 0, det(B_i) is proportional to (SI cos φ)^2.

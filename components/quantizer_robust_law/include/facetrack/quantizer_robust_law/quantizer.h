@@ -40,17 +40,17 @@ enum class RobustCondition {
 };
 
 struct QuantizerConfig {
-  double wheel_base = 0.40;       // m, D (Table I)
+  double wheel_base = 0.40;  // m, D (Table I)
   QuantizationMode mode = QuantizationMode::Robust;
   RobustCondition condition = RobustCondition::EachTerm;
   // px: the law rests while every |error| is at most this. 0 (the paper) keeps every term of (17)
   // ≥ 0 on every step, at the price of a ±ε limit cycle at rest; a small deadband stops the
   // actuators buzzing at rest and leaves the error within it.
   double deadband = 0.0;
-  double wheel_step = 0.01;       // m/s per device step (Table I's ε_l = ε_r = 1 cm/s)
-  double tilt_step = 0.028;       // rad/s per device step (Table I's ε_t)
-  double wheel_speed_max = 0.5;   // m/s per wheel
-  double tilt_rate_max = 1.0;     // rad/s
+  double wheel_step = 0.01;      // m/s per device step (Table I's ε_l = ε_r = 1 cm/s)
+  double tilt_step = 0.028;      // rad/s per device step (Table I's ε_t)
+  double wheel_speed_max = 0.5;  // m/s per wheel
+  double tilt_rate_max = 1.0;    // rad/s
 };
 
 // Values match facetrack::msg::QuantizerReason.
@@ -63,12 +63,12 @@ struct QuantizerInput {
 };
 
 struct QuantizerOutput {
-  double v_left = 0.0, v_right = 0.0, w_t = 0.0;                    // on the grid
+  double v_left = 0.0, v_right = 0.0, w_t = 0.0;  // on the grid
   std::int32_t left_steps = 0, right_steps = 0, tilt_steps = 0;
   double v_left_ideal = 0.0, v_right_ideal = 0.0, w_t_ideal = 0.0;  // before clamping
-  double delta_f_before = 0.0;                      // px²/s, (15) after rounding
-  double delta_f_after = 0.0;                       // px²/s, after the robust law
-  Eigen::Vector3d terms = Eigen::Vector3d::Zero();  // (17)'s terms (left, right, tilt) after the law
+  double delta_f_before = 0.0;                                      // px²/s, (15) after rounding
+  double delta_f_after = 0.0;                                       // px²/s, after the robust law
+  Eigen::Vector3d terms = Eigen::Vector3d::Zero();                  // (17)'s terms (left, right, tilt) after the law
   double lyapunov = 0.0;
   std::uint8_t robust_branches = 0;
   Reason reason = Reason::Ok;

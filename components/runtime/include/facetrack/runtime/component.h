@@ -30,7 +30,7 @@ enum class ClockMode { Lockstep, Realtime };
 
 struct RunContext {
   DdsSettings dds;
-  std::string run_dir;             // CSV output folder; empty records nothing
+  std::string run_dir;  // CSV output folder; empty records nothing
   ClockMode clock = ClockMode::Realtime;
   std::int64_t period_ns = 33333333;  // camera period: the lockstep step
   std::uint32_t frames = 900;         // frames in a run (duration / period)
@@ -39,7 +39,7 @@ struct RunContext {
   // this long, and every stage answers an input it has already answered by re-sending its output.
   // Resends are not recorded, so the logged run is unchanged. (Fast DDS 2.9 can lose a reliable
   // transient-local sample to a late-joining reader: eProsima/Fast-DDS#3822.)
-  double lockstep_resend = 0.25;      // s of wall time
+  double lockstep_resend = 0.25;  // s of wall time
   // The profile and settings of every participant; `lockstep` picks the pipeline QoS.
   bool lockstep() const { return clock == ClockMode::Lockstep; }
   std::int64_t stamp_of(std::uint32_t seq) const { return static_cast<std::int64_t>(seq) * period_ns; }
@@ -119,8 +119,7 @@ class Component {
     if (suppressed == 0)
       log_->warn(format, std::forward<Args>(args)...);
     else
-      log_->warn("{} ({} more since the last warning)",
-                 fmt::format(format, std::forward<Args>(args)...), suppressed);
+      log_->warn("{} ({} more since the last warning)", fmt::format(format, std::forward<Args>(args)...), suppressed);
   }
 
   void set_state(msg::ComponentState s);

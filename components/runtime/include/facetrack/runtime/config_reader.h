@@ -32,8 +32,7 @@ class ConfigError : public std::runtime_error {
 class Rule {
  public:
   Rule() = default;
-  Rule(std::function<std::string(double)> check, std::string text)
-      : check_(std::move(check)), text_(std::move(text)) {}
+  Rule(std::function<std::string(double)> check, std::string text) : check_(std::move(check)), text_(std::move(text)) {}
   explicit operator bool() const { return static_cast<bool>(check_); }
   std::string operator()(double v) const { return check_ ? check_(v) : std::string(); }
   const std::string& text() const { return text_; }
@@ -47,8 +46,8 @@ Rule non_negative();
 Rule in_range(double lo, double hi);  // inclusive
 
 struct Source {
-  std::string file;                      // as the user named it
-  std::set<std::string> overridden;      // key paths set with --set
+  std::string file;                            // as the user named it
+  std::set<std::string> overridden;            // key paths set with --set
   std::map<std::string, std::string> file_of;  // key path -> the file (of an extends chain) it is from
 };
 
@@ -69,10 +68,8 @@ class ConfigNode {
   std::string string(const std::string& key, const std::string& fallback);
   std::string required_string(const std::string& key);
   // A string that must be one of `choices`.
-  std::string choice(const std::string& key, const std::string& fallback,
-                     const std::vector<std::string>& choices);
-  std::array<double, 3> vector3(const std::string& key, const std::array<double, 3>& fallback,
-                                const Rule& rule = {});
+  std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& choices);
+  std::array<double, 3> vector3(const std::string& key, const std::array<double, 3>& fallback, const Rule& rule = {});
   // A list of rows of `columns` numbers each, e.g. [[0, 1, 2, 3], [4, 5, 6, 7]].
   std::vector<std::vector<double>> rows(const std::string& key, std::size_t columns);
 

@@ -42,8 +42,8 @@ struct ChoiceRef {
   const std::vector<std::string>* names;
 };
 // A key's value, of one of the types a config holds.
-using ValueRef = std::variant<double*, int*, std::uint32_t*, std::uint64_t*, bool*, std::string*,
-                              Eigen::Vector3d*, RowsRef, ChoiceRef>;
+using ValueRef = std::variant<double*, int*, std::uint32_t*, std::uint64_t*, bool*, std::string*, Eigen::Vector3d*,
+                              RowsRef, ChoiceRef>;
 
 class Fields {
  public:
@@ -52,16 +52,13 @@ class Fields {
   // One key of a plain type. The current value is the default.
   virtual void value(const Key& k, ValueRef v) = 0;
   // A list of rows of `columns` numbers each; empty by default.
-  void rows(const Key& k, std::vector<std::vector<double>>& v, std::size_t columns) {
-    value(k, RowsRef{&v, columns});
-  }
+  void rows(const Key& k, std::vector<std::vector<double>>& v, std::size_t columns) { value(k, RowsRef{&v, columns}); }
   // One of `names`; `index` is the position of the current value in it.
   void choice(const Key& k, std::size_t& index, const std::vector<std::string>& names) {
     value(k, ChoiceRef{&index, &names});
   }
   // A nested map. `required`: the key must be present in the file.
-  virtual void section(const char* name, const char* doc, bool required,
-                       const std::function<void(Fields&)>& body) = 0;
+  virtual void section(const char* name, const char* doc, bool required, const std::function<void(Fields&)>& body) = 0;
 
   // True while reading YAML: cross-key rules and derived defaults run only then.
   virtual bool reading() const { return false; }
@@ -79,8 +76,7 @@ class Fields {
   }
   // An enum read as one of its names: `options` pairs each name with its value.
   template <class E>
-  void option(const char* name, E& v, const std::vector<std::pair<std::string, E>>& options,
-              const char* doc) {
+  void option(const char* name, E& v, const std::vector<std::pair<std::string, E>>& options, const char* doc) {
     std::vector<std::string> names;
     std::size_t index = 0;
     for (std::size_t i = 0; i < options.size(); ++i) {
@@ -91,8 +87,7 @@ class Fields {
     v = options[index].second;
   }
   // A string that must be one of `names`.
-  void one_of(const char* name, std::string& v, const std::vector<std::string>& names,
-              const char* doc);
+  void one_of(const char* name, std::string& v, const std::vector<std::string>& names, const char* doc);
   // A nested config struct with its own declare().
   template <class T>
   void section(const char* name, T& sub, const char* doc, bool required = false) {
@@ -105,8 +100,7 @@ class FieldReader : public Fields {
  public:
   explicit FieldReader(ConfigNode node) : node_(std::move(node)) {}
   void value(const Key& k, ValueRef v) override;
-  void section(const char* name, const char* doc, bool required,
-               const std::function<void(Fields&)>& body) override;
+  void section(const char* name, const char* doc, bool required, const std::function<void(Fields&)>& body) override;
   using Fields::section;
   bool reading() const override { return true; }
   bool present(const char* key) const override { return node_.has(key); }
@@ -122,8 +116,7 @@ class FieldPrinter : public Fields {
  public:
   explicit FieldPrinter(std::ostream& out, int indent = 0) : out_(out), indent_(indent) {}
   void value(const Key& k, ValueRef v) override;
-  void section(const char* name, const char* doc, bool required,
-               const std::function<void(Fields&)>& body) override;
+  void section(const char* name, const char* doc, bool required, const std::function<void(Fields&)>& body) override;
 
  private:
   void line(const Key& k, const std::string& text, const std::string& extra_rule = "");
@@ -137,8 +130,7 @@ class KeyLister : public Fields {
   explicit KeyLister(std::vector<std::string>& keys, std::string prefix = "")
       : keys_(keys), prefix_(std::move(prefix)) {}
   void value(const Key& k, ValueRef) override { add(k.name); }
-  void section(const char* name, const char* doc, bool required,
-               const std::function<void(Fields&)>& body) override;
+  void section(const char* name, const char* doc, bool required, const std::function<void(Fields&)>& body) override;
 
  private:
   void add(const char* name) { keys_.push_back(prefix_ + name); }

@@ -30,7 +30,7 @@ namespace facetrack::runtime {
 
 struct DdsSettings {
   int domain = 0;
-  std::string profile_file;              // absolute path of the Fast DDS XML profiles file
+  std::string profile_file;                // absolute path of the Fast DDS XML profiles file
   std::string profile_name = "facetrack";  // participant profile inside it
   std::string robot;
 };
@@ -55,8 +55,7 @@ class Participant {
     if (it != topics_.end()) return it->second;
     eprosima::fastdds::dds::TypeSupport type(new PubSubType());
     type.register_type(participant_);
-    auto* t = participant_->create_topic(name, type.get_type_name(),
-                                         eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    auto* t = participant_->create_topic(name, type.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
     if (t == nullptr) throw DdsError("cannot create topic " + name);
     topics_[name] = t;
     return t;
@@ -147,7 +146,6 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
-
 
  private:
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {

@@ -16,8 +16,7 @@ std::shared_ptr<spdlog::logger> component_logger(const std::string& name);
 // Lets a repeated message through at most once per `period`, and says how many were held back.
 class Throttle {
  public:
-  explicit Throttle(std::chrono::steady_clock::duration period = std::chrono::seconds(1))
-      : period_(period) {}
+  explicit Throttle(std::chrono::steady_clock::duration period = std::chrono::seconds(1)) : period_(period) {}
 
   // True when this occurrence should be logged; `suppressed` is how many were skipped before it.
   bool allow(std::uint64_t& suppressed) {

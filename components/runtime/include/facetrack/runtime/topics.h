@@ -99,7 +99,8 @@ struct Topic<msg::RobotState> : TopicOf<msg::RobotStatePubSubType> {
 
 template <>
 struct Topic<msg::PersonState> : TopicOf<msg::PersonStatePubSubType> {
-  static constexpr TopicSpec spec{"person_state", TopicKind::Pipeline, "camera_face_detector"};  // sim and render sources only
+  static constexpr TopicSpec spec{"person_state", TopicKind::Pipeline,
+                                  "camera_face_detector"};  // sim and render sources only
   template <class V>
   static void fields(const msg::PersonState& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq());

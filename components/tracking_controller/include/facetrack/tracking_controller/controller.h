@@ -59,22 +59,22 @@ struct PidGains {
 };
 
 struct LostFace {
-  double hold_time = 1.0;     // s of coasting after the face is lost
-  double search_time = 8.0;   // s of searching after that
-  double search_w = 0.3;      // rad/s, turning toward the side the face was last seen
-  double search_w_t = 0.1;    // rad/s, tilting toward where it was last seen
+  double hold_time = 1.0;    // s of coasting after the face is lost
+  double search_time = 8.0;  // s of searching after that
+  double search_w = 0.3;     // rad/s, turning toward the side the face was last seen
+  double search_w_t = 0.1;   // rad/s, tilting toward where it was last seen
 };
 
 struct TrackingControllerConfig {
-  model::ImageModelParams model;                   // f_x, f_y (px), F (m), δy (m)
-  model::RobotGeometry geometry;                   // for the estimator's world positions
-  Eigen::Vector3d desired{0.0, 0.0, 40.0};         // px, X_f (Table I)
-  Eigen::Vector3d rho{0.1, 0.25, 0.05};            // (ρ_1, ρ_2, ρ_3), Table I
-  Eigen::Vector3d beta{4.0, 6.0, 4.0};             // (β_1, β_2, β_3), Table I
+  model::ImageModelParams model;            // f_x, f_y (px), F (m), δy (m)
+  model::RobotGeometry geometry;            // for the estimator's world positions
+  Eigen::Vector3d desired{0.0, 0.0, 40.0};  // px, X_f (Table I)
+  Eigen::Vector3d rho{0.1, 0.25, 0.05};     // (ρ_1, ρ_2, ρ_3), Table I
+  Eigen::Vector3d beta{4.0, 6.0, 4.0};      // (β_1, β_2, β_3), Table I
   VelocitySource velocity_source = VelocitySource::Zero;
-  double si_threshold = 30.0;                      // px
-  double si_hysteresis = 20.0;                     // px
-  double period = 1.0 / 30.0;                      // s, the camera period (first step's dt)
+  double si_threshold = 30.0;   // px
+  double si_hysteresis = 20.0;  // px
+  double period = 1.0 / 30.0;   // s, the camera period (first step's dt)
   // The adapter evaluates the model with the pose at the frame's capture time (from the
   // RobotState history) instead of the latest pose.
   bool interpolate_capture_time = true;
@@ -85,7 +85,7 @@ struct TrackingControllerConfig {
 };
 
 struct ControllerInput {
-  std::int64_t stamp_ns = 0;                         // capture time
+  std::int64_t stamp_ns = 0;  // capture time
   bool detected = false;
   Eigen::Vector3d x_i = Eigen::Vector3d::Zero();     // px
   model::RobotPose pose;                             // odometry and tilt at capture time
@@ -111,8 +111,8 @@ class TrackingController {
 
  private:
   // Law (11) on X_i, centring ahead of approach under saturation; false when B_i is not invertible.
-  bool law(const Eigen::Vector3d& x_i, const model::RobotPose& pose, const Eigen::Vector3d& v_head,
-           double dt, ControllerOutput& out) const;
+  bool law(const Eigen::Vector3d& x_i, const model::RobotPose& pose, const Eigen::Vector3d& v_head, double dt,
+           ControllerOutput& out) const;
   Eigen::Vector3d pid(const Eigen::Vector3d& x_e, double dt);
 
   TrackingControllerConfig config_;

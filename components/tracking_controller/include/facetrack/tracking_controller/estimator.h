@@ -19,8 +19,8 @@ namespace facetrack::tracking_controller {
 
 struct EstimatorConfig {
   double process_noise = 0.002;  // m²/s³, q: a person walking at near-constant velocity
-  double pixel_noise = 0.5;     // px, σ of x_i, y_i and d_x
-  double max_gap = 1.0;         // s; after a longer gap without detections the filter restarts
+  double pixel_noise = 0.5;      // px, σ of x_i, y_i and d_x
+  double max_gap = 1.0;          // s; after a longer gap without detections the filter restarts
 };
 
 class HeadVelocityEstimator {

@@ -8,8 +8,8 @@
 // approach part is cut first, u = u_c + α u_a with the largest feasible α in [0, 1], and only when
 // u_c alone is infeasible is u_c scaled. A single scale factor would slow centring for the sake of
 // distance. The tilt is a separate actuator: its rate and angle limits clamp w_t alone, so a tilt
-// at its stop never holds the base still. The acceleration limit moves u toward its target along a straight line, at most
-// a_j dt per channel, so a switch between laws never jumps.
+// at its stop never holds the base still. The acceleration limit moves u toward its target along a straight line, at
+// most a_j dt per channel, so a switch between laws never jumps.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,13 +17,13 @@
 namespace facetrack::tracking_controller {
 
 struct Limits {
-  double v_max = 0.5;            // m/s, forward speed
-  double w_max = 1.5;            // rad/s, yaw rate
-  double w_t_max = 0.9;          // rad/s, tilt rate: a tilt step below the quantizer's limit
-  double wheel_speed_max = 0.5;  // m/s, each wheel: |v ± D w / 2|
-  double wheel_base = 0.40;      // m, D
-  double tilt_min = -0.6;        // rad
-  double tilt_max = 1.2;         // rad
+  double v_max = 0.5;                    // m/s, forward speed
+  double w_max = 1.5;                    // rad/s, yaw rate
+  double w_t_max = 0.9;                  // rad/s, tilt rate: a tilt step below the quantizer's limit
+  double wheel_speed_max = 0.5;          // m/s, each wheel: |v ± D w / 2|
+  double wheel_base = 0.40;              // m, D
+  double tilt_min = -0.6;                // rad
+  double tilt_max = 1.2;                 // rad
   Eigen::Vector3d accel{1.0, 3.0, 3.0};  // (m/s², rad/s², rad/s²)
 };
 
@@ -33,8 +33,8 @@ double feasible_fraction(const Eigen::Vector3d& u0, const Eigen::Vector3d& d, do
                          const Limits& limits);
 
 // Centring first, then as much approach as fits (see above).
-Eigen::Vector3d limit_prioritised(const Eigen::Vector3d& u_centre, const Eigen::Vector3d& u_approach,
-                                  double phi, double dt, const Limits& limits);
+Eigen::Vector3d limit_prioritised(const Eigen::Vector3d& u_centre, const Eigen::Vector3d& u_approach, double phi,
+                                  double dt, const Limits& limits);
 
 // The base part scaled into the base limits and the tilt clamped (for PID and search commands).
 Eigen::Vector3d limit_scaled(const Eigen::Vector3d& u, double phi, double dt, const Limits& limits);

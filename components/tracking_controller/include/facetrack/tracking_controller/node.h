@@ -21,8 +21,7 @@ class TrackingControllerNode : public runtime::Component {
  private:
   void run() override;
   // Answers `obs` with the given state (nullptr: none yet) and person truth.
-  void answer(const msg::FaceObservation& obs, const model::RobotPose* pose,
-              const msg::PersonState* person);
+  void answer(const msg::FaceObservation& obs, const model::RobotPose* pose, const msg::PersonState* person);
   // The pose at `stamp_ns`, interpolated between the two states around it; false when the history
   // does not reach back that far.
   bool pose_at(std::int64_t stamp_ns, model::RobotPose& pose) const;

@@ -35,8 +35,8 @@ class Create2Emulator {
   Create2Emulator& operator=(const Create2Emulator&) = delete;
 
   std::string port() const;
-  int oi_mode() const;                 // 0 Off, 1 Passive, 2 Safe, 3 Full
-  std::vector<Drive> drives() const;   // every Drive Direct received
+  int oi_mode() const;                // 0 Off, 1 Passive, 2 Safe, 3 Full
+  std::vector<Drive> drives() const;  // every Drive Direct received
   bool streaming() const;
   // Waits until the newest Drive Direct received is (right, left), or the timeout.
   bool wait_for_drive(int right_mm_s, int left_mm_s, std::chrono::milliseconds timeout) const;
@@ -47,7 +47,7 @@ class Create2Emulator {
   void corrupt_next_frame();
   void drop_next_frame();
   void set_bump(bool pressed);
-  void set_wheel_drop(bool dropped);   // in Safe mode the robot falls back to Passive and stops
+  void set_wheel_drop(bool dropped);  // in Safe mode the robot falls back to Passive and stops
   void unplug();
   void replug();
 
