@@ -1,4 +1,4 @@
-add_library(facetrack_quantizer_core src/quantizer.cpp src/config.cpp)
+add_library(facetrack_quantizer_core src/quantizer.cpp)
 target_include_directories(facetrack_quantizer_core PUBLIC include)
 target_link_libraries(facetrack_quantizer_core PUBLIC Eigen3::Eigen facetrack_config)
 target_link_libraries(facetrack_quantizer_core PRIVATE facetrack_warnings)

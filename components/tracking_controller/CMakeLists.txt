@@ -1,4 +1,4 @@
-add_library(facetrack_tracking_controller_core src/controller.cpp src/estimator.cpp src/limits.cpp src/config.cpp)
+add_library(facetrack_tracking_controller_core src/controller.cpp src/estimator.cpp src/limits.cpp)
 target_include_directories(facetrack_tracking_controller_core PUBLIC include)
 target_link_libraries(facetrack_tracking_controller_core PUBLIC facetrack_model facetrack_config)
 target_link_libraries(facetrack_tracking_controller_core PRIVATE facetrack_warnings)

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "facetrack/runtime/component.h"
-#include "facetrack/runtime/config_schema.h"
+#include "facetrack/runtime/config_reader.h"
 #include "test_support.h"
 
 namespace facetrack::test {

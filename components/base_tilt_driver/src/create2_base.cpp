@@ -113,15 +113,9 @@ namespace {
 
 class Create2Options : public BackendOptions<BaseBackend> {
  public:
-  void declare(config::Fields& f) override {
-    f.field("port", c_.port, "", {}, "the serial port");
-    f.field("baud", c_.baud, "baud", config::positive(), "");
-    f.field("full_mode", c_.full_mode, "", {}, "Full disables the robot's own cliff and wheel-drop protection");
-    f.field("effective_steps", effective_, "", {},
-            "ε = 28.5 mm/s (the speed controller's real steps) instead of 1 mm/s");
-  }
+  void declare(config::Fields& f) override { base_tilt_driver::declare(f, c_); }
   DeviceLimits limits() const override {
-    return {kCreate2MaxSpeed, effective_ ? kCreate2EffectiveStep : kCreate2CommandStep};
+    return {kCreate2MaxSpeed, c_.effective_steps ? kCreate2EffectiveStep : kCreate2CommandStep};
   }
   std::unique_ptr<BaseBackend> open(const BackendContext& ctx) const override {
     Create2Config c = c_;
@@ -131,7 +125,6 @@ class Create2Options : public BackendOptions<BaseBackend> {
 
  private:
   Create2Config c_;
-  bool effective_ = false;
 };
 
 const BaseRegistry::Registrar registrar("create2", "iRobot Create 2 Open Interface",

@@ -2,41 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <stdexcept>
 
 namespace facetrack::base_tilt_driver {
 
-using config::in_range;
-using config::positive;
-
 DriverConfig::DriverConfig() {
   for (const auto& e : BaseRegistry::instance().entries()) bases[e.name] = e.options();
   for (const auto& e : TiltRegistry::instance().entries()) tilts[e.name] = e.options();
-}
-
-void declare(config::Fields& f, DriverConfig& c) {
-  f.one_of("base", c.base, BaseRegistry::instance().names(), "the base backend");
-  f.one_of("tilt", c.tilt, TiltRegistry::instance().names(), "the tilt backend");
-  f.field("rate", c.rate, "Hz", in_range(1.0, 1000.0), "RobotState rate in real time");
-  f.field("command_timeout", c.command_timeout, "s", positive(),
-          "without a WheelCommand for this long the driver stops the robot");
-  f.field("reconnect_period", c.reconnect_period, "s", positive(), "between attempts to reopen a device that has gone");
-  // One section per backend name; a base and a tilt of the same name (sim) share it.
-  std::set<std::string> names;
-  for (const auto& [name, options] : c.bases) names.insert(name);
-  for (const auto& [name, options] : c.tilts) names.insert(name);
-  for (const std::string& name : names) {
-    std::string doc;
-    for (const auto& e : BaseRegistry::instance().entries())
-      if (e.name == name) doc = e.doc;
-    for (const auto& e : TiltRegistry::instance().entries())
-      if (e.name == name) doc += (doc.empty() ? "" : "; ") + e.doc;
-    f.section(name.c_str(), doc.c_str(), false, [&c, &name](config::Fields& g) {
-      if (auto b = c.bases.find(name); b != c.bases.end()) b->second->declare(g);
-      if (auto t = c.tilts.find(name); t != c.tilts.end()) t->second->declare(g);
-    });
-  }
 }
 
 DriverCore::DriverCore(const DriverConfig& config, BaseBackend& base, TiltBackend& tilt)

@@ -91,14 +91,7 @@ namespace {
 
 class DynamixelOptions : public BackendOptions<TiltBackend> {
  public:
-  void declare(config::Fields& f) override {
-    f.field("port", c_.port, "", {}, "the serial port");
-    f.field("baud", c_.baud, "baud", config::positive(), "");
-    f.field("id", c_.id, "", config::in_range(0, 252), "the servo's ID");
-    f.field("zero_offset", c_.zero_offset, "rad", {}, "Present Position at level tilt (2048 pulses = π)");
-    f.field("watchdog_ms", c_.watchdog_ms, "ms", config::in_range(20, 2540),
-            "Bus Watchdog: the servo stops by itself this long after the host");
-  }
+  void declare(config::Fields& f) override { base_tilt_driver::declare(f, c_); }
   DeviceLimits limits() const override { return {DynamixelTilt::kMaxRate, DynamixelTilt::step()}; }
   std::unique_ptr<TiltBackend> open(const BackendContext& ctx) const override {
     DynamixelConfig c = c_;

@@ -1,4 +1,4 @@
-#include "facetrack/runtime/config_schema.h"
+#include "facetrack/runtime/config_reader.h"
 
 #include <cmath>
 #include <cstdio>

@@ -9,6 +9,7 @@
 // (derive_shared_facts). config/sim.yaml documents every key.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <ostream>
@@ -20,6 +21,7 @@
 #include "facetrack/quantizer_robust_law/quantizer.h"
 #include "facetrack/runtime/component.h"
 #include "facetrack/runtime/config_schema.h"
+#include "facetrack/runtime/topics.h"
 #include "facetrack/tracking_controller/controller.h"
 
 namespace facetrack::app {
@@ -30,7 +32,13 @@ struct Geometry {
   double wheel_base = 0.40;    // m, D (Table I)
 };
 
-void declare(config::Fields& f, Geometry& g);
+// Its keys: `geometry:`.
+inline void declare(config::Fields& f, Geometry& g) {
+  f.field("wheel_base", g.wheel_base, "m", config::positive(), "D (Table I)");
+  f.field("tilt_axis_height", g.robot.tilt_axis_height, "m", config::non_negative(), "above the floor");
+  f.field("camera_offset", g.robot.camera_offset, "m", config::in_range(-1.0, 1.0),
+          "δy: tilt axis to optical centre along the camera's up axis (not in Table I; measure it)");
+}
 
 struct Deployment {
   std::string file;
@@ -55,7 +63,42 @@ struct Deployment {
   runtime::RunContext context(const std::string& run_dir) const;
 };
 
-void declare(config::Fields& f, Deployment& d);
+// Its keys: the deployment's own, the shared facts, and a section per component, each declared
+// beside that component's config struct.
+inline void declare(config::Fields& f, Deployment& d) {
+  if (f.reading() && !f.present("robot")) f.fail("robot", "required key is missing");
+  f.field("robot", d.robot, "", {}, "names every topic: facetrack/<robot>/...");
+  if (f.reading() && !runtime::valid_robot_name(d.robot))
+    f.fail("robot", "must be 1 to 32 letters, digits or '_', got '" + d.robot + "'");
+  if (f.reading() && !f.present("domain")) f.fail("domain", "required key is missing");
+  // Fast DDS maps a domain to UDP ports 7400 + 250 * domain: above 232 they pass 65535.
+  f.field("domain", d.domain, "", config::in_range(0, 232), "the DDS domain id");
+  f.section("dds", "the Fast DDS XML profile every participant uses", true, [&d](config::Fields& g) {
+    if (g.reading() && !g.present("profile")) g.fail("profile", "required key is missing");
+    g.field("profile", d.profile_file, "", {}, "relative to this file; the default profile is loopback only");
+    if (g.reading()) {
+      std::filesystem::path p = d.profile_file;
+      if (p.is_relative()) p = std::filesystem::path(g.file_of("profile")).parent_path() / p;
+      if (!std::filesystem::is_regular_file(p)) g.fail("profile", "file not found: " + p.string());
+      d.profile_file = std::filesystem::absolute(p).lexically_normal().string();
+    }
+    g.field("participant_profile", d.profile_name, "", {}, "the participant profile in that file");
+  });
+  f.option("clock", d.clock, {{"lockstep", runtime::ClockMode::Lockstep}, {"realtime", runtime::ClockMode::Realtime}},
+           "lockstep: deterministic, faster than real time | realtime: for hardware");
+  f.field("duration", d.duration, "s", config::positive(), "of run time");
+  f.field("run_root", d.run_root, "", {}, "run folders go under here (relative to the working directory)");
+  f.field("stall_timeout", d.stall_timeout, "s", config::positive(),
+          "of wall time a lockstep component waits for input before failing");
+  f.section("camera", d.camera, "the one camera, shared by the detector and the controller");
+  f.section("geometry", d.geometry, "the robot's body");
+  f.section("components", "one section per component", true, [&d](config::Fields& c) {
+    c.section("camera_face_detector", d.camera_component, "", true);
+    c.section("tracking_controller", d.controller, "", true);
+    c.section("quantizer_robust_law", d.quantizer, "", true);
+    c.section("base_tilt_driver", d.driver, "", true);
+  });
+}
 
 // Where derive_shared_facts reports a clash: `section` is a dotted key path of a map
 // ("components.quantizer_robust_law"), `key` a key in it.

@@ -26,7 +26,17 @@ struct Create2Config {
   bool full_mode = false;  // Full disables the robot's own cliff and wheel-drop protection
   double wheel_base = create2::kWheelBase;
   int first_frame_timeout_ms = 1000;
+  bool effective_steps = false;  // ε = 28.5 mm/s (the speed controller's real steps) instead of 1 mm/s
 };
+
+// Its keys: components.base_tilt_driver.create2.* (the wheel base comes from the deployment).
+inline void declare(config::Fields& f, Create2Config& c) {
+  f.field("port", c.port, "", {}, "the serial port");
+  f.field("baud", c.baud, "baud", config::positive(), "");
+  f.field("full_mode", c.full_mode, "", {}, "Full disables the robot's own cliff and wheel-drop protection");
+  f.field("effective_steps", c.effective_steps, "", {},
+          "ε = 28.5 mm/s (the speed controller's real steps) instead of 1 mm/s");
+}
 
 // Drive Direct takes 1 mm/s units, but the spec warns its speed controller realises wheel speeds
 // only "in steps of about 28.5 mm/s".

@@ -27,6 +27,16 @@ struct DynamixelConfig {
   int response_timeout_ms = 50;
 };
 
+// Its keys: components.base_tilt_driver.dynamixel.* (the tilt range comes from the deployment).
+inline void declare(config::Fields& f, DynamixelConfig& c) {
+  f.field("port", c.port, "", {}, "the serial port");
+  f.field("baud", c.baud, "baud", config::positive(), "");
+  f.field("id", c.id, "", config::in_range(0, 252), "the servo's ID");
+  f.field("zero_offset", c.zero_offset, "rad", {}, "Present Position at level tilt (2048 pulses = π)");
+  f.field("watchdog_ms", c.watchdog_ms, "ms", config::in_range(20, 2540),
+          "Bus Watchdog: the servo stops by itself this long after the host");
+}
+
 class DynamixelTilt : public TiltBackend {
  public:
   explicit DynamixelTilt(const DynamixelConfig& config);

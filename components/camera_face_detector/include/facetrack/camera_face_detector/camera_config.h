@@ -46,16 +46,34 @@ struct CameraConfig {
   std::uint32_t delay_frames() const;
 };
 
-void declare(config::Fields& f, CameraConfig& c);
-// The deployment's `camera:` section; an OpenCV calibration file may set the intrinsics instead.
-void declare(config::Fields& f, CameraModel& c);
-void declare(config::Fields& f, RenderConfig& c);
-void declare(config::Fields& f, PersonConfig& c);
-
 // The source names, and the configured source. Sim-only sources need lockstep or real time alike;
 // camera, video and image run in real time only (throws std::runtime_error in lockstep).
 // Throws DetectorError or FrameError (one line, the file) for a missing model or photo.
 const std::vector<std::string>& source_names();
 std::unique_ptr<ObservationSource> make_source(const CameraConfig& c, bool lockstep);
+
+// Its keys: components.camera_face_detector.*
+inline void declare(config::Fields& f, CameraConfig& c) {
+  f.one_of("source", c.source, source_names(),
+           "sim: ideal pinhole projection of the simulated person | render: real photos drawn from the "
+           "simulated poses | camera: a V4L2 webcam | video, image: files");
+  if (f.reading() && c.source == "camera" && c.input.empty()) c.input = "0";
+  f.field("input", c.input, "", {}, "camera: device index or path | video, image: the file(s)");
+  if (f.reading() && (c.source == "video" || c.source == "image") && c.input.empty())
+    f.fail("input", "source " + c.source + " needs input: the file to read");
+  f.section("detector", c.detector, "for the render, camera, video and image sources");
+  f.section("render", c.render, "source render only");
+  f.field("view", c.view, "", {}, "a window with the overlay (needs a display; --view)");
+  f.field("record_video", c.record_video, "", {}, "write the overlay to this .avi (--record-video)");
+  f.field("rate", c.rate, "Hz", config::in_range(1.0, 1000.0), "the camera rate; also the lockstep step");
+  f.field("pixel_noise", c.pixel_noise, "px", config::non_negative(), "std of Gaussian noise on x_i, y_i, d_x (sim)");
+  f.field("seed", c.seed, "", config::non_negative(), "of the sim source's noise");
+  f.section("person", c.person, "the simulated person (sim and render)");
+  f.field("delay", c.delay, "s", config::in_range(0.0, 2.0),
+          "from capture to delivery (lockstep, rounded to whole frames)");
+  f.field("occlusion_start", c.occlusion_start, "s", {},
+          "the face is hidden from here for occlusion_duration (< 0: never)");
+  f.field("occlusion_duration", c.occlusion_duration, "s", config::non_negative(), "");
+}
 
 }  // namespace facetrack::camera_face_detector

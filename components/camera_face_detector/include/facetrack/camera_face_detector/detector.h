@@ -34,9 +34,6 @@ struct DetectorConfig {
   std::string in_data_dir(const std::string& file) const;
 };
 
-void declare(config::Fields& f, DetectorConfig& c);
-void declare(config::Fields& f, TrackerConfig& c);
-
 struct Detectors {
   std::unique_ptr<FaceDetector> primary;
   std::unique_ptr<FaceDetector> fallback;  // may be null
@@ -66,5 +63,17 @@ class DetectorRegistry {
  private:
   std::vector<Entry> entries_;
 };
+
+// Its keys: components.camera_face_detector.detector.*
+inline void declare(config::Fields& f, DetectorConfig& c) {
+  f.one_of("kind", c.kind, DetectorRegistry::instance().names(), "the face detector");
+  f.field("data_dir", c.data_dir, "", {},
+          "models and photos (scripts/fetch-data); default $FACETRACK_DATA or .cache/data");
+  f.field("model_front", c.model_front, "", {}, "BlazeFace's front model, in data_dir unless absolute");
+  f.field("model_back", c.model_back, "", {},
+          "BlazeFace's back model, tried on full frames where the front one finds none (\"\": never)");
+  f.field("cascade", c.cascade, "", {}, "a cascade file instead of the installed one (haar, lbp)");
+  f.section("tracker", c.tracker, "keeps one person between detections");
+}
 
 }  // namespace facetrack::camera_face_detector

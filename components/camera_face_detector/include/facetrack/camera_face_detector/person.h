@@ -12,6 +12,7 @@
 
 #include <vector>
 
+#include "facetrack/runtime/config_schema.h"
 namespace facetrack::camera_face_detector {
 
 enum class PersonMotion { Static, Circle, Waypoints };
@@ -29,6 +30,29 @@ struct PersonConfig {
   double step_period = 1.0;                                     // s
   std::vector<Waypoint> waypoints;  // Waypoints: sorted by t; still before the first, after the last
 };
+
+inline void declare(config::Fields& f, PersonConfig& c) {
+  f.option("motion", c.motion,
+           {{"static", PersonMotion::Static}, {"circle", PersonMotion::Circle}, {"waypoints", PersonMotion::Waypoints}},
+           "static | circle (the paper's scenario (19)) | waypoints");
+  std::vector<std::vector<double>> rows;
+  for (const auto& w : c.waypoints) rows.push_back({w.t, w.x, w.y, w.z});
+  f.rows(config::Key{"waypoints", "s, m, m, m", {}, "[t, x, y, z] rows, times increasing"}, rows, 4);
+  if (f.reading()) {
+    c.waypoints.clear();
+    for (const auto& row : rows) {
+      if (!c.waypoints.empty() && !(row[0] > c.waypoints.back().t)) f.fail("waypoints", "times must increase");
+      c.waypoints.push_back({row[0], row[1], row[2], row[3]});
+    }
+    if (c.motion == PersonMotion::Waypoints && c.waypoints.empty())
+      f.fail("waypoints", "motion waypoints needs at least one waypoint [t, x, y, z]");
+  }
+  f.field("start", c.start, "m", {}, "x (left), y (height), z (ahead) in the world frame");
+  f.field("speed", c.speed, "m/s", config::non_negative(), "circle only (10 cm/s in (19))");
+  f.field("turn_per_step", c.turn_per_step, "rad", config::in_range(-3.14159265358979323846, 3.14159265358979323846),
+          "per step, circle only (5° in (19))");
+  f.field("step_period", c.step_period, "s", config::positive(), "per step of (19), circle only");
+}
 
 struct PersonSample {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();

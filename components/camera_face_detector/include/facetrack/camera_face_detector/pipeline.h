@@ -90,6 +90,32 @@ struct RenderConfig {
   std::uint64_t seed = 1;
 };
 
+inline void declare(config::Fields& f, RenderConfig& c) {
+  f.field("background", c.background, "", {}, "background photo (in detector.data_dir unless absolute)");
+  std::vector<std::vector<double>> crop;
+  if (c.background_crop[2] > 0)
+    crop = {{double(c.background_crop[0]), double(c.background_crop[1]), double(c.background_crop[2]),
+             double(c.background_crop[3])}};
+  f.rows(config::Key{"background_crop", "px", {}, "at most one row [x, y, w, h] of the photo to use; []: all"}, crop,
+         4);
+  if (f.reading()) {
+    if (crop.size() > 1) f.fail("background_crop", "must be one row [x, y, w, h]");
+    if (crop.size() == 1)
+      c.background_crop = {static_cast<int>(crop[0][0]), static_cast<int>(crop[0][1]), static_cast<int>(crop[0][2]),
+                           static_cast<int>(crop[0][3])};
+  }
+  f.option("facing", c.face_camera, {{"camera", true}, {"heading", false}},
+           "camera: the person looks at the robot | heading: the face turns with the walking direction");
+  f.field("face", c.face, "", {}, "face photo (in detector.data_dir unless absolute)");
+  Eigen::Vector3d box(c.face_left, c.face_top, c.face_width);
+  f.field("face_box_left_top_width", box, "px", config::non_negative(), "the face in the face photo");
+  c.face_left = box.x(), c.face_top = box.y(), c.face_width = box.z();
+  f.field("face_box_height", c.face_height, "px", config::positive(), "");
+  f.field("noise", c.noise, "", config::non_negative(), "Gaussian pixel noise, std on the 0-255 scale");
+  f.field("blur", c.blur, "px", config::non_negative(), "Gaussian blur sigma");
+  f.field("brightness", c.brightness, "", config::in_range(0.05, 4.0), "gain on every pixel (0.5: a dim room)");
+}
+
 class RenderSource : public ObservationSource {
  public:
   RenderSource(const CameraModel& camera, const model::RobotGeometry& geometry, const PersonConfig& person,

@@ -14,6 +14,7 @@
 
 #include "facetrack/camera_face_detector/person.h"
 #include "facetrack/model/geometry.h"
+#include "facetrack/runtime/config_schema.h"
 
 namespace facetrack::camera_face_detector {
 
@@ -25,6 +26,29 @@ struct CameraModel {
   double cy = 120.0;             // px, principal point row
   std::string calibration;       // an OpenCV calibration file that set the values above, or ""
 };
+
+// With a calibration file: reads it into `c`, and refuses fx, fy, cx, cy, width and height beside it.
+void apply_calibration(config::Fields& f, CameraModel& c);
+
+// Its keys: the deployment's `camera:` section.
+inline void declare(config::Fields& f, CameraModel& c) {
+  f.field("calibration", c.calibration, "", {},
+          "an OpenCV calibration file (camera_matrix, image_width/height): it then sets fx, fy, cx, cy, "
+          "width and height, which must be unset (null)");
+  if (!c.calibration.empty()) {
+    // The file sets the image size and intrinsics, as it will again when a printout is read back.
+    if (f.reading()) apply_calibration(f, c);
+  } else {
+    f.field("width", c.width, "px", config::positive(), "");
+    f.field("height", c.height, "px", config::positive(), "");
+    f.field("fx", c.intrinsics.fx, "px", config::positive(), "Table I");
+    f.field("fy", c.intrinsics.fy, "px", config::positive(), "Table I");
+    if (f.reading()) c.cx = c.width / 2.0, c.cy = c.height / 2.0;  // the default: the image centre
+    f.field("cx", c.cx, "px", config::in_range(0.0, c.width), "principal point column (default: width / 2)");
+    f.field("cy", c.cy, "px", config::in_range(0.0, c.height), "principal point row (default: height / 2)");
+  }
+  f.field("face_width", c.intrinsics.face_width, "m", config::positive(), "F: the user's face width (Table I)");
+}
 
 struct FaceMeasurement {
   bool detected = false;

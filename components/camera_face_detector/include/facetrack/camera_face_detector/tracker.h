@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "facetrack/camera_face_detector/frame.h"
+#include "facetrack/runtime/config_schema.h"
 
 namespace facetrack::camera_face_detector {
 
@@ -56,6 +57,25 @@ struct TrackerConfig {
   double flow_face_width = 40.0;   // px: larger faces are tracked on a scaled-down crop
   double flow_max_error = 1.0;     // px (at flow scale): median forward-backward error allowed
 };
+
+inline void declare(config::Fields& f, TrackerConfig& c) {
+  f.field("redetect_every", c.redetect_every, "frames", config::in_range(1, 1000),
+          "between full-frame searches (150: 5 s at 30 fps)");
+  f.field("flow", c.flow, "", {},
+          "optical flow carries the face between detections; false: the detector searches around it every frame");
+  f.field("roi_scale", c.roi_scale, "", config::in_range(1.0, 10.0), "search region around the face, times its box");
+  f.field("stickiness", c.stickiness, "s", config::non_negative(),
+          "a lost person is kept this long before another face may be picked");
+  f.option("first_pick", c.first_pick,
+           {{"confident", FirstPick::Confident}, {"largest", FirstPick::Largest}, {"central", FirstPick::Central}},
+           "which face a new track starts on");
+  f.field("min_confidence", c.min_confidence, "", config::in_range(0.0, 1.0), "detections below this are ignored");
+  f.field("process_noise", c.process_noise, "px²/s³", config::positive(), "white acceleration of the box filter");
+  f.field("measurement_noise", c.measurement_noise, "px", config::positive(), "per box coordinate");
+  f.field("flow_face_width", c.flow_face_width, "px", config::in_range(16.0, 400.0),
+          "larger faces are tracked on a scaled-down crop");
+  f.field("flow_max_error", c.flow_max_error, "px", config::positive(), "median forward-backward flow error allowed");
+}
 
 enum class Measured { None, Detector, Flow };
 

@@ -20,30 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "facetrack/runtime/config_schema.h"
+
 namespace facetrack::config {
-
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// A rule on a number: empty when the value passes, else the rule's text ("must be > 0"). Its
-// text() is what config show and the docs print.
-class Rule {
- public:
-  Rule() = default;
-  Rule(std::function<std::string(double)> check, std::string text) : check_(std::move(check)), text_(std::move(text)) {}
-  explicit operator bool() const { return static_cast<bool>(check_); }
-  std::string operator()(double v) const { return check_ ? check_(v) : std::string(); }
-  const std::string& text() const { return text_; }
-
- private:
-  std::function<std::string(double)> check_;
-  std::string text_;
-};
-Rule positive();
-Rule non_negative();
-Rule in_range(double lo, double hi);  // inclusive
 
 struct Source {
   std::string file;                            // as the user named it
@@ -96,6 +75,22 @@ class ConfigNode {
   std::shared_ptr<const Source> source_;
   std::shared_ptr<std::set<std::string>> read_;  // keys of this map that were read
   std::shared_ptr<std::vector<ConfigNode>> children_;
+};
+
+// Reads a ConfigNode into a struct through its declaration.
+class FieldReader : public Fields {
+ public:
+  explicit FieldReader(ConfigNode node) : node_(std::move(node)) {}
+  void value(const Key& k, ValueRef v) override;
+  void section(const char* name, const char* doc, bool required, const std::function<void(Fields&)>& body) override;
+  using Fields::section;
+  bool reading() const override { return true; }
+  bool present(const char* key) const override { return node_.has(key); }
+  void fail(const char* key, const std::string& rule) const override { node_.fail(key, rule); }
+  std::string file_of(const char* key) const override { return node_.file_of(key); }
+
+ private:
+  ConfigNode node_;
 };
 
 }  // namespace facetrack::config

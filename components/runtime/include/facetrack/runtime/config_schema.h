@@ -1,7 +1,7 @@
 // A config struct's keys, declared once. Each component writes one `declare(Fields&, Config&)`
 // beside its config struct, listing every key with its default (the struct's own member
 // initialiser), unit, rule and a one-line description. Running that one declaration with
-//   - a FieldReader reads and validates YAML into the struct (errors "<file>:<line>: <key>: <rule>"),
+//   - a FieldReader (config_reader.h) reads and validates YAML into the struct (errors "<file>:<line>: <key>: <rule>"),
 //   - a FieldPrinter prints the struct as YAML, each key with its unit and rule as a comment, so
 //     that reading the printout back gives the same struct (`facetrack config show`),
 //   - a KeyLister lists every key path (the test that config/sim.yaml documents them all).
@@ -20,7 +20,7 @@
 #include <variant>
 #include <vector>
 
-#include "facetrack/runtime/config_reader.h"
+#include "facetrack/runtime/config_rule.h"
 
 namespace facetrack::config {
 
@@ -93,22 +93,6 @@ class Fields {
   void section(const char* name, T& sub, const char* doc, bool required = false) {
     section(name, doc, required, [&sub](Fields& f) { declare(f, sub); });
   }
-};
-
-// Reads a ConfigNode into a struct through its declaration.
-class FieldReader : public Fields {
- public:
-  explicit FieldReader(ConfigNode node) : node_(std::move(node)) {}
-  void value(const Key& k, ValueRef v) override;
-  void section(const char* name, const char* doc, bool required, const std::function<void(Fields&)>& body) override;
-  using Fields::section;
-  bool reading() const override { return true; }
-  bool present(const char* key) const override { return node_.has(key); }
-  void fail(const char* key, const std::string& rule) const override { node_.fail(key, rule); }
-  std::string file_of(const char* key) const override { return node_.file_of(key); }
-
- private:
-  ConfigNode node_;
 };
 
 // Prints a struct as YAML through its declaration: `key: value  # unit; rule; description`.

@@ -21,6 +21,8 @@
 
 #include <Eigen/Core>
 
+#include "facetrack/runtime/config_schema.h"
+
 #include <cstdint>
 
 #include "facetrack/model/image_model.h"
@@ -58,12 +60,27 @@ struct PidGains {
   double integral_limit = 100.0;  // px·s, anti-windup
 };
 
+inline void declare(config::Fields& f, PidGains& c) {
+  f.field("kp", c.kp, "rad/s/px, rad/s/px, m/s/px", config::non_negative(), "(20)'s rates at φ = 0");
+  f.field("ki", c.ki, "per px·s", config::non_negative(), "");
+  f.field("kd", c.kd, "per px/s", config::non_negative(), "");
+  f.field("integral_limit", c.integral_limit, "px·s", config::positive(), "anti-windup");
+}
+
 struct LostFace {
   double hold_time = 1.0;    // s of coasting after the face is lost
   double search_time = 8.0;  // s of searching after that
   double search_w = 0.3;     // rad/s, turning toward the side the face was last seen
   double search_w_t = 0.1;   // rad/s, tilting toward where it was last seen
 };
+
+inline void declare(config::Fields& f, LostFace& c) {
+  f.field("hold_time", c.hold_time, "s", config::non_negative(), "coasting on the model after the face is lost (HOLD)");
+  f.field("search_time", c.search_time, "s", config::non_negative(),
+          "turning toward where it was last seen (SEARCH), then STOPPED");
+  f.field("search_w", c.search_w, "rad/s", config::non_negative(), "");
+  f.field("search_w_t", c.search_w_t, "rad/s", config::non_negative(), "");
+}
 
 struct TrackingControllerConfig {
   model::ImageModelParams model;            // f_x, f_y (px), F (m), δy (m)
@@ -83,6 +100,24 @@ struct TrackingControllerConfig {
   LostFace lost;
   EstimatorConfig estimator;
 };
+
+inline void declare(config::Fields& f, TrackingControllerConfig& c) {
+  f.field("desired", c.desired, "px", {}, "X_f = (x̄_i, ȳ_i, d̄_x) (Table I)");
+  if (f.reading() && !(c.desired.z() > 0.0)) f.fail("desired", "the desired face width d_x (third value) must be > 0");
+  f.field("rho", c.rho, "", config::positive(), "(ρ_1, ρ_2, ρ_3) (Table I)");
+  f.field("beta", c.beta, "", config::positive(), "(β_1, β_2, β_3) (Table I); ρβ are the decay rates of (20)");
+  f.option("velocity_source", c.velocity_source,
+           {{"zero", VelocitySource::Zero}, {"estimate", VelocitySource::Estimate}, {"truth", VelocitySource::Truth}},
+           "zero: law (22) | estimate: law (11) with the online V_h | truth: law (11) with the simulator's V_h");
+  f.field("si_threshold", c.si_threshold, "px", config::non_negative(), "below it the PID fallback takes over");
+  f.field("si_hysteresis", c.si_hysteresis, "px", config::non_negative(), "back to law (11) above si_threshold + this");
+  f.field("interpolate_capture_time", c.interpolate_capture_time, "", {},
+          "the model is evaluated with the pose at the frame's capture time");
+  f.section("limits", c.limits, "every command stays inside these");
+  f.section("pid", c.pid, "gains for (x_e -> w, y_e -> w_t, d_e -> v)");
+  f.section("lost_face", c.lost, "");
+  f.section("estimator", c.estimator, "constant-velocity Kalman filter on the head's world position");
+}
 
 struct ControllerInput {
   std::int64_t stamp_ns = 0;  // capture time

@@ -13,6 +13,8 @@
 
 #include <Eigen/Core>
 
+#include "facetrack/runtime/config_schema.h"
+
 #include "facetrack/model/geometry.h"
 
 namespace facetrack::tracking_controller {
@@ -22,6 +24,12 @@ struct EstimatorConfig {
   double pixel_noise = 0.5;      // px, σ of x_i, y_i and d_x
   double max_gap = 1.0;          // s; after a longer gap without detections the filter restarts
 };
+
+inline void declare(config::Fields& f, EstimatorConfig& c) {
+  f.field("process_noise", c.process_noise, "m²/s³", config::positive(), "a walker at near-constant velocity");
+  f.field("pixel_noise", c.pixel_noise, "px", config::positive(), "measurement noise of x_i, y_i, d_x");
+  f.field("max_gap", c.max_gap, "s", config::positive(), "without a face before the filter restarts");
+}
 
 class HeadVelocityEstimator {
  public:

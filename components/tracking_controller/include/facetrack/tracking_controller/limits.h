@@ -14,6 +14,8 @@
 
 #include <Eigen/Core>
 
+#include "facetrack/runtime/config_schema.h"
+
 namespace facetrack::tracking_controller {
 
 struct Limits {
@@ -26,6 +28,16 @@ struct Limits {
   double tilt_max = 1.2;                 // rad
   Eigen::Vector3d accel{1.0, 3.0, 3.0};  // (m/s², rad/s², rad/s²)
 };
+
+inline void declare(config::Fields& f, Limits& c) {
+  f.field("v_max", c.v_max, "m/s", config::positive(), "at most quantizer wheel_speed_max - wheel_step");
+  f.field("w_max", c.w_max, "rad/s", config::positive(), "");
+  f.field("w_t_max", c.w_t_max, "rad/s", config::positive(), "at most quantizer tilt_rate_max - tilt_step");
+  f.field("tilt_min", c.tilt_min, "rad", config::in_range(-M_PI / 2, 0.0),
+          "the tilt mechanism's range; the driver holds it too");
+  f.field("tilt_max", c.tilt_max, "rad", config::in_range(0.0, M_PI / 2), "");
+  f.field("accel", c.accel, "m/s², rad/s², rad/s²", config::positive(), "no command changes faster");
+}
 
 // The largest s in [0, 1] with the base part (v, w) of u0 + s d inside the base limits, given u0
 // inside them.
