@@ -63,11 +63,11 @@ facetrack_test(scenarios_test slow
 
 facetrack_test(hardware_test integration
   SOURCES integration/hardware_test.cpp
-  LIBS facetrack::base_tilt_driver_core facetrack_emulators)
+  LIBS facetrack::base_tilt_driver_core facetrack::emulators)
 
 facetrack_test(emulated_test slow SERIAL
   SOURCES integration/emulated_test.cpp
-  LIBS facetrack_base_tilt_driver facetrack_emulators facetrack_dds_test_support)
+  LIBS facetrack_base_tilt_driver facetrack::emulators facetrack_dds_test_support)
 
 facetrack_test(camera_test integration
   SOURCES integration/camera_test.cpp

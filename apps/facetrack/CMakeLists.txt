@@ -4,7 +4,7 @@ add_library(facetrack_app src/deployment.cpp src/runner.cpp src/report.cpp src/c
 target_include_directories(facetrack_app PUBLIC include)
 target_link_libraries(facetrack_app PUBLIC
   facetrack_camera_face_detector facetrack_tracking_controller
-  facetrack_quantizer_robust_law facetrack_base_tilt_driver facetrack_emulators facetrack_config)
+  facetrack_quantizer_robust_law facetrack_base_tilt_driver facetrack::emulators facetrack_config)
 target_link_libraries(facetrack_app PRIVATE facetrack_warnings)
 
 add_executable(facetrack src/main.cpp)

@@ -9,6 +9,7 @@
 #include "facetrack/app/deployment.h"
 #include "facetrack/base_tilt_driver/driver.h"
 #include "facetrack/camera_face_detector/pipeline.h"
+#include "facetrack/emulators/emulator.h"
 
 namespace bd = facetrack::base_tilt_driver;
 namespace cf = facetrack::camera_face_detector;
@@ -67,6 +68,29 @@ class RecordingOptions : public bd::BackendOptions<bd::BaseBackend> {
 
 const bd::BaseRegistry::Registrar recording_base("recording_test", "a test's recording base",
                                                  [] { return std::make_shared<RecordingOptions>(); });
+
+// An emulator that only names its port.
+class NamedEmulator : public facetrack::emulators::Emulator {
+ public:
+  explicit NamedEmulator(std::string link) : link_(std::move(link)) {}
+  std::string port() const override { return link_; }
+
+ private:
+  std::string link_;
+};
+
+const facetrack::emulators::EmulatorRegistry::Registrar named_emulator("recording_test", [](const std::string& link) {
+  return std::make_unique<NamedEmulator>(link);
+});
+
+TEST(EmulatorRegistry, ATestEmulatorIsFoundByNameBesideTheRealOnes) {
+  const auto& registry = facetrack::emulators::EmulatorRegistry::instance();
+  EXPECT_EQ(registry.names(), (std::vector<std::string>{"create2", "dynamixel", "recording_test"}));
+  const auto emulator = registry.make("recording_test", "/tmp/x");
+  ASSERT_NE(emulator, nullptr);
+  EXPECT_EQ(emulator->port(), "/tmp/x");
+  EXPECT_EQ(registry.make("absent", "/tmp/x"), nullptr);
+}
 
 TEST(DetectorRegistry, ATestDetectorIsChosenByNameAndRunsInThePipeline) {
   const auto config = ft::config_from_yaml<cf::DetectorConfig>("kind: fixed_test\n");

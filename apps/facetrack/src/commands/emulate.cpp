@@ -2,19 +2,19 @@
 #include <csignal>
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include "facetrack/app/cli.h"
-#include "facetrack/emulators/create2_emulator.h"
-#include "facetrack/emulators/dynamixel_emulator.h"
+#include "facetrack/emulators/emulator.h"
 
 namespace facetrack::app {
 
 namespace {
 const char* kUsage =
-    "usage: facetrack emulate create2|dynamixel [--link PATH]\n"
+    "usage: facetrack emulate DEVICE [--link PATH]\n"
     "\n"
-    "Plays an iRobot Create 2 base or a Dynamixel X-series servo on a pseudo-terminal, so the\n"
-    "create2 and dynamixel backends can run without hardware. Prints the port, then serves it\n"
+    "Plays DEVICE, an iRobot Create 2 base (create2) or a Dynamixel X-series servo (dynamixel),\n"
+    "on a pseudo-terminal, so its backend can run without hardware. Prints the port, then serves it\n"
     "until SIGINT or SIGTERM. config/scenarios/emulated.yaml uses the default links.\n"
     "\n"
     "options:\n"
@@ -26,8 +26,15 @@ const char* kUsage =
 int emulate_main(const std::vector<std::string>& args) {
   std::string device, link;
   if (!Options("emulate", kUsage, args).positional("DEVICE", device).value("--link", link).parse()) return 0;
-  if (device != "create2" && device != "dynamixel") {
-    std::cerr << "facetrack: emulate: unknown device '" << device << "' (create2, dynamixel)\n";
+  const auto& registry = emulators::EmulatorRegistry::instance();
+  bool known = false;
+  std::string names;
+  for (const auto& n : registry.names()) {
+    known = known || n == device;
+    names += (names.empty() ? "" : ", ") + n;
+  }
+  if (!known) {
+    std::cerr << "facetrack: emulate: unknown device '" << device << "' (" << names << ")\n";
     return 2;
   }
   if (link.empty()) link = "/tmp/facetrack-" + device;
@@ -37,12 +44,7 @@ int emulate_main(const std::vector<std::string>& args) {
   sigaddset(&set, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   try {
-    std::unique_ptr<emulators::Create2Emulator> base;
-    std::unique_ptr<emulators::DynamixelEmulator> servo;
-    if (device == "create2")
-      base = std::make_unique<emulators::Create2Emulator>(link);
-    else
-      servo = std::make_unique<emulators::DynamixelEmulator>(1, link);
+    const std::unique_ptr<emulators::Emulator> emulator = registry.make(device, link);
     std::cout << "emulating " << device << " on " << link << " (SIGINT to stop)\n" << std::flush;
     int sig = 0;
     sigwait(&set, &sig);

@@ -200,4 +200,10 @@ void Create2Emulator::run() {
   }
 }
 
+namespace {
+const EmulatorRegistry::Registrar registrar("create2", [](const std::string& link) {
+  return std::make_unique<Create2Emulator>(link);
+});
+}  // namespace
+
 }  // namespace facetrack::emulators

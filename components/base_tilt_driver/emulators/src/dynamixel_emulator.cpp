@@ -172,4 +172,10 @@ void DynamixelEmulator::run() {
   }
 }
 
+namespace {
+const EmulatorRegistry::Registrar registrar("dynamixel", [](const std::string& link) {
+  return std::make_unique<DynamixelEmulator>(1, link);
+});
+}  // namespace
+
 }  // namespace facetrack::emulators

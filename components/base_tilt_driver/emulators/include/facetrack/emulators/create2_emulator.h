@@ -17,11 +17,12 @@
 #include <thread>
 #include <vector>
 
+#include "facetrack/emulators/emulator.h"
 #include "facetrack/emulators/pty.h"
 
 namespace facetrack::emulators {
 
-class Create2Emulator {
+class Create2Emulator : public Emulator {
  public:
   struct Drive {
     std::chrono::steady_clock::time_point at;
@@ -34,7 +35,7 @@ class Create2Emulator {
   Create2Emulator(const Create2Emulator&) = delete;
   Create2Emulator& operator=(const Create2Emulator&) = delete;
 
-  std::string port() const;
+  std::string port() const override;
   int oi_mode() const;                // 0 Off, 1 Passive, 2 Safe, 3 Full
   std::vector<Drive> drives() const;  // every Drive Direct received
   bool streaming() const;

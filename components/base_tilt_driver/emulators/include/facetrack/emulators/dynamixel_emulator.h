@@ -19,11 +19,12 @@
 #include <vector>
 
 #include "facetrack/base_tilt_driver/dynamixel.h"
+#include "facetrack/emulators/emulator.h"
 #include "facetrack/emulators/pty.h"
 
 namespace facetrack::emulators {
 
-class DynamixelEmulator {
+class DynamixelEmulator : public Emulator {
  public:
   struct GoalWrite {
     std::chrono::steady_clock::time_point at;
@@ -36,7 +37,7 @@ class DynamixelEmulator {
   DynamixelEmulator(const DynamixelEmulator&) = delete;
   DynamixelEmulator& operator=(const DynamixelEmulator&) = delete;
 
-  std::string port() const;
+  std::string port() const override;
   std::uint8_t reg8(std::uint16_t address) const;
   std::int32_t reg32(std::uint16_t address) const;
   bool watchdog_tripped() const;
