@@ -51,7 +51,7 @@ components:
     occlusion_start: -1.0   # s; the face is hidden from here for occlusion_duration (< 0: never)
     occlusion_duration: 0.0 # s
     detector:               # for the render, camera, video and image sources
-      kind: blazeface       # blazeface | haar | lbp
+      kind: blazeface       # a registered detector: blazeface | haar | lbp (config show lists them)
       data_dir: null        # models and photos (scripts/fetch-data); null: $FACETRACK_DATA or .cache/data
       model_front: face_detection_front_128x128_barracuda.onnx  # BlazeFace, in data_dir unless absolute
       model_back: face_detection_back_256x256_barracuda.onnx    # tried on full frames where the front
@@ -123,8 +123,8 @@ components:
     tilt_rate_max: 1.0          # rad/s
 
   base_tilt_driver:
-    base: sim                   # sim (integrates the kinematics (1)) | create2
-    tilt: sim                   # sim | dynamixel
+    base: sim                   # a registered base: sim (integrates the kinematics (1)) | create2
+    tilt: sim                   # a registered tilt: sim | dynamixel; each has a section of its own below
     rate: 50.0                  # Hz, RobotState rate in real time
     command_timeout: 0.3        # s without a WheelCommand before the driver stops the robot
     reconnect_period: 0.5       # s between attempts to reopen a device that has gone

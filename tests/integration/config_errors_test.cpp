@@ -17,6 +17,8 @@ struct BadConfig {
   std::string marker;    // the offending line starts with this; "" when the key is absent
   std::string expected;  // after "<file>:<line>:", or after "<file>:" when marker is ""
 };
+// Names the case in gtest's messages (ctest names carry no values: NO_PRETTY_VALUES).
+void PrintTo(const BadConfig& c, std::ostream* os) { *os << c.name; }
 
 // Runs facetrack with `args`, which must be refused with exit code 2; returns what it printed.
 std::string refused(const std::vector<std::string>& args) {
@@ -223,6 +225,8 @@ struct BadCli {
   std::vector<std::string> args;
   std::string expected;
 };
+// Names the case in gtest's messages (ctest names carry no values: NO_PRETTY_VALUES).
+void PrintTo(const BadCli& c, std::ostream* os) { *os << c.name; }
 
 class CommandLineRefused : public ::testing::TestWithParam<BadCli> {};
 

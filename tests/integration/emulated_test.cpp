@@ -133,6 +133,8 @@ struct BadDevice {
   std::vector<std::string> sets;  // {PORT} is the base emulator's port, {SERVO} the servo's
   std::string expected;           // {PORT}/{SERVO} likewise
 };
+// Names the case in gtest's messages (ctest names carry no values: NO_PRETTY_VALUES).
+void PrintTo(const BadDevice& c, std::ostream* os) { *os << c.name; }
 
 class HardwareRefused : public ::testing::TestWithParam<BadDevice> {};
 

@@ -61,6 +61,8 @@ struct Channel {
   double rate;      // ρβ of (20), 1/s
   double from, to;  // s: the fit window, while the error is well above numerical noise
 };
+// Names the case in gtest's messages (ctest names carry no values: NO_PRETTY_VALUES).
+void PrintTo(const Channel& c, std::ostream* os) { *os << c.column; }
 
 class DecayRate : public ::testing::TestWithParam<Channel> {};
 

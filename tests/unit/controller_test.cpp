@@ -143,6 +143,8 @@ struct BadInput {
   tc::ControllerInput in;
   tc::Mode mode;
 };
+// Names the case in gtest's messages (ctest names carry no values: NO_PRETTY_VALUES).
+void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name; }
 
 class ControllerBadInput : public ::testing::TestWithParam<BadInput> {};
 

@@ -65,6 +65,8 @@ struct RobustCase {
   const char* name;
   q::RobustCondition condition;
 };
+// Names the case in gtest's messages (ctest names carry no values: NO_PRETTY_VALUES).
+void PrintTo(const RobustCase& c, std::ostream* os) { *os << c.name; }
 
 class RobustLawProperty : public ::testing::TestWithParam<RobustCase> {};
 
