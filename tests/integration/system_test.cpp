@@ -120,17 +120,59 @@ TEST(Launch, ExitsNonZeroWhenAComponentDies) {
   EXPECT_NE(launcher.output().find("stopped: zero speeds written to sim"), std::string::npos);
 }
 
-TEST(Launch, StopsEveryComponentOnSigterm) {
-  const std::string dir = ft::fresh_dir("sigterm");
+// SIGINT, SIGTERM and SIGHUP (a closed terminal) stop every component cleanly: the driver writes
+// its zero, and the run has its summary.
+struct StopSignal {
+  int number;
+  const char* name;
+};
+void PrintTo(const StopSignal& s, std::ostream* os) { *os << s.name; }
+
+class LaunchStops : public ::testing::TestWithParam<StopSignal> {};
+
+TEST_P(LaunchStops, EveryComponentOnTheSignal) {
+  const std::string dir = ft::fresh_dir("signal");
   ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set", ft::domain_setting(), "--set",
                         "clock=realtime", "--set", "duration=120"});
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
-  kill(launcher.pid(), SIGTERM);
+  kill(launcher.pid(), GetParam().number);
   EXPECT_EQ(launcher.finish(), 0) << launcher.output();
-  EXPECT_NE(launcher.output().find("launch: signal 15, stopping every component"), std::string::npos);
+  EXPECT_NE(
+      launcher.output().find("launch: signal " + std::to_string(GetParam().number) + ", stopping every component"),
+      std::string::npos);
   EXPECT_TRUE(ft::find_processes({"--only", dir}).empty()) << "children left running";
   EXPECT_NE(launcher.output().find("stopped: zero speeds written to sim"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, LaunchStops,
+                         ::testing::Values(StopSignal{SIGINT, "SIGINT"}, StopSignal{SIGTERM, "SIGTERM"},
+                                           StopSignal{SIGHUP, "SIGHUP"}),
+                         [](const auto& case_info) { return std::string(case_info.param.name); });
+
+// A closed stdout never stops a run: `facetrack run ... | head -n 2` completes every frame, and
+// its files are whole.
+TEST(ClosedStdout, NeitherKillsNorStopsTheRun) {
+  for (const std::string command : {"run", "launch"}) {
+    const std::string dir = ft::fresh_dir("pipe_" + command);
+    const std::string script =
+        ft::write_file(dir, "pipe.sh",
+                       "'" + std::string(FACETRACK_BIN) + "' " + command + " '" + ft::config_path("sim.yaml") +
+                           "' --run-dir '" + dir + "/run' --set " + ft::domain_setting() +
+                           " --set duration=5 | head -n 2 >/dev/null\n" + "echo \"exit ${PIPESTATUS[0]}\"\n");
+    FILE* p = popen(("bash '" + script + "'").c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string out;
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+    pclose(p);
+    EXPECT_EQ(out, "exit 0\n") << command;
+    const ft::Csv state = ft::read_csv(dir + "/run/robot_state.csv");
+    EXPECT_EQ(state.rows, 151u) << command << ": every frame, and the state after the last";
+    EXPECT_TRUE(std::filesystem::exists(dir + "/run/summary.json")) << command;
+    const std::string csv = ft::read_file(dir + "/run/tracking_command.csv");
+    EXPECT_EQ(csv.back(), '\n') << command << ": no row cut short";
+  }
 }
 
 }  // namespace

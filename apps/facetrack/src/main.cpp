@@ -1,5 +1,6 @@
 // facetrack: the face-tracking robot program. `facetrack help` lists the commands (commands.cpp).
 // Exit codes: 0 done, 1 a component failed, 2 bad command line or config.
+#include <csignal>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ void print_help() {
 
 int main(int argc, char** argv) {
   using facetrack::app::UsageError;
+  // A closed stdout (`| head`, a dropped ssh session, a closed tee) must never kill a process that
+  // drives a robot: writes to it fail instead, and the run goes on to its clean stop.
+  std::signal(SIGPIPE, SIG_IGN);
   try {
     if (argc < 2) throw UsageError{"missing command (see facetrack --help)"};
     const std::string name = argv[1];

@@ -30,6 +30,7 @@ sigset_t stop_signals() {
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);  // a closed terminal or ssh session stops the run cleanly
   return set;
 }
 
@@ -183,8 +184,8 @@ int launch(const Deployment& d, const std::string& run_dir, const std::string& s
     if (poll(fds.data(), fds.size(), 1000) < 0 && errno != EINTR) break;
     if (fds[0].revents & POLLIN) {
       signalfd_siginfo info{};
-      if (read(sfd, &info, sizeof info) == sizeof info && (info.ssi_signo == SIGINT || info.ssi_signo == SIGTERM) &&
-          !stopping) {
+      if (read(sfd, &info, sizeof info) == sizeof info && sigismember(&signals, static_cast<int>(info.ssi_signo)) &&
+          info.ssi_signo != SIGCHLD && !stopping) {
         std::cout << "launch: signal " << info.ssi_signo << ", stopping every component\n";
         stopping = true;
         stop_all();
