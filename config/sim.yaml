@@ -93,7 +93,7 @@ components:
       v_max: 0.45               # m/s; at most quantizer wheel_speed_max - wheel_step
       w_max: 1.5                # rad/s
       w_t_max: 0.9              # rad/s; at most quantizer tilt_rate_max - tilt_step
-      tilt_min: -0.6            # rad
+      tilt_min: -0.6            # rad: the tilt mechanism's range; the driver holds it too, for every tilt
       tilt_max: 1.2             # rad
       accel: [1.0, 3.0, 3.0]    # m/s², rad/s², rad/s²: no command changes faster
     pid:                        # gains for (x_e -> w, y_e -> w_t, d_e -> v)

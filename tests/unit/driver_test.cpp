@@ -65,13 +65,13 @@ TEST(DriverCore, CommandsBeyondTheDeviceLimitsAreClampedAndSaidSo) {
   SimRobot sim;
   bd::DriverCore core(c, sim.base, sim.tilt);
   bd::HardwareState st;
-  EXPECT_TRUE(core.command(0, {0.9, -0.7, 3.0}));
+  EXPECT_EQ(core.command(0, {0.9, -0.7, 3.0}), bd::CommandOutcome::Clamped);
   core.update(kMs, st);
   EXPECT_DOUBLE_EQ(st.measured.v_left, 0.5);
   EXPECT_DOUBLE_EQ(st.measured.v_right, -0.5);
   EXPECT_DOUBLE_EQ(st.measured.w_t, 2.0);
-  EXPECT_FALSE(core.command(2 * kMs, {0.1, 0.1, 0.1}));
-  EXPECT_TRUE(core.command(3 * kMs, {std::nan(""), 0.1, 0.1}));  // not a command: stop
+  EXPECT_EQ(core.command(2 * kMs, {0.1, 0.1, 0.1}), bd::CommandOutcome::Applied);
+  EXPECT_EQ(core.command(3 * kMs, {std::nan(""), 0.1, 0.1}), bd::CommandOutcome::Rejected);  // not a command: stop
   core.update(4 * kMs, st);
   EXPECT_EQ(st.measured.v_left, 0.0);
   EXPECT_EQ(st.measured.v_right, 0.0);
@@ -92,6 +92,30 @@ TEST(DriverCore, ShutdownLeavesTheHardwareStopped) {
   EXPECT_EQ(r.v_right, 0.0);
   EXPECT_EQ(w_t, 0.0);
   EXPECT_NEAR(r.pose.z, 0.03, 1e-12);
+}
+
+// Whatever the command, the tilt stops at its range: a command toward the stop is held at zero
+// there, and one in force when the stop is reached is stopped on the next read.
+TEST(DriverCore, TheTiltNeverDrivesPastItsRange) {
+  bd::DriverConfig c;
+  c.context.tilt_min = -0.2;
+  c.context.tilt_max = 0.3;
+  SimRobot sim;
+  bd::DriverCore core(c, sim.base, sim.tilt);
+  bd::HardwareState st;
+  core.update(0, st);
+  EXPECT_EQ(core.command(0, {0.0, 0.0, 1.0}), bd::CommandOutcome::Applied);
+  double highest = 0.0;
+  for (std::int64_t t = 1; t <= 2000; ++t) {
+    core.update(t * kMs, st);
+    highest = std::max(highest, st.pose.phi);
+  }
+  EXPECT_LE(highest, 0.3 + 1.0 * 0.001 + 1e-12) << "one read period past the stop at most";
+  EXPECT_EQ(st.measured.w_t, 0.0);
+  EXPECT_EQ(core.command(2001 * kMs, {0.0, 0.0, 0.5}), bd::CommandOutcome::Clamped) << "further into the stop";
+  EXPECT_EQ(core.command(2002 * kMs, {0.0, 0.0, -0.5}), bd::CommandOutcome::Applied) << "away from it is fine";
+  for (std::int64_t t = 2003; t <= 4000; ++t) core.update(t * kMs, st);
+  EXPECT_GE(st.pose.phi, -0.2 - 0.5 * 0.001 - 1e-12);
 }
 
 }  // namespace

@@ -117,7 +117,7 @@ TEST(BaseRegistry, ATestBaseIsConfiguredByNameAndItsLimitsBindTheDriver) {
   auto tilt = d.driver.open_tilt();
   bd::DriverCore core(d.driver, *base, *tilt);
   EXPECT_EQ(recorded.configured, 1);
-  EXPECT_TRUE(core.command(0, {0.9, -0.9, 0.0}));
+  EXPECT_EQ(core.command(0, {0.9, -0.9, 0.0}), bd::CommandOutcome::Clamped);
   ASSERT_EQ(recorded.writes.size(), 1u);
   EXPECT_EQ(recorded.writes[0], std::make_pair(0.25, -0.25));
   core.shutdown(1);

@@ -3,11 +3,14 @@
 // throttle lets one warning through per period and counts the rest.
 #include <gtest/gtest.h>
 
+#include <set>
 #include <thread>
 
 #include "facetrack/runtime/inbox.h"
 #include "facetrack/runtime/log.h"
+#include "facetrack/runtime/recorder.h"
 #include "facetrack/runtime/topics.h"
+#include "test_support.h"
 
 namespace rt = facetrack::runtime;
 
@@ -84,6 +87,31 @@ TEST(Topics, AreNamespacedByRobot) {
   EXPECT_FALSE(rt::valid_robot_name(""));
   EXPECT_FALSE(rt::valid_robot_name("a/b"));
   EXPECT_FALSE(rt::valid_robot_name(std::string(33, 'a')));
+}
+
+// The topic table lists every topic once, with the columns its CSV file gets.
+TEST(TopicTable, ListsEveryTopicOnceWithItsCsvColumns) {
+  const auto& table = rt::topic_table();
+  ASSERT_EQ(table.size(), 6u);
+  std::set<std::string> suffixes;
+  for (const auto& row : table) {
+    EXPECT_TRUE(suffixes.insert(row.suffix).second) << row.suffix;
+    EXPECT_EQ(row.columns.at(0), "stamp_ns") << row.suffix;
+  }
+  const auto& wheel = table[2];
+  EXPECT_EQ(wheel.suffix, "wheel_command");
+  EXPECT_EQ(wheel.type, "facetrack::msg::WheelCommand");
+  EXPECT_EQ(wheel.publisher, "quantizer_robust_law");
+  EXPECT_EQ(wheel.kind, rt::TopicKind::Pipeline);
+  const std::string dir = facetrack::test::fresh_dir("csv");
+  {
+    rt::CsvRecorder<facetrack::msg::WheelCommand> csv(dir);
+    csv.write(facetrack::msg::WheelCommand{});
+  }
+  std::string header;
+  for (const auto& c : wheel.columns) header += (header.empty() ? "" : ",") + c;
+  const std::string text = facetrack::test::read_file(dir + "/wheel_command.csv");
+  EXPECT_EQ(text.substr(0, text.find('\n')), header);
 }
 
 }  // namespace

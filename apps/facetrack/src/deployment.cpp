@@ -51,6 +51,9 @@ void derive_shared_facts(Deployment& d, const ConfigSite& site) {
       site.fail(q, s.key, "is set by the " + s.device + " (" + text(s.device_step) + " " + s.unit + "); remove it");
     s.step = s.device_step;
   }
+  if (d.quantizer.wheel_step > d.quantizer.wheel_speed_max)
+    site.fail(q, "wheel_step", "must not exceed wheel_speed_max");
+  if (d.quantizer.tilt_step > d.quantizer.tilt_rate_max) site.fail(q, "tilt_step", "must not exceed tilt_rate_max");
   if (d.clock == runtime::ClockMode::Lockstep && (d.driver.base != "sim" || d.driver.tilt != "sim"))
     site.fail(drv, d.driver.base != "sim" ? "base" : "tilt", "real hardware runs in real time: set clock: realtime");
   // The driver never allows more than the device or the quantizer does.

@@ -13,6 +13,7 @@ void Create2Base::send(const std::uint8_t* data, std::size_t n) { port_->write(d
 void Create2Base::configure() {
   port_ = std::make_unique<SerialPort>(config_.port, config_.baud, "Create 2 base");
   odometry_.reset();
+  parser_.discard();
   have_frame_ = false;
   have_counts_ = false;
   state_ = BaseReading{};

@@ -15,6 +15,8 @@ DriverCore::DriverCore(const DriverConfig& config, BaseBackend& base, TiltBacken
     : timeout_ns_(static_cast<std::int64_t>(std::llround(config.command_timeout * 1e9))),
       max_wheel_(config.max_wheel_speed),
       max_tilt_(config.max_tilt_rate),
+      tilt_min_(config.context.tilt_min),
+      tilt_max_(config.context.tilt_max),
       base_(base),
       tilt_(tilt),
       phi_(0.0) {
@@ -27,6 +29,7 @@ DriverCore::DriverCore(const DriverConfig& config, BaseBackend& base, TiltBacken
 std::string DriverCore::describe() const { return base_.describe() + " + " + tilt_.describe(); }
 
 void DriverCore::write(std::int64_t now_ns, const WheelSpeeds& speeds) {
+  current_ = speeds;
   bool ok = base_.write(now_ns, speeds.v_left, speeds.v_right);
   ok = tilt_.write(now_ns, speeds.w_t, phi_) && ok;
   if (!ok) status_ = DriverStatus::Fault;
@@ -48,18 +51,24 @@ bool DriverCore::read(std::int64_t now_ns, HardwareState& state) {
   return safety_.empty();
 }
 
-bool DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speeds) {
+CommandOutcome DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speeds) {
+  last_command_ns_ = now_ns;
+  have_command_ = true;
+  if (!std::isfinite(speeds.v_left) || !std::isfinite(speeds.v_right) || !std::isfinite(speeds.w_t)) {
+    write(now_ns, WheelSpeeds{});
+    if (status_ != DriverStatus::Fault) status_ = DriverStatus::Ok;
+    return CommandOutcome::Rejected;
+  }
   WheelSpeeds s = speeds;
-  // A non-finite speed is no command at all: stop.
-  if (!std::isfinite(s.v_left) || !std::isfinite(s.v_right) || !std::isfinite(s.w_t)) s = WheelSpeeds{};
   s.v_left = std::clamp(s.v_left, -max_wheel_, max_wheel_);
   s.v_right = std::clamp(s.v_right, -max_wheel_, max_wheel_);
   s.w_t = std::clamp(s.w_t, -max_tilt_, max_tilt_);
-  last_command_ns_ = now_ns;
-  have_command_ = true;
+  // The mechanism's range: never drive further into a stop.
+  if ((phi_ >= tilt_max_ && s.w_t > 0.0) || (phi_ <= tilt_min_ && s.w_t < 0.0)) s.w_t = 0.0;
   write(now_ns, s);
   if (status_ != DriverStatus::Fault) status_ = DriverStatus::Ok;
-  return s.v_left != speeds.v_left || s.v_right != speeds.v_right || s.w_t != speeds.w_t;
+  const bool clamped = s.v_left != speeds.v_left || s.v_right != speeds.v_right || s.w_t != speeds.w_t;
+  return clamped ? CommandOutcome::Clamped : CommandOutcome::Applied;
 }
 
 DriverStatus DriverCore::update(std::int64_t now_ns, HardwareState& state) {
@@ -69,6 +78,12 @@ DriverStatus DriverCore::update(std::int64_t now_ns, HardwareState& state) {
     state.measured = WheelSpeeds{};
     have_command_ = false;
     return status_;
+  }
+  if ((phi_ >= tilt_max_ && current_.w_t > 0.0) || (phi_ <= tilt_min_ && current_.w_t < 0.0)) {
+    WheelSpeeds held = current_;
+    held.w_t = 0.0;
+    write(now_ns, held);
+    state.measured.w_t = 0.0;
   }
   if (have_command_ && status_ == DriverStatus::Ok && now_ns - last_command_ns_ > timeout_ns_) {
     write(now_ns, WheelSpeeds{});

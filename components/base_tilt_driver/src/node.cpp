@@ -56,13 +56,31 @@ void BaseTiltDriverNode::run_lockstep() {
       log_->warn("ignored WheelCommand seq {}: expected seq {}", cmd.seq(), expected);
       continue;
     }
-    core_.command(ctx_.stamp_of(expected), to_core(cmd));
+    account(cmd, core_.command(ctx_.stamp_of(expected), to_core(cmd)));
     last_command_seq_ = cmd.seq();
     ++expected;
     now_ns_ = ctx_.stamp_of(expected);
     core_.update(now_ns_, hw);
     publish_state(expected, now_ns_, hw);
     progress();
+  }
+}
+
+void BaseTiltDriverNode::account(const msg::WheelCommand& cmd, CommandOutcome outcome) {
+  if (outcome == CommandOutcome::Clamped) {
+    ++clamped_;
+    warn_throttled(clamp_throttle_,
+                   "WheelCommand seq {} beyond the limits (|v| <= {} m/s, |w_t| <= {} rad/s, tilt in [{}, {}] rad): "
+                   "clamped ({} so far)",
+                   cmd.seq(), config_.max_wheel_speed, config_.max_tilt_rate, config_.context.tilt_min,
+                   config_.context.tilt_max, clamped_);
+  } else if (outcome == CommandOutcome::Rejected) {
+    ++samples_dropped_;
+    const std::string why = fmt::format(
+        "WheelCommand seq {} has a non-finite speed (v_left {}, v_right {}, w_t {}): "
+        "rejected, robot stopped",
+        cmd.seq(), cmd.v_left(), cmd.v_right(), cmd.w_t());
+    report_error(why);
   }
 }
 
@@ -119,13 +137,7 @@ void BaseTiltDriverNode::run_realtime() {
                        cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
       } else {
         watchdog_at = now_tp + timeout + std::chrono::milliseconds(1);
-        if (core_.command(now_ns_, to_core(cmd))) {
-          ++clamped_;
-          warn_throttled(clamp_throttle_,
-                         "WheelCommand seq {} beyond the device limits (|v| <= {} m/s, |w_t| <= {} rad/s): "
-                         "clamped ({} so far)",
-                         cmd.seq(), config_.max_wheel_speed, config_.max_tilt_rate, clamped_);
-        }
+        account(cmd, core_.command(now_ns_, to_core(cmd)));
         last_command_seq_ = cmd.seq();
       }
     }

@@ -52,7 +52,7 @@ void read_calibration(config::Fields& f, const std::string& path, CameraModel& c
 void apply_calibration(config::Fields& f, CameraModel& c) {
   std::filesystem::path p = c.calibration;
   if (p.is_relative()) p = std::filesystem::path(f.file_of("calibration")).parent_path() / p;
-  c.calibration = p.lexically_normal().string();
+  c.calibration = std::filesystem::absolute(p).lexically_normal().string();
   read_calibration(f, c.calibration, c);
   // The calibration file decides; the same values in the config as well would be ambiguous.
   for (const char* key : {"fx", "fy", "cx", "cy", "width", "height"}) {

@@ -16,7 +16,7 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx, c
       source_(make_source(config, ctx.lockstep())),
       states_(input<msg::RobotState>()),
       observations_(output<msg::FaceObservation>()),
-      persons_(output<msg::PersonState>()) {
+      persons_(output<msg::PersonState>(false)) {
   if (config.view && std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr)
     throw std::runtime_error(
         "camera_face_detector: --view needs a display (DISPLAY is not set); try --record-video FILE");

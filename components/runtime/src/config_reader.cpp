@@ -248,11 +248,6 @@ double ConfigNode::number(const std::string& key, double fallback, const Rule& r
   return v;
 }
 
-double ConfigNode::required_number(const std::string& key, const Rule& rule) {
-  if (!has(key)) fail(key, "required key is missing");
-  return number(key, 0.0, rule);
-}
-
 long ConfigNode::integer(const std::string& key, long fallback, const Rule& rule) {
   read_->insert(key);
   YAML::Node n = get(key);
@@ -260,11 +255,6 @@ long ConfigNode::integer(const std::string& key, long fallback, const Rule& rule
   const double v = to_number(n, key_path(key), true);
   check(n, key_path(key), v, rule);
   return static_cast<long>(v);
-}
-
-long ConfigNode::required_integer(const std::string& key, const Rule& rule) {
-  if (!has(key)) fail(key, "required key is missing");
-  return integer(key, 0, rule);
 }
 
 bool ConfigNode::boolean(const std::string& key, bool fallback) {
@@ -285,11 +275,6 @@ std::string ConfigNode::string(const std::string& key, const std::string& fallba
   if (!n.IsDefined() || n.IsNull()) return fallback;
   if (!n.IsScalar()) throw ConfigError(where(n, key_path(key)) + ": must be a string, got " + scalar_text(n));
   return n.Scalar();
-}
-
-std::string ConfigNode::required_string(const std::string& key) {
-  if (!has(key)) fail(key, "required key is missing");
-  return string(key, "");
 }
 
 std::string ConfigNode::choice(const std::string& key, const std::string& fallback,

@@ -21,9 +21,11 @@ std::string exact_number(double v) {
 void Fields::fail(const char* key, const std::string& rule) const { throw ConfigError(std::string(key) + ": " + rule); }
 
 void Fields::one_of(const char* name, std::string& v, const std::vector<std::string>& names, const char* doc) {
-  std::size_t index = 0;
+  std::size_t index = names.size();
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == v) index = i;
+  // A default that is not a choice is a program error (an empty registry: a library not linked whole).
+  if (index == names.size()) throw ConfigError(std::string(name) + ": the default '" + v + "' is not a choice");
   choice(Key{name, "", {}, doc}, index, names);
   v = names[index];
 }

@@ -1,6 +1,7 @@
 // facetrack detect: the camera's detectors and tracker offline, with the participant's defaults.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -48,7 +49,8 @@ int detect_main(const std::vector<std::string>& args) {
            .flag("--json", json)
            .parse())
     return 0;
-  if (!model.empty()) config.model_front = model, config.model_back = "";  // one model, as given
+  // One model, as given: a relative path is from the working directory, as any command line path.
+  if (!model.empty()) config.model_front = std::filesystem::absolute(model).string(), config.model_back = "";
   cf::Detectors detectors;
   std::unique_ptr<cf::FileSource> source;
   try {

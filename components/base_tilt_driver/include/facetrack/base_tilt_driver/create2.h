@@ -50,6 +50,8 @@ class StreamParser {
  public:
   explicit StreamParser(std::function<void(const SensorFrame&)> on_frame) : on_frame_(std::move(on_frame)) {}
   void feed(const std::uint8_t* data, std::size_t size);
+  // Forgets a partly received frame: a reopened port starts afresh. The counters stay.
+  void discard() { have_ = 0; }
   std::uint64_t frames() const { return frames_; }
   std::uint64_t checksum_errors() const { return checksum_errors_; }
   std::uint64_t garbage_bytes() const { return garbage_; }

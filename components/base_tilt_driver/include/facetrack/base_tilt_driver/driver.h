@@ -69,6 +69,13 @@ inline void declare(config::Fields& f, DriverConfig& c) {
   }
 }
 
+// What the driver did with a command.
+enum class CommandOutcome {
+  Applied,   // within every limit
+  Clamped,   // beyond the device's or the quantizer's limits, or driving the tilt past its range
+  Rejected,  // a non-finite speed: no command at all; the robot is stopped
+};
+
 // Values match facetrack::msg::DriverStatus.
 enum class DriverStatus { Ok = 0, WatchdogStop = 1, Fault = 2, Idle = 3 };
 
@@ -77,10 +84,12 @@ class DriverCore {
   // Configures and activates both devices; throws what configure() throws (SerialError).
   DriverCore(const DriverConfig& config, BaseBackend& base, TiltBackend& tilt);
 
-  // A fresh command at `now_ns`, clamped to the device limits and written to the hardware at once.
-  // True when it had to be clamped.
-  bool command(std::int64_t now_ns, const WheelSpeeds& speeds);
-  // Reads the hardware at `now_ns` and applies the watchdog. Returns the status.
+  // A fresh command at `now_ns`, written to the hardware at once: clamped to the limits, with the
+  // tilt held at zero past its range toward the stop (the last angle read); a non-finite one is
+  // rejected and the robot stopped.
+  CommandOutcome command(std::int64_t now_ns, const WheelSpeeds& speeds);
+  // Reads the hardware at `now_ns`, applies the watchdog, and stops a tilt that has reached its
+  // range while still driving toward the stop. Returns the status.
   DriverStatus update(std::int64_t now_ns, HardwareState& state);
   // Zero speeds, then deactivate.
   void shutdown(std::int64_t now_ns);
@@ -100,9 +109,11 @@ class DriverCore {
 
   std::int64_t timeout_ns_;
   double max_wheel_, max_tilt_;
+  double tilt_min_, tilt_max_;
   BaseBackend& base_;
   TiltBackend& tilt_;
   double phi_;
+  WheelSpeeds current_;  // what the hardware was last told
   std::string safety_;
   std::int64_t last_command_ns_ = 0;
   bool have_command_ = false;

@@ -64,6 +64,8 @@ class PacketParser {
   using Handler = std::function<void(const Status&, std::uint8_t inst)>;
   explicit PacketParser(Handler on_packet) : on_packet_(std::move(on_packet)) {}
   void feed(const std::uint8_t* data, std::size_t size);
+  // Forgets a partly received frame: a reopened port starts afresh. The counters stay.
+  void discard() { have_ = 0; }
   std::uint64_t packets() const { return packets_; }
   std::uint64_t crc_errors() const { return crc_errors_; }
   std::uint64_t garbage_bytes() const { return garbage_; }

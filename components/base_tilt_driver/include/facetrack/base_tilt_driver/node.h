@@ -26,6 +26,9 @@ class BaseTiltDriverNode : public runtime::Component {
   void run_lockstep();
   void run_realtime();
   void publish_state(std::uint32_t seq, std::int64_t stamp_ns, const HardwareState& hw);
+  // Counts and reports what the core did with a command: a clamp is a throttled warning, a
+  // rejection is a dropped sample with its reason in last_error.
+  void account(const msg::WheelCommand& cmd, CommandOutcome outcome);
 
   DriverConfig config_;
   std::unique_ptr<BaseBackend> base_;

@@ -70,9 +70,7 @@ inline void declare(config::Fields& f, QuantizerConfig& c) {
   f.field("tilt_step", c.tilt_step, "rad/s", config::positive(), "per step (Table I's ε_t); a real tilt sets it");
   f.field("wheel_speed_max", c.wheel_speed_max, "m/s", config::positive(), "per wheel");
   f.field("tilt_rate_max", c.tilt_rate_max, "rad/s", config::positive(), "");
-  if (!f.reading()) return;
-  if (c.wheel_step > c.wheel_speed_max) f.fail("wheel_step", "must not exceed wheel_speed_max");
-  if (c.tilt_step > c.tilt_rate_max) f.fail("tilt_step", "must not exceed tilt_rate_max");
+  // That a step fits its limit is checked once the device has set it (the deployment).
 }
 
 // Values match facetrack::msg::QuantizerReason.

@@ -40,7 +40,7 @@ struct RunContext {
   // Resends are not recorded, so the logged run is unchanged. (Fast DDS 2.9 can lose a reliable
   // transient-local sample to a late-joining reader: eProsima/Fast-DDS#3822.)
   double lockstep_resend = 0.25;  // s of wall time
-  // The profile and settings of every participant; `lockstep` picks the pipeline QoS.
+  // Lockstep also picks the pipeline topics' durability (TopicKind).
   bool lockstep() const { return clock == ClockMode::Lockstep; }
   std::int64_t stamp_of(std::uint32_t seq) const { return static_cast<std::int64_t>(seq) * period_ns; }
 };
@@ -87,9 +87,10 @@ class Component {
   bool wait_for_input(std::chrono::nanoseconds timeout);
 
   // Ports, declared in the derived constructor; the base owns them.
+  // `counted`: its samples count in ComponentStatus.samples_out (the camera's ground truth does not).
   template <class Msg>
-  Output<Msg>& output() {
-    return own(std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, &samples_out_));
+  Output<Msg>& output(bool counted = true) {
+    return own(std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, counted ? &samples_out_ : nullptr));
   }
   template <class Msg, std::size_t N = 64>
   Input<Msg, N>& input() {

@@ -40,12 +40,9 @@ class ConfigNode {
   bool has(const std::string& key) const;
 
   double number(const std::string& key, double fallback, const Rule& rule = {});
-  double required_number(const std::string& key, const Rule& rule = {});
   long integer(const std::string& key, long fallback, const Rule& rule = {});
-  long required_integer(const std::string& key, const Rule& rule = {});
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key, const std::string& fallback);
-  std::string required_string(const std::string& key);
   // A string that must be one of `choices`.
   std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& choices);
   std::array<double, 3> vector3(const std::string& key, const std::array<double, 3>& fallback, const Rule& rule = {});

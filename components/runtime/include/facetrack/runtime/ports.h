@@ -43,11 +43,7 @@ class Output : public Port {
   }
   // Whether the last sample published answers input `seq` (lockstep: re-send it, do not recompute).
   bool answered(std::uint32_t seq) const { return any_ && last_.seq() == seq; }
-  bool any() const { return any_; }
   const Msg& last() const { return last_; }
-  bool wait_for_readers(int count, std::chrono::milliseconds timeout) {
-    return writer_.wait_for_readers(count, timeout);
-  }
 
  private:
   Writer<Msg> writer_;

@@ -65,7 +65,9 @@ class CsvRecorder {
       std::fprintf(f, "%d", static_cast<int>(v));
     } else if constexpr (std::is_floating_point_v<T>) {
       std::fprintf(f, "%.17g", static_cast<double>(v));
-    } else if constexpr (!std::is_arithmetic_v<T>) {  // a string (fixed_string<N> in IDL)
+    } else if constexpr (std::is_same_v<T, const char*>) {  // a name: never has a comma
+      std::fputs(v, f);
+    } else if constexpr (!std::is_arithmetic_v<T>) {  // free text (fixed_string<N> in IDL): quoted
       std::fprintf(f, "\"%s\"", v.c_str());
     } else if constexpr (std::is_signed_v<T>) {
       std::fprintf(f, "%" PRId64, static_cast<std::int64_t>(v));

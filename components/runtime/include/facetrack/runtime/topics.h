@@ -114,7 +114,7 @@ struct Topic<msg::ComponentStatus> : TopicOf<msg::ComponentStatusPubSubType> {
   static constexpr TopicSpec spec{"component_status", TopicKind::Status, kEveryComponent};
   template <class V>
   static void fields(const msg::ComponentStatus& s, V&& v) {
-    v("stamp_ns", s.stamp_ns()), v("name", s.name()), v("state", s.state());
+    v("stamp_ns", s.stamp_ns()), v("name", s.name().c_str()), v("state", s.state());
     v("samples_in", s.samples_in()), v("samples_out", s.samples_out()), v("samples_dropped", s.samples_dropped());
     v("warnings", s.warnings()), v("device_errors", s.device_errors()), v("last_error", s.last_error());
   }

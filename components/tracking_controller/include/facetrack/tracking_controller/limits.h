@@ -21,7 +21,7 @@ namespace facetrack::tracking_controller {
 struct Limits {
   double v_max = 0.5;                    // m/s, forward speed
   double w_max = 1.5;                    // rad/s, yaw rate
-  double w_t_max = 0.9;                  // rad/s, tilt rate: a tilt step below the quantizer's limit
+  double w_t_max = 0.9;                  // rad/s, tilt rate: at most quantizer tilt_rate_max - tilt_step
   double wheel_speed_max = 0.5;          // m/s, each wheel: |v ± D w / 2|
   double wheel_base = 0.40;              // m, D
   double tilt_min = -0.6;                // rad
