@@ -110,26 +110,20 @@ void Create2Base::deactivate() {
   }
 }
 
+DeviceLimits limits_of(const Create2Config& c) {
+  return {kCreate2MaxSpeed, c.effective_steps ? kCreate2EffectiveStep : kCreate2CommandStep};
+}
+
+Create2Config in_context(Create2Config c, const BackendContext& ctx) {
+  c.wheel_base = ctx.wheel_base;
+  return c;
+}
+
 namespace {
 
-class Create2Options : public BackendOptions<BaseBackend> {
- public:
-  void declare(config::Fields& f) override { base_tilt_driver::declare(f, c_); }
-  DeviceLimits limits() const override {
-    return {kCreate2MaxSpeed, c_.effective_steps ? kCreate2EffectiveStep : kCreate2CommandStep};
-  }
-  std::unique_ptr<BaseBackend> open(const BackendContext& ctx) const override {
-    Create2Config c = c_;
-    c.wheel_base = ctx.wheel_base;
-    return std::make_unique<Create2Base>(c);
-  }
-
- private:
-  Create2Config c_;
-};
-
-const BaseRegistry::Registrar registrar("create2", "iRobot Create 2 Open Interface",
-                                        [] { return std::make_shared<Create2Options>(); });
+const BaseRegistry::Registrar registrar("create2", "iRobot Create 2 Open Interface", [] {
+  return std::make_shared<DeviceOptions<BaseBackend, Create2Base, Create2Config>>();
+});
 
 }  // namespace
 

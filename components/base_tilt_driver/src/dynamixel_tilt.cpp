@@ -88,25 +88,19 @@ void DynamixelTilt::deactivate() {
   }
 }
 
+DeviceLimits limits_of(const DynamixelConfig&) { return {DynamixelTilt::kMaxRate, DynamixelTilt::step()}; }
+
+DynamixelConfig in_context(DynamixelConfig c, const BackendContext& ctx) {
+  c.tilt_min = ctx.tilt_min;
+  c.tilt_max = ctx.tilt_max;
+  return c;
+}
+
 namespace {
 
-class DynamixelOptions : public BackendOptions<TiltBackend> {
- public:
-  void declare(config::Fields& f) override { base_tilt_driver::declare(f, c_); }
-  DeviceLimits limits() const override { return {DynamixelTilt::kMaxRate, DynamixelTilt::step()}; }
-  std::unique_ptr<TiltBackend> open(const BackendContext& ctx) const override {
-    DynamixelConfig c = c_;
-    c.tilt_min = ctx.tilt_min;
-    c.tilt_max = ctx.tilt_max;
-    return std::make_unique<DynamixelTilt>(c);
-  }
-
- private:
-  DynamixelConfig c_;
-};
-
-const TiltRegistry::Registrar registrar("dynamixel", "X-series servo, Protocol 2.0, velocity mode",
-                                        [] { return std::make_shared<DynamixelOptions>(); });
+const TiltRegistry::Registrar registrar("dynamixel", "X-series servo, Protocol 2.0, velocity mode", [] {
+  return std::make_shared<DeviceOptions<TiltBackend, DynamixelTilt, DynamixelConfig>>();
+});
 
 }  // namespace
 

@@ -7,28 +7,6 @@
 
 namespace facetrack::tracking_controller {
 
-const char* mode_name(Mode m) {
-  switch (m) {
-    case Mode::Starting:
-      return "STARTING";
-    case Mode::Tracking:
-      return "TRACKING";
-    case Mode::PidFallback:
-      return "PID_FALLBACK";
-    case Mode::Hold:
-      return "HOLD";
-    case Mode::Search:
-      return "SEARCH";
-    case Mode::Stopped:
-      return "STOPPED";
-    case Mode::NoFace:
-      return "NO_FACE";
-    case Mode::InvalidInput:
-      return "INVALID_INPUT";
-  }
-  return "UNKNOWN";
-}
-
 TrackingController::TrackingController(const TrackingControllerConfig& config)
     : config_(config),
       rates_(config.rho.cwiseProduct(config.beta)),

@@ -112,7 +112,8 @@ void TrackingControllerNode::log_progress(const msg::FaceObservation& obs, const
   log_->info(
       "t={:7.2f} s  x_e={:+8.3f} y_e={:+8.3f} d_e={:+8.3f} px  SI={:7.1f}  mode={:<13} "
       "v={:+.4f} m/s w={:+.4f} rad/s w_t={:+.4f} rad/s",
-      t, out.x_e.x(), out.x_e.y(), out.x_e.z(), out.si, mode_name(out.mode), out.u.x(), out.u.y(), out.u.z());
+      t, out.x_e.x(), out.x_e.y(), out.x_e.z(), out.si, runtime::controller_mode_name(static_cast<int>(out.mode)),
+      out.u.x(), out.u.y(), out.u.z());
 }
 
 }  // namespace facetrack::tracking_controller

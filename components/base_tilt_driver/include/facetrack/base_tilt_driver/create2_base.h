@@ -44,6 +44,9 @@ constexpr double kCreate2CommandStep = 0.001;     // m/s
 constexpr double kCreate2EffectiveStep = 0.0285;  // m/s
 constexpr double kCreate2MaxSpeed = 0.5;          // m/s per wheel (Drive Direct's ±500 mm/s)
 
+DeviceLimits limits_of(const Create2Config& c);
+Create2Config in_context(Create2Config c, const BackendContext& ctx);
+
 class Create2Base : public BaseBackend {
  public:
   explicit Create2Base(const Create2Config& config);

@@ -37,6 +37,10 @@ inline void declare(config::Fields& f, DynamixelConfig& c) {
           "Bus Watchdog: the servo stops by itself this long after the host");
 }
 
+class DynamixelTilt;
+DeviceLimits limits_of(const DynamixelConfig& c);
+DynamixelConfig in_context(DynamixelConfig c, const BackendContext& ctx);
+
 class DynamixelTilt : public TiltBackend {
  public:
   explicit DynamixelTilt(const DynamixelConfig& config);

@@ -95,6 +95,30 @@ class BackendOptions {
   virtual std::unique_ptr<Backend> open(const BackendContext& ctx) const = 0;
 };
 
+// The options of a device whose config struct `Config` has a declare() and two free functions
+// beside it: `DeviceLimits limits_of(const Config&)` and `Config in_context(Config,
+// const BackendContext&)` (the shared facts it takes). Opening builds a `Device` from the config.
+namespace detail {
+// Found by argument-dependent lookup beside the config struct (a member `declare` would hide it).
+template <class Config>
+void declare_config(config::Fields& f, Config& c) {
+  declare(f, c);
+}
+}  // namespace detail
+
+template <class Backend, class Device, class Config>
+class DeviceOptions : public BackendOptions<Backend> {
+ public:
+  void declare(config::Fields& f) override { detail::declare_config(f, config_); }
+  DeviceLimits limits() const override { return limits_of(config_); }
+  std::unique_ptr<Backend> open(const BackendContext& ctx) const override {
+    return std::make_unique<Device>(in_context(config_, ctx));
+  }
+
+ private:
+  Config config_;
+};
+
 // Backends by name. Each backend's source file adds itself with a static Registrar.
 template <class Backend>
 class Registry {

@@ -43,8 +43,6 @@ enum class Mode {
   InvalidInput = 7,
 };
 
-const char* mode_name(Mode m);
-
 enum class VelocitySource {
   Zero,      // law (22): V_h taken as zero, as in the paper's experiment (21)
   Estimate,  // law (11) with the online estimate
