@@ -3,7 +3,16 @@
 // throttle lets one warning through per period and counts the rest.
 #include <gtest/gtest.h>
 
+#include <poll.h>
+#include <signal.h>
+#include <sys/inotify.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "facetrack/runtime/inbox.h"
@@ -112,6 +121,56 @@ TEST(TopicTable, ListsEveryTopicOnceWithItsCsvColumns) {
   for (const auto& c : wheel.columns) header += (header.empty() ? "" : ",") + c;
   const std::string text = facetrack::test::read_file(dir + "/wheel_command.csv");
   EXPECT_EQ(text.substr(0, text.find('\n')), header);
+}
+
+// A writer killed with SIGKILL leaves complete rows only, and what it recorded reaches the file
+// within about a second, not only when a buffer fills.
+TEST(CsvRecorder, AKilledWriterLeavesWholeRowsAndLosesAtMostASecond) {
+  const std::string dir = facetrack::test::fresh_dir("killed_csv");
+  const std::string path = dir + "/robot_state.csv";
+  { rt::CsvRecorder<facetrack::msg::RobotState> create(dir); }  // the file exists, empty, to watch
+  const int watch = inotify_init1(IN_CLOEXEC);
+  ASSERT_GE(watch, 0);
+  ASSERT_GE(inotify_add_watch(watch, path.c_str(), IN_MODIFY), 0);
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    rt::CsvRecorder<facetrack::msg::RobotState> csv(dir);
+    for (std::uint32_t k = 0;; ++k) {  // a 200 Hz producer: 64 KiB of rows take over 3 s
+      facetrack::msg::RobotState s;
+      s.seq(k);
+      s.z(k * 0.001);
+      csv.write(s);
+      usleep(5000);
+    }
+  }
+  auto next_write = [&] {
+    pollfd p{watch, POLLIN, 0};
+    if (poll(&p, 1, 5000) != 1) return false;
+    char events[4096];
+    return read(watch, events, sizeof events) > 0;
+  };
+  ASSERT_TRUE(next_write()) << "nothing written within 5 s";
+  const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(next_write());
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  close(watch);
+  EXPECT_LT(first, 2.0) << "the first rows waited " << first << " s";
+  const std::string text = facetrack::test::read_file(path);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n') << "a row cut short";
+  std::istringstream lines(text);
+  std::string line;
+  std::getline(lines, line);  // header
+  const auto columns = std::count(line.begin(), line.end(), ',');
+  std::uint32_t expected = 0;
+  while (std::getline(lines, line)) {
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), columns) << line;
+    EXPECT_EQ(std::stoul(line.substr(line.find(',') + 1)), expected++) << line;
+  }
+  EXPECT_GT(expected, 100u);
 }
 
 }  // namespace

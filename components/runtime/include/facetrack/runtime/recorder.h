@@ -2,8 +2,13 @@
 // columns of the topic table (topics.h). Doubles are printed with 17 significant digits so that
 // two runs compare equal exactly when they are. Recording at the writer means nothing is lost to
 // a late subscriber.
+//
+// Rows reach the file whole: they are buffered and written with one write(2) of complete rows,
+// at least once a second and whenever 64 KiB are waiting. A process killed with SIGKILL leaves
+// complete rows only, and loses at most the last second.
 #pragma once
 
+#include <chrono>
 #include <cinttypes>
 #include <cstdio>
 #include <string>
@@ -20,10 +25,18 @@ class CsvFile {
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
-  std::FILE* get() const { return file_; }
+  bool open() const { return fd_ >= 0; }
+  // The row being written: append to it, then end_row().
+  std::string& row() { return buffer_; }
+  // `now`: writes what is waiting when a second has passed or 64 KiB wait.
+  void end_row(bool now = false);
+  void flush();
 
  private:
-  std::FILE* file_ = nullptr;
+  int fd_ = -1;
+  std::string path_;
+  std::string buffer_;  // complete rows, then the row being written
+  std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
 };
 
 template <class Msg>
@@ -34,46 +47,54 @@ class CsvRecorder {
       : file_(run_dir, file_stem) {}
 
   void write(const Msg& s) {
-    std::FILE* f = file_.get();
-    if (f == nullptr) return;
+    if (!file_.open()) return;
+    std::string& row = file_.row();
     if (!header_written_) {
       bool first = true;
       Topic<Msg>::fields(s, [&](const char* name, const auto&) {
-        std::fprintf(f, first ? "%s" : ",%s", name);
+        if (!first) row += ',';
+        row += name;
         first = false;
       });
-      std::fputc('\n', f);
+      row += '\n';
       header_written_ = true;
     }
     bool first = true;
     Topic<Msg>::fields(s, [&](const char*, const auto& value) {
-      if (!first) std::fputc(',', f);
+      if (!first) row += ',';
       first = false;
-      put(f, value);
+      put(row, value);
     });
-    std::fputc('\n', f);
+    row += '\n';
     // Status rows are rare and tell why a run ended: never leave them in a buffer.
-    if (Topic<Msg>::spec.kind == TopicKind::Status) std::fflush(f);
+    file_.end_row(Topic<Msg>::spec.kind == TopicKind::Status);
   }
 
  private:
   template <class T>
-  static void put(std::FILE* f, const T& v) {
+  static void put(std::string& row, const T& v) {
+    char text[64];
     if constexpr (std::is_same_v<T, bool>) {
-      std::fprintf(f, "%d", v ? 1 : 0);
+      row += v ? '1' : '0';
+      return;
     } else if constexpr (std::is_enum_v<T>) {
-      std::fprintf(f, "%d", static_cast<int>(v));
+      std::snprintf(text, sizeof text, "%d", static_cast<int>(v));
     } else if constexpr (std::is_floating_point_v<T>) {
-      std::fprintf(f, "%.17g", static_cast<double>(v));
+      std::snprintf(text, sizeof text, "%.17g", static_cast<double>(v));
     } else if constexpr (std::is_same_v<T, const char*>) {  // a name: never has a comma
-      std::fputs(v, f);
+      row += v;
+      return;
     } else if constexpr (!std::is_arithmetic_v<T>) {  // free text (fixed_string<N> in IDL): quoted
-      std::fprintf(f, "\"%s\"", v.c_str());
+      row += '"';
+      row += v.c_str();
+      row += '"';
+      return;
     } else if constexpr (std::is_signed_v<T>) {
-      std::fprintf(f, "%" PRId64, static_cast<std::int64_t>(v));
+      std::snprintf(text, sizeof text, "%" PRId64, static_cast<std::int64_t>(v));
     } else {
-      std::fprintf(f, "%" PRIu64, static_cast<std::uint64_t>(v));
+      std::snprintf(text, sizeof text, "%" PRIu64, static_cast<std::uint64_t>(v));
     }
+    row += text;
   }
 
   CsvFile file_;
