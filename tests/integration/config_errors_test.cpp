@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "test_support.h"
@@ -360,6 +361,43 @@ TEST(ConfigShow, AppliesSetsAndRefusesBadConfigLikeRun) {
   EXPECT_NE(r.output.find("\nduration: 7.5 "), std::string::npos) << r.output;
   EXPECT_EQ(refused({"config", "show", ft::config_path("sim.yaml"), "--set", "camera.fx=-1"}),
             "facetrack: --set camera.fx: must be > 0, got -1\n");
+}
+
+// A run folder holding an earlier run is never overwritten without --force; processes of one
+// deployment (run --only) share a folder, each writing its own files.
+TEST(RunFolder, IsNeverOverwrittenWithoutForce) {
+  const std::string dir = ft::fresh_dir("again") + "/run";
+  const std::vector<std::string> args{"run",   ft::config_path("sim.yaml"), "--run-dir", dir,
+                                      "--set", ft::domain_setting(),        "--set",     "duration=1"};
+  ASSERT_EQ(ft::run_facetrack(args, 60).exit_code, 0);
+  const std::string before = ft::read_file(dir + "/summary.json");
+  EXPECT_EQ(refused(args),
+            "facetrack: " + dir +
+                ": holds a run already (component_status_base_tilt_driver.csv); give --force to overwrite it\n");
+  EXPECT_EQ(ft::read_file(dir + "/summary.json"), before) << "untouched";
+  std::vector<std::string> forced = args;
+  forced.push_back("--force");
+  EXPECT_EQ(ft::run_facetrack(forced, 60).exit_code, 0);
+}
+
+// report plots only what it can read: a row cut short, a word or a NaN is refused with the file
+// and the line.
+TEST(Report, RefusesRowsItCannotParse) {
+  const std::string run = ft::run_config("run", ft::config_path("sim.yaml"), "report_rows", {"duration=1"});
+  const std::string good = ft::read_file(run + "/robot_state.csv");
+  const std::size_t third = good.find('\n', good.find('\n', good.find('\n') + 1) + 1);  // after line 3
+  struct Case {
+    std::string text;
+    std::string expected;
+  };
+  const std::string csv = run + "/robot_state.csv";
+  for (const Case& c :
+       {Case{good.substr(0, third + 10), csv + ":4: 1 of 13 columns (a row cut short?)"},
+        Case{good.substr(0, third) + "\nabc" + good.substr(third), csv + ":4: stamp_ns: 'abc' is not a finite number"},
+        Case{"stamp_ns,seq\n0,nan\n", csv + ":2: seq: 'nan' is not a finite number"}}) {
+    std::ofstream(csv) << c.text;
+    EXPECT_EQ(refused({"report", run}), "facetrack: " + c.expected + "\n");
+  }
 }
 
 }  // namespace

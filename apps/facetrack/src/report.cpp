@@ -47,6 +47,35 @@ double first_value(const std::string& csv_path, const std::string& column) {
   throw ReportError(csv_path + ": no column " + column);
 }
 
+// Refuses a CSV that gnuplot would plot with gaps: a row of another width than the header, or a
+// field that is not a finite number. The error names the file and the line.
+void check_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) throw ReportError(path + ": empty");
+  std::vector<std::string> header;
+  {
+    std::stringstream hs(line);
+    for (std::string h; std::getline(hs, h, ',');) header.push_back(h);
+  }
+  for (int n = 2; std::getline(in, line); ++n) {
+    const std::string at = path + ":" + std::to_string(n) + ": ";
+    std::stringstream rs(line);
+    std::size_t column = 0;
+    for (std::string v; std::getline(rs, v, ','); ++column) {
+      if (column >= header.size())
+        throw ReportError(at + "more columns than the header's " + std::to_string(header.size()));
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(x))
+        throw ReportError(at + header[column] + ": '" + v + "' is not a finite number");
+    }
+    if (column != header.size())
+      throw ReportError(at + std::to_string(column) + " of " + std::to_string(header.size()) +
+                        " columns (a row cut short?)");
+  }
+}
+
 }  // namespace
 
 void write_report(const std::string& run_dir, const std::string& out_dir_arg) {
@@ -59,6 +88,8 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg) {
   if (rates.size() != 3) throw ReportError(summary_path + ": rho_beta must hold 3 numbers");
   for (const char* f : {"tracking_command", "robot_state", "person_state", "wheel_command"})
     if (!fs::is_regular_file(run_dir + "/" + f + ".csv")) throw ReportError(run_dir + "/" + f + ".csv: missing");
+  for (const char* f : {"tracking_command", "robot_state", "person_state", "wheel_command"})
+    check_csv(run_dir + "/" + f + ".csv");
   const std::string cmd = run_dir + "/tracking_command.csv";
   const std::array<double, 3> e0{first_value(cmd, "x_e"), first_value(cmd, "y_e"), first_value(cmd, "d_e")};
 

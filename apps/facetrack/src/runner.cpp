@@ -142,7 +142,8 @@ int launch(const Deployment& d, const std::string& run_dir, const std::string& s
     const std::string& name = entry.name;
     int fds[2];
     if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
-    std::vector<std::string> args{self_exe, "run", d.file, "--only", name, "--run-dir", run_dir};
+    // The launcher has checked the folder for all of them.
+    std::vector<std::string> args{self_exe, "run", d.file, "--only", name, "--run-dir", run_dir, "--force"};
     for (const auto& ov : d.overrides) {
       args.push_back("--set");
       args.push_back(ov);

@@ -2,6 +2,7 @@
 // process per component.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "facetrack/app/cli.h"
@@ -9,6 +10,7 @@
 #include "facetrack/app/runner.h"
 #include "facetrack/base_tilt_driver/serial.h"
 #include "facetrack/runtime/config_reader.h"
+#include "facetrack/runtime/topics.h"
 
 namespace facetrack::app {
 
@@ -24,6 +26,7 @@ const char* kRunUsage =
     "  --only NAME         camera_face_detector, tracking_controller, quantizer_robust_law or\n"
     "                      base_tilt_driver\n"
     "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
+    "  --force             overwrite what an earlier run left in --run-dir\n"
     "  --view              show the camera's frames with the overlay (needs a display)\n"
     "  --record-video FILE write the overlay to FILE (.avi)\n"
     "  --set KEY=VALUE     override a config value, e.g. --set domain=7 or\n"
@@ -39,6 +42,7 @@ const char* kLaunchUsage =
     "\n"
     "options:\n"
     "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
+    "  --force             overwrite what an earlier run left in --run-dir\n"
     "  --view              show the camera's frames with the overlay (needs a display)\n"
     "  --record-video FILE write the overlay to FILE (.avi)\n"
     "  --set KEY=VALUE     override a config value (VALUE is YAML)\n"
@@ -49,7 +53,22 @@ struct RunArgs {
   std::optional<std::string> only;
   std::vector<std::string> overrides;
   bool view = false;
+  bool force = false;
 };
+
+// The files this process writes into the run folder: each of its components' status and the
+// topics it publishes (the topic table), and the summary for the top-level process.
+std::vector<std::string> files_written(const std::optional<std::string>& only) {
+  std::vector<std::string> files;
+  for (const auto& e : registry()) {
+    if (only && *only != e.name) continue;
+    files.push_back("component_status_" + e.name + ".csv");
+    for (const auto& t : runtime::topic_table())
+      if (t.publisher == e.name) files.push_back(t.suffix + ".csv");
+  }
+  if (!only) files.push_back("summary.json");
+  return files;
+}
 
 // Parses the options run and launch share; false on --help.
 bool parse(const char* command, const std::vector<std::string>& args, RunArgs& a) {
@@ -58,6 +77,7 @@ bool parse(const char* command, const std::vector<std::string>& args, RunArgs& a
   o.positional("CONFIG", a.config)
       .value("--run-dir", a.run_dir)
       .flag("--view", a.view)
+      .flag("--force", a.force)
       .repeated("--record-video", a.overrides, "components.camera_face_detector.record_video=")
       .repeated("--set", a.overrides);
   if (run) o.value("--only", a.only);
@@ -78,6 +98,14 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
   } catch (const config::ConfigError& e) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
+  }
+  // A run never overwrites an earlier one's files unless asked to.
+  if (!a.run_dir.empty() && !a.force) {
+    for (const std::string& f : files_written(a.only)) {
+      if (!std::filesystem::exists(std::filesystem::path(a.run_dir) / f)) continue;
+      std::cerr << "facetrack: " << a.run_dir << ": holds a run already (" << f << "); give --force to overwrite it\n";
+      return 2;
+    }
   }
   try {
     const bool top = !a.only.has_value();
