@@ -13,6 +13,7 @@
 
 namespace bd = facetrack::base_tilt_driver;
 namespace em = facetrack::emulators;
+namespace ft = facetrack::test;
 
 namespace {
 
@@ -255,6 +256,19 @@ TEST(DynamixelBackend, AnUnpluggedServoIsNoticed) {
   servo.unplug();
   double phi = 0, w = 0;
   EXPECT_FALSE(tilt.read(0, phi, w));
+}
+
+// A second emulator on the same link is refused, and leaves the first one's link in place.
+TEST(Emulator, NeverTakesOverAnotherEmulatorsLink) {
+  const std::string link = ft::fresh_dir("link") + "/create2";
+  em::Create2Emulator first(link);
+  const std::string target = std::filesystem::read_symlink(link).string();
+  EXPECT_EQ(
+      ft::error_of([&] { em::Create2Emulator second(link); }),
+      link + ": already the port of another emulator (" + target + "); stop that one first, or give another --link");
+  EXPECT_EQ(std::filesystem::read_symlink(link).string(), target) << "the first one's link is untouched";
+  bd::Create2Base base(config_for(first));
+  EXPECT_NO_THROW(base.configure()) << "and still reaches the first emulator";
 }
 
 }  // namespace

@@ -21,8 +21,9 @@ Pty::Pty(const std::string& link, int baud) : link_(link), baud_(baud) {
 Pty::~Pty() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (master_ >= 0) ::close(master_);
+  // Only our own link: another emulator may have been given the same path since.
   std::error_code ec;
-  if (!link_.empty()) std::filesystem::remove(link_, ec);
+  if (!link_.empty() && std::filesystem::read_symlink(link_, ec) == slave_) std::filesystem::remove(link_, ec);
 }
 
 void Pty::open_locked() {
@@ -35,9 +36,19 @@ void Pty::open_locked() {
   tcsetattr(slave, TCSANOW, &tio);
   ::close(slave);  // the driver opens it; until then the master reports a hang-up
   fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
+  const std::string previous = slave_;
   slave_ = name;
   if (!link_.empty()) {
     std::error_code ec;
+    const std::filesystem::path target = std::filesystem::read_symlink(link_, ec);
+    // A link to a live pty that is not ours (a replug replaces our own) belongs to another
+    // emulator: taking it over would cut that one's device away from its driver.
+    if (!ec && target != previous && std::filesystem::exists(target)) {
+      ::close(master_);
+      master_ = -1;
+      throw std::runtime_error(link_ + ": already the port of another emulator (" + target.string() +
+                               "); stop that one first, or give another --link");
+    }
     std::filesystem::remove(link_, ec);
     std::filesystem::create_symlink(slave_, link_);
   }
