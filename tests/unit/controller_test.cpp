@@ -167,8 +167,20 @@ INSTANTIATE_TEST_SUITE_P(Cases, ControllerBadInput,
                                            BadInput{"zero_width", seen(0, 0, 0), tc::Mode::InvalidInput},
                                            BadInput{"negative_width", seen(0, 0, -5), tc::Mode::InvalidInput},
                                            BadInput{"nan_tilt", seen(0, 0, 40, kNaN), tc::Mode::InvalidInput},
+                                           BadInput{"huge_width", seen(0, 0, 1e6), tc::Mode::InvalidInput},
+                                           BadInput{"too_far", seen(0, 0, 1.0), tc::Mode::InvalidInput},
+                                           BadInput{"right_of_the_image", seen(400, 0, 40), tc::Mode::InvalidInput},
+                                           BadInput{"below_the_image", seen(0, -300, 40), tc::Mode::InvalidInput},
                                            BadInput{"no_face", tc::ControllerInput{}, tc::Mode::NoFace}),
                          [](const auto& case_info) { return std::string(case_info.param.name); });
+
+// The plausibility bounds refuse only what no face gives: a face whose centre is just past the
+// image edge (half of it still in view) is tracked.
+TEST(ControllerBadInput, AFaceHalfInViewIsTracked) {
+  tc::TrackingController ctl(table1());
+  EXPECT_EQ(ctl.step(seen(170, 0, 40)).mode, tc::Mode::Tracking);
+  EXPECT_EQ(ctl.step(seen(0, 125, 40, 0.0, 33333333)).mode, tc::Mode::Tracking);
+}
 
 // Bad measurements in the middle of tracking: the mode says so at once, and the command goes to
 // exactly zero at the acceleration limit (a stop that jumps would break the bumpless rule).

@@ -29,6 +29,8 @@ void derive_shared_facts(Deployment& d, const ConfigSite& site) {
   c.model.camera_offset = d.geometry.robot.camera_offset;
   c.geometry = d.geometry.robot;
   c.period = 1.0 / d.camera_component.rate;
+  c.image.width = d.camera.width, c.image.height = d.camera.height;
+  c.image.cx = d.camera.cx, c.image.cy = d.camera.cy;
   // The wheel base and the tilt range.
   c.limits.wheel_base = d.geometry.wheel_base;
   d.quantizer.wheel_base = d.geometry.wheel_base;

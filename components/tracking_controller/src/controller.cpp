@@ -27,6 +27,14 @@ bool TrackingController::law(const Eigen::Vector3d& x_i, const model::RobotPose&
   return true;
 }
 
+bool TrackingController::plausible(const Eigen::Vector3d& x_i) const {
+  const ImageBounds& b = config_.image;
+  const double fx_f = config_.model.intrinsics.fx * config_.model.intrinsics.face_width;
+  const double half = x_i.z() / 2.0;
+  return x_i.z() >= fx_f / b.farthest && x_i.z() <= fx_f / b.nearest && x_i.x() >= -b.cx - half &&
+         x_i.x() <= b.width - b.cx + half && x_i.y() >= b.cy - b.height - half && x_i.y() <= b.cy + half;
+}
+
 Eigen::Vector3d TrackingController::pid(const Eigen::Vector3d& x_e, double dt) {
   const PidGains& g = config_.pid;
   const double lim = g.integral_limit;
@@ -51,7 +59,7 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
       std::isfinite(pose.phi) && std::isfinite(pose.theta) && std::isfinite(pose.z) && std::isfinite(pose.x);
   const bool finite = in.x_i.allFinite() && in.v_head.allFinite() && pose_ok;
 
-  if (in.detected && (!finite || in.x_i.z() <= 0.0)) {
+  if (in.detected && (!finite || in.x_i.z() <= 0.0 || !plausible(in.x_i))) {
     out.mode = Mode::InvalidInput;  // dropped: nothing of it reaches the estimator or the law
   } else if (in.detected) {
     seen_ = true;

@@ -94,7 +94,8 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const model
   if (out.mode == Mode::InvalidInput) {
     ++samples_dropped_;
     warn_throttled(invalid_throttle_,
-                   "dropped FaceObservation seq {}: x_i={} y_i={} d_x={} (must be finite, d_x > 0); "
+                   "dropped FaceObservation seq {}: x_i={} y_i={} d_x={} (must be finite, a face inside the image at "
+                   "0.1 to 30 m); "
                    "commanding zero",
                    obs.seq(), obs.x_i(), obs.y_i(), obs.d_x());
   }

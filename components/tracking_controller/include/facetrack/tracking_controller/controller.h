@@ -80,6 +80,15 @@ inline void declare(config::Fields& f, LostFace& c) {
   f.field("search_w_t", c.search_w_t, "rad/s", config::non_negative(), "");
 }
 
+// Where a real face can be: its centre inside the image (give or take half its width), at 0.1 to
+// 30 m from the camera. An observation outside is dropped as INVALID_INPUT. Not keys: the image
+// comes from the deployment's camera.
+struct ImageBounds {
+  double width = 320.0, height = 240.0;   // px
+  double cx = 160.0, cy = 120.0;          // px, the principal point
+  double nearest = 0.1, farthest = 30.0;  // m
+};
+
 struct TrackingControllerConfig {
   model::ImageModelParams model;            // f_x, f_y (px), F (m), δy (m)
   model::RobotGeometry geometry;            // for the estimator's world positions
@@ -93,6 +102,7 @@ struct TrackingControllerConfig {
   // The adapter evaluates the model with the pose at the frame's capture time (from the
   // RobotState history) instead of the latest pose.
   bool interpolate_capture_time = true;
+  ImageBounds image;
   Limits limits;
   PidGains pid;
   LostFace lost;
@@ -147,6 +157,8 @@ class TrackingController {
   bool law(const Eigen::Vector3d& x_i, const model::RobotPose& pose, const Eigen::Vector3d& v_head, double dt,
            ControllerOutput& out) const;
   Eigen::Vector3d pid(const Eigen::Vector3d& x_e, double dt);
+  // A measurement a face could give (ImageBounds).
+  bool plausible(const Eigen::Vector3d& x_i) const;
 
   TrackingControllerConfig config_;
   Eigen::Vector3d rates_;  // ρ_j β_j, 1/s
