@@ -216,7 +216,8 @@ TEST_P(NearSingularSurface, CommandsStayFiniteAndInsideTheLimits) {
   int fallback = 0, tracking = 0;
   for (int n = 0; n < 20000; ++n) {
     tc::TrackingController ctl(c);
-    tc::ControllerInput in = seen(160 * u(rng), 120 * u(rng), 40 + 39 * u(rng));
+    // Faces 5 to 75 px wide: narrower ones are farther than 30 m, and dropped as implausible.
+    tc::ControllerInput in = seen(160 * u(rng), 120 * u(rng), 40 + 35 * u(rng));
     const double h = in.x_i.y() + s * in.x_i.z();
     in.pose.phi = std::atan(p.intrinsics.fy / h) + 0.05 * u(rng) * std::pow(10.0, -4.0 * std::abs(u(rng)));
     const tc::ControllerOutput out = ctl.step(in);
