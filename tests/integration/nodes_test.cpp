@@ -204,4 +204,37 @@ TEST(BaseTiltDriverNode, WatchdogStopsTheRobotWhenCommandsStop) {
   node->join();
 }
 
+// Real time: a WheelCommand with a NaN speed from anyone moves nothing; it is counted as dropped
+// and ComponentStatus says why.
+TEST(BaseTiltDriverNode, RejectsANonFiniteCommandCountsItAndSaysWhy) {
+  const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Realtime, 0);
+  auto node = rt::make_component<facetrack::base_tilt_driver::BaseTiltDriverNode>(
+      ctx, facetrack::base_tilt_driver::DriverConfig{});
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::RobotState> states(test);
+  Probe<msg::ComponentStatus> status(test);
+  rt::Writer<msg::WheelCommand> writer(test);
+  node->start();
+  ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));
+  msg::WheelCommand cmd;
+  cmd.seq(3);
+  cmd.stamp_ns(rt::system_now_ns());
+  cmd.v_left(std::nan(""));
+  cmd.v_right(0.2);
+  cmd.w_t(0.1);
+  writer.write(cmd);
+  ASSERT_TRUE(status.wait([](const auto& s) { return !s.empty() && s.back().samples_dropped() >= 1; }));
+  const msg::ComponentStatus last = status.samples.back();
+  EXPECT_NE(std::string(last.last_error().c_str()).find("WheelCommand seq 3 has a non-finite speed"), std::string::npos)
+      << last.last_error().c_str();
+  const std::size_t seen = states.samples.size();
+  ASSERT_TRUE(states.wait([&](const auto& s) { return s.size() >= seen + 5; }));
+  for (std::size_t i = 0; i < states.samples.size(); ++i) {
+    EXPECT_EQ(states.samples[i].v(), 0.0);
+    EXPECT_EQ(states.samples[i].w_t(), 0.0);
+  }
+  node->request_stop();
+  node->join();
+}
+
 }  // namespace

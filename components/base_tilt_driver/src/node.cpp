@@ -80,7 +80,8 @@ void BaseTiltDriverNode::account(const msg::WheelCommand& cmd, CommandOutcome ou
         "WheelCommand seq {} has a non-finite speed (v_left {}, v_right {}, w_t {}): "
         "rejected, robot stopped",
         cmd.seq(), cmd.v_left(), cmd.v_right(), cmd.w_t());
-    report_error(why);
+    note_error(why);
+    warn_throttled(reject_throttle_, "{}", why);
   }
 }
 

@@ -111,6 +111,11 @@ void Component::report_error(const std::string& message) {
   log_->error("{}", message);
 }
 
+void Component::note_error(const std::string& message) {
+  std::lock_guard<std::mutex> lock(error_mutex_);
+  last_error_ = message;
+}
+
 void Component::set_device_fault(const std::string& why) {
   if (state_.load() == msg::COMPONENT_DEGRADED && why == last_error()) return;
   report_error(why);

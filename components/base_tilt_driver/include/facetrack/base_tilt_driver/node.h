@@ -40,6 +40,7 @@ class BaseTiltDriverNode : public runtime::Component {
   runtime::Throttle resend_throttle_;
   runtime::Throttle reconnect_throttle_;
   runtime::Throttle clamp_throttle_;
+  runtime::Throttle reject_throttle_;
   std::uint64_t clamped_ = 0;
   std::uint32_t last_command_seq_ = 0;
   std::int64_t now_ns_ = 0;

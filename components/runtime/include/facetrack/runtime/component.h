@@ -125,6 +125,8 @@ class Component {
 
   void set_state(msg::ComponentState s);
   void report_error(const std::string& message);
+  // Sets last_error without logging: for a refusal that repeats, logged through a Throttle.
+  void note_error(const std::string& message);
   // A device fault the component survives (camera gone, serial port unplugged): DEGRADED with the
   // reason in last_error while it lasts, RUNNING again once it clears. Reported once per change.
   void set_device_fault(const std::string& why);
