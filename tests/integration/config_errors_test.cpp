@@ -240,23 +240,27 @@ TEST_P(CommandLineRefused, WithOneLineAndExitCode2) {
 
 INSTANTIATE_TEST_SUITE_P(
     Kinds, CommandLineRefused,
-    ::testing::Values(BadCli{"no_command", {}, "missing command (see facetrack --help)"},
-                      BadCli{"unknown_command", {"fly"}, "unknown command 'fly' (see facetrack --help)"},
-                      BadCli{"no_config", {"run"}, "missing CONFIG (see facetrack run --help)"},
-                      BadCli{"unknown_option",
-                             {"launch", "CONFIG", "--fast"},
-                             "unknown option '--fast' (see facetrack launch --help)"},
-                      BadCli{"only_unknown",
-                             {"run", "CONFIG", "--only", "camera"},
-                             "--only: unknown component 'camera' (base_tilt_driver, quantizer_robust_law, "
-                             "tracking_controller, camera_face_detector)"},
-                      BadCli{"only_without_value", {"run", "CONFIG", "--only"}, "--only needs a value"},
-                      BadCli{"only_on_launch",
-                             {"launch", "CONFIG", "--only", "tracking_controller"},
-                             "unknown option '--only' (see facetrack launch --help)"},
-                      BadCli{"two_configs",
-                             {"run", "CONFIG", "other.yaml"},
-                             "unexpected argument 'other.yaml' (see facetrack run --help)"}),
+    ::testing::Values(
+        BadCli{"no_command", {}, "missing command (see facetrack --help)"},
+        BadCli{"unknown_command", {"fly"}, "unknown command 'fly' (see facetrack --help)"},
+        BadCli{"no_config", {"run"}, "missing CONFIG (see facetrack run --help)"},
+        BadCli{
+            "unknown_option", {"launch", "CONFIG", "--fast"}, "unknown option '--fast' (see facetrack launch --help)"},
+        BadCli{"only_unknown",
+               {"run", "CONFIG", "--only", "camera"},
+               "--only: unknown component 'camera' (base_tilt_driver, quantizer_robust_law, "
+               "tracking_controller, camera_face_detector)"},
+        BadCli{"only_without_value", {"run", "CONFIG", "--only"}, "--only needs a value"},
+        BadCli{"only_on_launch",
+               {"launch", "CONFIG", "--only", "tracking_controller"},
+               "unknown option '--only' (see facetrack launch --help)"},
+        BadCli{"config_unknown_action", {"config", "list", "CONFIG"}, "config: unknown action 'list' (show)"},
+        BadCli{"config_show_without_config", {"config", "show"}, "missing CONFIG (see facetrack config show --help)"},
+        BadCli{
+            "emulate_unknown_device", {"emulate", "roomba"}, "emulate: unknown device 'roomba' (create2, dynamixel)"},
+        BadCli{"two_configs",
+               {"run", "CONFIG", "other.yaml"},
+               "unexpected argument 'other.yaml' (see facetrack run --help)"}),
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
 TEST(Report, RefusesWhatIsNotARunFolder) {
