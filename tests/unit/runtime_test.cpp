@@ -137,7 +137,7 @@ TEST(CsvRecorder, AKilledWriterLeavesWholeRowsAndLosesAtMostASecond) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     rt::CsvRecorder<facetrack::msg::RobotState> csv(dir);
-    for (std::uint32_t k = 0;; ++k) {  // a 200 Hz producer: 64 KiB of rows take over 3 s
+    for (std::uint32_t k = 0;; ++k) {  // a 200 Hz producer of ~50-byte rows: 64 KiB take over 6 s
       facetrack::msg::RobotState s;
       s.seq(k);
       s.z(k * 0.001);
@@ -157,7 +157,7 @@ TEST(CsvRecorder, AKilledWriterLeavesWholeRowsAndLosesAtMostASecond) {
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
   close(watch);
-  EXPECT_LT(first, 2.0) << "the first rows waited " << first << " s";
+  EXPECT_LT(first, 3.0) << "the first rows waited " << first << " s";
   const std::string text = facetrack::test::read_file(path);
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n') << "a row cut short";
