@@ -81,7 +81,7 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
 
   FaceMeasurement m = source_->observe(run_time_ns, pose);
   if (!source_->needs_pose()) {
-    const std::string error = source_->error();
+    const std::string& error = source_->error();
     if (!error.empty()) {
       // Into ComponentStatus once per new error; repeats go to the throttled warning only.
       set_device_fault(error);

@@ -46,7 +46,7 @@ class CaptureSource : public ObservationSource {
                 const DetectorConfig& detector);
   FaceMeasurement observe(std::int64_t stamp_ns, const model::RobotPose& pose) override;
   bool needs_pose() const override { return false; }
-  std::string error() const override { return error_; }
+  const std::string& error() const override { return error_; }
   std::uint64_t skipped() const override { return pipeline_.skipped(); }
   const cv::Mat* frame() const override { return &frame_; }
 

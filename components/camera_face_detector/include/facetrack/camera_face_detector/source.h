@@ -72,7 +72,11 @@ class ObservationSource {
   // The last frame, for the overlay; nullptr for sources without images (sim).
   virtual const cv::Mat* frame() const { return nullptr; }
   // Why the device is failing now (a missing camera), or "".
-  virtual std::string error() const { return {}; }
+  // A reference, so the camera loop copies nothing per frame.
+  virtual const std::string& error() const {
+    static const std::string none;
+    return none;
+  }
   // Frames skipped (wrong size or type).
   virtual std::uint64_t skipped() const { return 0; }
 };
