@@ -128,6 +128,9 @@ components:
     rate: 50.0                  # Hz, RobotState rate in real time
     command_timeout: 0.3        # s without a WheelCommand before the driver stops the robot
     reconnect_period: 0.5       # s between attempts to reopen a device that has gone
+    max_wheel_accel: 4.0        # m/s² per wheel: no wheel speeds up faster, whatever it is sent
+                                # (slowing down is never limited)
+    max_tilt_accel: 10.0        # rad/s²: the tilt speeds up no faster, and brakes into a stop at it
     create2:                    # iRobot Create 2 Open Interface
       port: /dev/ttyUSB0
       baud: 115200
@@ -142,3 +145,20 @@ components:
     sim:
       pose: [0.0, 0.0, 0.0]     # start z (m), x (m), θ (rad)
       tilt: 0.0                 # rad, start tilt φ
+
+# The run's clock, disk and supervisor.
+start_time: 0               # s since the Unix epoch: real-time runs end at start_time + duration in
+                            # every process (0: when each process starts; launch sets it for its own)
+record_cap: 1000            # MB a real-time run folder may hold: each CSV rotates at its share and
+                            # keeps one older file, <topic>.csv.1 (0: no cap; lockstep never rotates)
+launch:                     # the supervisor of facetrack launch
+  restart: true             # restart a crashed process (real time only: a lockstep run fails instead)
+  restart_delay: 0.1        # s before the first restart, doubled for each further crash in the window
+  restart_delay_max: 1.0    # s, the longest backoff
+  max_restarts: 5           # within restart_window; one more crash stops the deployment (exit 1)
+  restart_window: 60.0      # s
+  stop_timeout: 3.0         # s from SIGTERM to SIGKILL when stopping a process
+  status_period: 5.0        # s between status lines, one per process (0: none)
+  groups: ""                # processes: space-separated groups of comma-separated components, e.g.
+                            # "camera_face_detector,tracking_controller quantizer_robust_law,base_tilt_driver"
+                            # ("": one process per component)

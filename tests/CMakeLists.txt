@@ -35,6 +35,7 @@ facetrack_test(unit_tests unit
   SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
           unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
           unit/runtime_test.cpp unit/protocols_test.cpp unit/deployment_test.cpp unit/convert_test.cpp
+          unit/supervisor_test.cpp
   LIBS facetrack_app facetrack_dds_test_support)
 
 # Its own binary: the fakes it registers must not show in other tests' registries.
@@ -68,6 +69,10 @@ facetrack_test(hardware_test integration
 facetrack_test(emulated_test slow SERIAL
   SOURCES integration/emulated_test.cpp
   LIBS facetrack_base_tilt_driver facetrack::emulators facetrack_dds_test_support)
+
+facetrack_test(supervisor_test slow SERIAL
+  SOURCES integration/supervisor_test.cpp
+  LIBS facetrack_app facetrack::emulators)
 
 facetrack_test(camera_test integration
   SOURCES integration/camera_test.cpp

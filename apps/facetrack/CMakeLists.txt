@@ -1,4 +1,4 @@
-add_library(facetrack_app src/deployment.cpp src/runner.cpp src/report.cpp src/cli.cpp src/commands.cpp
+add_library(facetrack_app src/deployment.cpp src/runner.cpp src/supervisor.cpp src/report.cpp src/cli.cpp src/commands.cpp
   src/commands/run.cpp src/commands/config.cpp src/commands/report.cpp src/commands/emulate.cpp
   src/commands/detect.cpp)
 target_include_directories(facetrack_app PUBLIC include)

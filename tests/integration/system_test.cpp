@@ -100,18 +100,20 @@ TEST(TwoRobots, OnOneDomainNeitherSeesTheOther) {
   EXPECT_LT(std::abs(b["x_e"].back()), 1.0);
 }
 
-// launch: a child that dies takes the run down with a non-zero exit, and the others are stopped.
-TEST(Launch, ExitsNonZeroWhenAComponentDies) {
+// launch: a child that dies once its restart budget is spent (none here) takes the run down with
+// a non-zero exit, and the others are stopped.
+TEST(Launch, ExitsNonZeroWhenAComponentDiesPastItsRestarts) {
   const std::string dir = ft::fresh_dir("killed");
   ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set", ft::domain_setting(), "--set",
-                        "clock=realtime", "--set", "duration=120"});
+                        "clock=realtime", "--set", "duration=120", "--set", "launch.max_restarts=0"});
   ASSERT_TRUE(launcher.read_until("tracking_controller | ")) << launcher.output();
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
   const auto victim = ft::find_processes({"--only", "quantizer_robust_law", dir});
   ASSERT_EQ(victim.size(), 1u);
   kill(victim[0], SIGKILL);
   EXPECT_EQ(launcher.finish(), 1) << launcher.output();
-  EXPECT_NE(launcher.output().find("launch: quantizer_robust_law exited with code 137; stopping the others"),
+  EXPECT_NE(launcher.output().find("launch: quantizer_robust_law killed by SIGKILL (9), more than 0 crashes in 60 s; "
+                                   "stopping the others"),
             std::string::npos)
       << launcher.output();
   EXPECT_TRUE(ft::find_processes({"--only", dir}).empty()) << "children left running";

@@ -103,11 +103,25 @@ TEST(SharedFacts, AreCopiedToEveryComponentThatNeedsThem) {
 TEST(SharedFacts, TheDriverNeverAllowsMoreThanTheDeviceOrTheQuantizer) {
   fa::Deployment d;
   d.controller.limits.v_max = 0.4;
-  d.quantizer.tilt_rate_max = 1.0;    // the sim tilt allows 2 rad/s
-  d.quantizer.wheel_speed_max = 0.6;  // the sim base allows 0.5 m/s
+  d.quantizer.tilt_rate_max = 1.0;     // the sim tilt allows 2 rad/s
+  d.quantizer.wheel_speed_max = 0.45;  // the sim base allows 0.5 m/s
   d.controller.limits.w_t_max = 0.9;
   fa::derive_shared_facts(d, no_file());
   EXPECT_EQ(d.driver.max_tilt_rate, 1.0);
+  EXPECT_EQ(d.driver.max_wheel_speed, 0.45);
+}
+
+// The driver refuses what the device cannot do, so the quantizer never sends it: its limits come
+// down to the device's.
+TEST(SharedFacts, TheQuantizerNeverSendsMoreThanTheDeviceTakes) {
+  fa::Deployment d;
+  d.quantizer.wheel_speed_max = 0.6;  // the sim base allows 0.5 m/s
+  d.quantizer.tilt_rate_max = 2.5;    // the sim tilt 2 rad/s
+  d.controller.limits.v_max = 0.4;
+  d.controller.limits.w_t_max = 0.9;
+  fa::derive_shared_facts(d, no_file());
+  EXPECT_EQ(d.quantizer.wheel_speed_max, 0.5);
+  EXPECT_EQ(d.quantizer.tilt_rate_max, 2.0);
   EXPECT_EQ(d.driver.max_wheel_speed, 0.5);
 }
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "facetrack/base_tilt_driver/driver.h"
 
@@ -60,22 +62,88 @@ TEST(DriverCore, WatchdogZeroesSpeedsAfterCommandTimeout) {
   EXPECT_GT(st.pose.z, z_at_stop);
 }
 
-TEST(DriverCore, CommandsBeyondTheDeviceLimitsAreClampedAndSaidSo) {
+TEST(DriverCore, RefusesCommandsBeyondTheLimitsOrNotFiniteAndStops) {
   bd::DriverConfig c;  // 0.5 m/s per wheel, 2 rad/s tilt
   SimRobot sim;
   bd::DriverCore core(c, sim.base, sim.tilt);
   bd::HardwareState st;
-  EXPECT_EQ(core.command(0, {0.9, -0.7, 3.0}), bd::CommandOutcome::Clamped);
-  core.update(kMs, st);
+  EXPECT_EQ(core.command(0, {0.1, 0.1, 0.1}), bd::CommandOutcome::Applied);
+  struct Bad {
+    bd::WheelSpeeds speeds;
+    bd::CommandOutcome outcome;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  std::int64_t t = 0;
+  for (const Bad& bad :
+       {Bad{{0.9, -0.7, 3.0}, bd::CommandOutcome::Beyond}, Bad{{1e300, 0.1, 0.1}, bd::CommandOutcome::Beyond},
+        Bad{{0.1, 0.1, -2.5}, bd::CommandOutcome::Beyond}, Bad{{std::nan(""), 0.1, 0.1}, bd::CommandOutcome::Rejected},
+        Bad{{0.1, inf, 0.1}, bd::CommandOutcome::Rejected}, Bad{{0.1, 0.1, -inf}, bd::CommandOutcome::Rejected}}) {
+    core.command(t += 100 * kMs, {0.1, 0.1, 0.1});
+    EXPECT_EQ(core.command(t += kMs, bad.speeds), bad.outcome);
+    EXPECT_TRUE(bd::refused(bad.outcome));
+    core.update(t += kMs, st);
+    EXPECT_EQ(st.measured.v_left, 0.0) << "refused: the robot is stopped";
+    EXPECT_EQ(st.measured.v_right, 0.0);
+    EXPECT_EQ(st.measured.w_t, 0.0);
+  }
+  // Exactly at the limits is a command, reached at the acceleration limit (4 m/s² per wheel).
+  EXPECT_EQ(core.command(t += 100 * kMs, {0.5, -0.5, 2.0}), bd::CommandOutcome::Limited);
+  core.update(t, st);
+  EXPECT_NEAR(st.measured.v_left, 0.4, 1e-12);
+  EXPECT_EQ(core.command(t += 100 * kMs, {0.5, -0.5, 2.0}), bd::CommandOutcome::Applied);
+  core.update(t, st);
   EXPECT_DOUBLE_EQ(st.measured.v_left, 0.5);
-  EXPECT_DOUBLE_EQ(st.measured.v_right, -0.5);
   EXPECT_DOUBLE_EQ(st.measured.w_t, 2.0);
-  EXPECT_EQ(core.command(2 * kMs, {0.1, 0.1, 0.1}), bd::CommandOutcome::Applied);
-  EXPECT_EQ(core.command(3 * kMs, {std::nan(""), 0.1, 0.1}), bd::CommandOutcome::Rejected);  // not a command: stop
-  core.update(4 * kMs, st);
-  EXPECT_EQ(st.measured.v_left, 0.0);
-  EXPECT_EQ(st.measured.v_right, 0.0);
 }
+
+// Random commands within the limits at random intervals (seeded): a wheel or the tilt never
+// speeds up by more than its accel limit times the time since the last write, never overshoots
+// what was asked, and slows down (or stops) at once.
+class Acceleration : public ::testing::TestWithParam<unsigned> {};
+
+TEST_P(Acceleration, SpeedingUpIsLimitedAndSlowingDownIsNot) {
+  std::mt19937 rng(GetParam());
+  std::uniform_real_distribution<double> wheel(-0.5, 0.5), tilt(-2.0, 2.0), zero(0.0, 1.0);
+  std::uniform_int_distribution<int> gap_ms(1, 60);
+  bd::DriverConfig c;
+  c.context.tilt_min = -100.0;  // the range is another test's
+  c.context.tilt_max = 100.0;
+  SimRobot sim;
+  bd::DriverCore core(c, sim.base, sim.tilt);
+  bd::HardwareState st;
+  bd::WheelSpeeds before;
+  std::int64_t t = 0, last = -1;
+  int limited = 0;
+  for (int i = 0; i < 2000; ++i) {
+    t += gap_ms(rng) * kMs;
+    bd::WheelSpeeds ask{wheel(rng), wheel(rng), tilt(rng)};
+    if (zero(rng) < 0.1) ask = {};
+    const auto outcome = core.command(t, ask);
+    ASSERT_FALSE(bd::refused(outcome));
+    limited += outcome == bd::CommandOutcome::Limited;
+    core.update(t, st);
+    const double dt = last < 0 ? 0.1 : std::min(0.1, static_cast<double>(t - last) * 1e-9);
+    const std::pair<double, double> pairs[] = {
+        {before.v_left, st.measured.v_left}, {before.v_right, st.measured.v_right}, {before.w_t, st.measured.w_t}};
+    const double asked[] = {ask.v_left, ask.v_right, ask.w_t};
+    const double accel[] = {c.max_wheel_accel, c.max_wheel_accel, c.max_tilt_accel};
+    for (int j = 0; j < 3; ++j) {
+      const auto [was, now] = pairs[j];
+      const double from = (was >= 0.0) == (now >= 0.0) ? std::abs(was) : 0.0;
+      ASSERT_LE(std::abs(now), std::max(from, 0.0) + accel[j] * dt + 1e-12) << "step " << i << " channel " << j;
+      ASSERT_LE(std::abs(now), std::abs(asked[j]) + 1e-12) << "never beyond what was asked";
+      ASSERT_TRUE(now == 0.0 || (now > 0.0) == (asked[j] > 0.0)) << "never the wrong way";
+      if (std::abs(asked[j]) <= from && (asked[j] >= 0.0) == (was >= 0.0)) {
+        ASSERT_EQ(now, asked[j]) << "slowing is free";
+      }
+    }
+    before = st.measured;
+    last = t;
+  }
+  EXPECT_GT(limited, 100) << "the sweep exercises the limit";
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, Acceleration, ::testing::Values(1u, 2u, 3u));
 
 TEST(DriverCore, ShutdownLeavesTheHardwareStopped) {
   bd::DriverConfig c;
@@ -110,10 +178,10 @@ TEST(DriverCore, TheTiltNeverDrivesPastItsRange) {
     core.update(t * kMs, st);
     highest = std::max(highest, st.pose.phi);
   }
-  EXPECT_LE(highest, 0.3 + 1.0 * 0.001 + 1e-12) << "one read period past the stop at most";
+  EXPECT_LE(highest, 0.3 + 1e-12) << "braked into the stop: never past it";
   EXPECT_EQ(st.measured.w_t, 0.0);
-  EXPECT_EQ(core.command(2001 * kMs, {0.0, 0.0, 0.5}), bd::CommandOutcome::Clamped) << "further into the stop";
-  EXPECT_EQ(core.command(2002 * kMs, {0.0, 0.0, -0.5}), bd::CommandOutcome::Applied) << "away from it is fine";
+  EXPECT_EQ(core.command(2001 * kMs, {0.0, 0.0, 0.5}), bd::CommandOutcome::TiltAtStop) << "further into the stop";
+  EXPECT_FALSE(bd::refused(core.command(2002 * kMs, {0.0, 0.0, -0.5}))) << "away from it is fine";
   for (std::int64_t t = 2003; t <= 4000; ++t) core.update(t * kMs, st);
   EXPECT_GE(st.pose.phi, -0.2 - 0.5 * 0.001 - 1e-12);
 }

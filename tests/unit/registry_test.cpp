@@ -117,9 +117,11 @@ TEST(BaseRegistry, ATestBaseIsConfiguredByNameAndItsLimitsBindTheDriver) {
   auto tilt = d.driver.open_tilt();
   bd::DriverCore core(d.driver, *base, *tilt);
   EXPECT_EQ(recorded.configured, 1);
-  EXPECT_EQ(core.command(0, {0.9, -0.9, 0.0}), bd::CommandOutcome::Clamped);
-  ASSERT_EQ(recorded.writes.size(), 1u);
-  EXPECT_EQ(recorded.writes[0], std::make_pair(0.25, -0.25));
+  EXPECT_EQ(core.command(0, {0.9, -0.9, 0.0}), bd::CommandOutcome::Beyond) << "beyond the device: refused";
+  EXPECT_EQ(core.command(100000000, {0.25, -0.25, 0.0}), bd::CommandOutcome::Applied);
+  ASSERT_EQ(recorded.writes.size(), 2u);
+  EXPECT_EQ(recorded.writes[0], std::make_pair(0.0, 0.0));
+  EXPECT_EQ(recorded.writes[1], std::make_pair(0.25, -0.25));
   core.shutdown(1);
   EXPECT_EQ(recorded.writes.back(), std::make_pair(0.0, 0.0));
   EXPECT_EQ(recorded.deactivated, 1);

@@ -3,6 +3,8 @@
 // throttle lets one warning through per period and counts the rest.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <poll.h>
 #include <signal.h>
 #include <sys/inotify.h>
@@ -128,7 +130,7 @@ TEST(TopicTable, ListsEveryTopicOnceWithItsCsvColumns) {
 TEST(CsvRecorder, AKilledWriterLeavesWholeRowsAndLosesAtMostASecond) {
   const std::string dir = facetrack::test::fresh_dir("killed_csv");
   const std::string path = dir + "/robot_state.csv";
-  { rt::CsvRecorder<facetrack::msg::RobotState> create(dir); }  // the file exists, empty, to watch
+  { rt::CsvRecorder<facetrack::msg::RobotState> create(dir); }  // the file exists, a header only, to watch
   const int watch = inotify_init1(IN_CLOEXEC);
   ASSERT_GE(watch, 0);
   ASSERT_GE(inotify_add_watch(watch, path.c_str(), IN_MODIFY), 0);
@@ -136,7 +138,9 @@ TEST(CsvRecorder, AKilledWriterLeavesWholeRowsAndLosesAtMostASecond) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    rt::CsvRecorder<facetrack::msg::RobotState> csv(dir);
+    // Appending, as a restarted process does: the header is there already, so every write
+    // watched below is rows.
+    rt::CsvRecorder<facetrack::msg::RobotState> csv(dir, rt::RecordOptions{true, 0});
     for (std::uint32_t k = 0;; ++k) {  // a 200 Hz producer of ~50-byte rows: 64 KiB take over 6 s
       facetrack::msg::RobotState s;
       s.seq(k);
@@ -171,6 +175,49 @@ TEST(CsvRecorder, AKilledWriterLeavesWholeRowsAndLosesAtMostASecond) {
     EXPECT_EQ(std::stoul(line.substr(line.find(',') + 1)), expected++) << line;
   }
   EXPECT_GT(expected, 100u);
+}
+
+}  // namespace
+
+namespace {
+
+// A restarted process goes on after its predecessor's rows, with no second header.
+TEST(CsvRecorder, AppendingGoesOnAfterThePredecessorsRows) {
+  const std::string dir = facetrack::test::fresh_dir("append_csv");
+  for (bool append : {false, true}) {
+    rt::CsvRecorder<facetrack::msg::WheelCommand> csv(dir, rt::RecordOptions{append, 0});
+    facetrack::msg::WheelCommand c;
+    c.seq(append ? 2 : 1);
+    csv.write(c);
+  }
+  const facetrack::test::Csv rows = facetrack::test::read_csv(dir + "/wheel_command.csv");
+  ASSERT_EQ(rows.rows, 2u);
+  EXPECT_EQ(rows["seq"], (std::vector<double>{1, 2}));
+}
+
+// With a cap, the file rotates to .1 and starts again with its header: the two files never hold
+// more than about twice the cap, and the newest rows are kept.
+TEST(CsvRecorder, RotatesAtItsCapKeepingTheNewestRows) {
+  const std::string dir = facetrack::test::fresh_dir("rotate_csv");
+  const std::string path = dir + "/wheel_command.csv";
+  constexpr std::uint64_t kCap = 4096;
+  {
+    rt::CsvRecorder<facetrack::msg::WheelCommand> csv(dir, rt::RecordOptions{false, kCap});
+    for (std::uint32_t k = 0; k < 2000; ++k) {
+      facetrack::msg::WheelCommand c;
+      c.seq(k);
+      csv.write(c);
+      if (k % 10 == 9) csv.flush();  // as the once-a-second flush would
+    }
+  }
+  ASSERT_TRUE(std::filesystem::exists(path + ".1"));
+  EXPECT_LE(std::filesystem::file_size(path), kCap);
+  EXPECT_LE(std::filesystem::file_size(path + ".1"), kCap);
+  const facetrack::test::Csv now = facetrack::test::read_csv(path);
+  const facetrack::test::Csv older = facetrack::test::read_csv(path + ".1");
+  ASSERT_GT(now.rows, 0u);
+  EXPECT_EQ(now["seq"].back(), 1999.0) << "the newest row is kept";
+  EXPECT_EQ(older["seq"].back() + 1.0, now["seq"].front()) << "no row lost between the two files";
 }
 
 }  // namespace

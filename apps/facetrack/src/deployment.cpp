@@ -58,6 +58,10 @@ void derive_shared_facts(Deployment& d, const ConfigSite& site) {
   if (d.quantizer.tilt_step > d.quantizer.tilt_rate_max) site.fail(q, "tilt_step", "must not exceed tilt_rate_max");
   if (d.clock == runtime::ClockMode::Lockstep && (d.driver.base != "sim" || d.driver.tilt != "sim"))
     site.fail(drv, d.driver.base != "sim" ? "base" : "tilt", "real hardware runs in real time: set clock: realtime");
+  // The driver refuses a command beyond the device's limits, so the quantizer never sends one: its
+  // limits are the lower of its own and the device's.
+  d.quantizer.wheel_speed_max = std::min(d.quantizer.wheel_speed_max, base.max);
+  d.quantizer.tilt_rate_max = std::min(d.quantizer.tilt_rate_max, tilt.max);
   // The driver never allows more than the device or the quantizer does.
   d.driver.max_wheel_speed = std::min(base.max, d.quantizer.wheel_speed_max);
   d.driver.max_tilt_rate = std::min(tilt.max, d.quantizer.tilt_rate_max);
@@ -131,6 +135,15 @@ std::string component_list() {
   return list;
 }
 
+const std::vector<std::string>& component_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& e : registry()) n.push_back(e.name);
+    return n;
+  }();
+  return names;
+}
+
 runtime::RunContext Deployment::context(const std::string& run_dir) const {
   runtime::RunContext ctx;
   ctx.dds.domain = domain;
@@ -142,6 +155,12 @@ runtime::RunContext Deployment::context(const std::string& run_dir) const {
   ctx.period_ns = static_cast<std::int64_t>(std::llround(1e9 / camera_component.rate));
   ctx.frames = static_cast<std::uint32_t>(std::llround(duration * camera_component.rate));
   ctx.stall_timeout = stall_timeout;
+  ctx.start_ns = static_cast<std::int64_t>(std::llround(start_time * 1e9));
+  if (clock == runtime::ClockMode::Realtime && record_cap > 0.0) {
+    // Each file keeps itself and one older generation: two shares per file of the folder.
+    const double files = static_cast<double>(runtime::topic_table().size() + registry().size());
+    ctx.record.max_file_bytes = static_cast<std::uint64_t>(record_cap * 1e6 / (2.0 * files));
+  }
   return ctx;
 }
 

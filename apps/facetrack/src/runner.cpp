@@ -1,13 +1,11 @@
 #include "facetrack/app/runner.h"
 
 #include <fcntl.h>
-#include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/signalfd.h>
-#include <sys/wait.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -54,17 +52,46 @@ std::string make_run_dir(const Deployment& d, const std::string& explicit_dir) {
   return std::filesystem::absolute(dir).lexically_normal().string();
 }
 
-int run_components(const Deployment& d, const std::string& run_dir, const std::optional<std::string>& only) {
+Presence::Presence(const std::string& run_dir, const std::vector<std::string>& components) : run_dir_(run_dir) {
+  for (const auto& name : components) {
+    const int fd = ::open((run_dir + "/." + name + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd >= 0 && ::flock(fd, LOCK_SH) == 0) fds_.push_back(fd);
+  }
+}
+
+Presence::~Presence() {
+  for (int fd : fds_) ::close(fd);
+}
+
+bool Presence::last_standing() {
+  for (int fd : fds_) ::close(fd);
+  fds_.clear();
+  for (const auto& name : component_names()) {
+    const int fd = ::open((run_dir_ + "/." + name + ".lock").c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;  // never ran here
+    const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+    ::close(fd);
+    if (!free) return false;
+  }
+  return true;
+}
+
+int run_components(const Deployment& d, const std::string& run_dir, const std::vector<std::string>& only, bool append) {
   // Block the stop signals before any thread exists, so every thread (DDS ones included) inherits
   // the mask and only the watcher below receives them.
   const sigset_t signals = stop_signals();
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  const runtime::RunContext ctx = d.context(run_dir);
+  runtime::RunContext ctx = d.context(run_dir);
+  ctx.record.append = append;
+  ctx.dds.shared_memory = !append;  // a restarted process talks UDP (DdsSettings::shared_memory)
+  if (ctx.start_ns == 0) ctx.start_ns = runtime::system_now_ns();
+  const std::int64_t deadline_ns = ctx.start_ns + static_cast<std::int64_t>(std::llround(d.duration * 1e9));
   runtime::Wakeup wake;
   std::vector<runtime::ComponentPtr> components;
   for (const auto& entry : registry())
-    if (!only || *only == entry.name) components.push_back(entry.make(d, ctx));
+    if (only.empty() || std::find(only.begin(), only.end(), entry.name) != only.end())
+      components.push_back(entry.make(d, ctx));
 
   std::atomic<bool> done{false};
   std::atomic<int> signalled{0};
@@ -80,7 +107,6 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::o
   });
 
   for (auto& c : components) c->start(&wake);
-  const auto start = std::chrono::steady_clock::now();
   std::uint64_t seen = 0;
   bool stopping = false;
   while (true) {
@@ -90,8 +116,9 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::o
       failed = failed || c->failed();
     }
     if (all) break;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const bool timeout = !ctx.lockstep() && elapsed >= d.duration;
+    // Real time: every process of the deployment ends at the same instant.
+    const std::int64_t left_ns = deadline_ns - runtime::system_now_ns();
+    const bool timeout = !ctx.lockstep() && left_ns <= 0;
     if (!stopping && (failed || signalled.load() != 0 || timeout)) {
       stopping = true;
       for (auto& c : components) c->request_stop();
@@ -102,7 +129,10 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::o
       c->pump_gui();
       gui = true;
     }
-    wake.wait(seen, gui ? std::chrono::milliseconds(runtime::Component::gui_period) : std::chrono::milliseconds(200));
+    auto wait = gui ? std::chrono::milliseconds(runtime::Component::gui_period) : std::chrono::milliseconds(200);
+    if (!ctx.lockstep() && !stopping)
+      wait = std::min(wait, std::chrono::milliseconds(std::max<std::int64_t>(1, left_ns / 1000000)));
+    wake.wait(seen, wait);
   }
   int code = 0;
   for (auto& c : components) {
@@ -119,147 +149,35 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::o
   return code;
 }
 
-int launch(const Deployment& d, const std::string& run_dir, const std::string& self_exe) {
-  const sigset_t signals = [] {
-    sigset_t s = stop_signals();
-    sigaddset(&s, SIGCHLD);
-    return s;
-  }();
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  const int sfd = signalfd(-1, &signals, SFD_CLOEXEC);
-  if (sfd < 0) throw std::runtime_error(std::string("signalfd: ") + std::strerror(errno));
-
-  struct Child {
-    std::string name;
-    pid_t pid = -1;
-    int out = -1;
-    std::string partial;
-    bool exited = false;
-    int code = 0;
-  };
-  std::vector<Child> children;
-  for (const auto& entry : registry()) {
-    const std::string& name = entry.name;
-    int fds[2];
-    if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
-    // The launcher has checked the folder for all of them.
-    std::vector<std::string> args{self_exe, "run", d.file, "--only", name, "--run-dir", run_dir, "--force"};
-    for (const auto& ov : d.overrides) {
-      args.push_back("--set");
-      args.push_back(ov);
-    }
-    const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error("fork failed");
-    if (pid == 0) {
-      // A child never outlives its launcher, even one killed with SIGKILL.
-      prctl(PR_SET_PDEATHSIG, SIGTERM);
-      sigset_t none;
-      sigemptyset(&none);
-      sigprocmask(SIG_SETMASK, &none, nullptr);
-      dup2(fds[1], STDOUT_FILENO);
-      dup2(fds[1], STDERR_FILENO);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(self_exe.c_str(), argv.data());
-      _exit(127);
-    }
-    close(fds[1]);
-    children.push_back({name, pid, fds[0], "", false, 0});
-  }
-
-  auto emit = [](const Child& c, const std::string& line) {
-    std::cout << c.name << " | " << line << "\n" << std::flush;
-  };
-  auto stop_all = [&] {
-    for (auto& c : children)
-      if (!c.exited) kill(c.pid, SIGTERM);
-  };
-
-  int code = 0;
-  bool stopping = false;
-  std::size_t open_pipes = children.size();
-  while (true) {
-    std::vector<pollfd> fds{{sfd, POLLIN, 0}};
-    for (auto& c : children) fds.push_back({c.out, static_cast<short>(c.out >= 0 ? POLLIN : 0), 0});
-    if (poll(fds.data(), fds.size(), 1000) < 0 && errno != EINTR) break;
-    if (fds[0].revents & POLLIN) {
-      signalfd_siginfo info{};
-      if (read(sfd, &info, sizeof info) == sizeof info && sigismember(&signals, static_cast<int>(info.ssi_signo)) &&
-          info.ssi_signo != SIGCHLD && !stopping) {
-        std::cout << "launch: signal " << info.ssi_signo << ", stopping every component\n";
-        stopping = true;
-        stop_all();
-      }
-    }
-    for (std::size_t i = 0; i < children.size(); ++i) {
-      Child& c = children[i];
-      if (c.out < 0 || !(fds[i + 1].revents & (POLLIN | POLLHUP))) continue;
-      char buf[4096];
-      const ssize_t n = read(c.out, buf, sizeof buf);
-      if (n <= 0) {
-        if (!c.partial.empty()) emit(c, c.partial);
-        close(c.out);
-        c.out = -1;
-        --open_pipes;
-        continue;
-      }
-      c.partial.append(buf, static_cast<std::size_t>(n));
-      for (auto nl = c.partial.find('\n'); nl != std::string::npos; nl = c.partial.find('\n')) {
-        emit(c, c.partial.substr(0, nl));
-        c.partial.erase(0, nl + 1);
-      }
-    }
-    for (auto& c : children) {
-      if (c.exited) continue;
-      int status = 0;
-      if (waitpid(c.pid, &status, WNOHANG) != c.pid) continue;
-      c.exited = true;
-      c.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      if (c.code != 0) {
-        std::cout << "launch: " << c.name << " exited with code " << c.code << "; stopping the others\n";
-        code = 1;
-        if (!stopping) {
-          stopping = true;
-          stop_all();
-        }
-      }
-    }
-    bool all_exited = open_pipes == 0;
-    for (auto& c : children) all_exited = all_exited && c.exited;
-    if (all_exited) break;
-  }
-  close(sfd);
-  return code;
-}
-
 Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time) {
   Summary s;
   s.wall_time = wall_time;
-  std::ifstream in(run_dir + "/tracking_command.csv");
-  std::string line;
-  std::map<std::string, std::size_t> col;
-  if (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::size_t i = 0;
-    for (std::string name; std::getline(ss, name, ',');) col[name] = i++;
-  }
-
   s.min_si = INFINITY;
   int mode = 0;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
-    if (f.size() < col.size()) continue;
-    ++s.frames;
-    s.x_e = std::abs(std::stod(f[col["x_e"]]));
-    s.y_e = std::abs(std::stod(f[col["y_e"]]));
-    s.d_e = std::abs(std::stod(f[col["d_e"]]));
-    mode = std::stoi(f[col["mode"]]);
-    const double si = std::stod(f[col["si"]]);
-    // SI means something only where a face was measured.
-    if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK) s.min_si = std::min(s.min_si, si);
+  // The older generation of a rotated file first (record_cap), then the current one.
+  for (const char* file : {"/tracking_command.csv.1", "/tracking_command.csv"}) {
+    std::ifstream in(run_dir + file);
+    std::string line;
+    std::map<std::string, std::size_t> col;
+    if (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::size_t i = 0;
+      for (std::string name; std::getline(ss, name, ',');) col[name] = i++;
+    }
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+      if (f.size() < col.size()) continue;
+      ++s.frames;
+      s.x_e = std::abs(std::stod(f[col["x_e"]]));
+      s.y_e = std::abs(std::stod(f[col["y_e"]]));
+      s.d_e = std::abs(std::stod(f[col["d_e"]]));
+      mode = std::stoi(f[col["mode"]]);
+      const double si = std::stod(f[col["si"]]);
+      // SI means something only where a face was measured.
+      if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK) s.min_si = std::min(s.min_si, si);
+    }
   }
   if (!std::isfinite(s.min_si)) s.min_si = 0.0;
   const double period = 1.0 / d.camera_component.rate;
@@ -267,7 +185,9 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
   s.sim_time = static_cast<double>(s.frames) * period;
   s.final_mode = s.frames == 0 ? "NONE" : runtime::controller_mode_name(mode);
 
-  std::ofstream out(run_dir + "/summary.json");
+  // Written whole, then renamed into place: two processes ending together never interleave.
+  const std::string tmp = run_dir + "/.summary.json." + std::to_string(::getpid());
+  std::ofstream out(tmp);
   out.precision(12);
   out << "{\n"
       << "  \"robot\": \"" << d.robot << "\",\n"
@@ -285,6 +205,8 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
       << "  \"sim_time_s\": " << s.sim_time << ",\n"
       << "  \"wall_time_s\": " << s.wall_time << "\n"
       << "}\n";
+  out.close();
+  std::filesystem::rename(tmp, run_dir + "/summary.json");
   return s;
 }
 

@@ -15,6 +15,8 @@ DriverCore::DriverCore(const DriverConfig& config, BaseBackend& base, TiltBacken
     : timeout_ns_(static_cast<std::int64_t>(std::llround(config.command_timeout * 1e9))),
       max_wheel_(config.max_wheel_speed),
       max_tilt_(config.max_tilt_rate),
+      wheel_accel_(config.max_wheel_accel),
+      tilt_accel_(config.max_tilt_accel),
       tilt_min_(config.context.tilt_min),
       tilt_max_(config.context.tilt_max),
       base_(base),
@@ -30,6 +32,7 @@ std::string DriverCore::describe() const { return base_.describe() + " + " + til
 
 void DriverCore::write(std::int64_t now_ns, const WheelSpeeds& speeds) {
   current_ = speeds;
+  last_write_ns_ = now_ns;
   bool ok = base_.write(now_ns, speeds.v_left, speeds.v_right);
   ok = tilt_.write(now_ns, speeds.w_t, phi_) && ok;
   if (!ok) status_ = DriverStatus::Fault;
@@ -51,24 +54,58 @@ bool DriverCore::read(std::int64_t now_ns, HardwareState& state) {
   return safety_.empty();
 }
 
+namespace {
+
+// Speeding up (a larger magnitude, or the other sign) by at most `step`; slowing down is free.
+double accelerate(double current, double target, double step) {
+  const bool same_side = (current >= 0.0) == (target >= 0.0);
+  const double from = same_side ? std::abs(current) : 0.0;
+  const double allowed = from + step;
+  return std::abs(target) <= allowed ? target : std::copysign(allowed, target);
+}
+
+}  // namespace
+
 CommandOutcome DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speeds) {
   last_command_ns_ = now_ns;
   have_command_ = true;
-  if (!std::isfinite(speeds.v_left) || !std::isfinite(speeds.v_right) || !std::isfinite(speeds.w_t)) {
+  const auto stop = [&](CommandOutcome why) {
     write(now_ns, WheelSpeeds{});
     if (status_ != DriverStatus::Fault) status_ = DriverStatus::Ok;
-    return CommandOutcome::Rejected;
-  }
+    return why;
+  };
+  if (!std::isfinite(speeds.v_left) || !std::isfinite(speeds.v_right) || !std::isfinite(speeds.w_t))
+    return stop(CommandOutcome::Rejected);
+  // Our quantizer never sends more than its limit: beyond it is a stranger's or a bug's command.
+  constexpr double kTolerance = 1e-9;
+  if (std::abs(speeds.v_left) > max_wheel_ * (1 + kTolerance) ||
+      std::abs(speeds.v_right) > max_wheel_ * (1 + kTolerance) || std::abs(speeds.w_t) > max_tilt_ * (1 + kTolerance))
+    return stop(CommandOutcome::Beyond);
   WheelSpeeds s = speeds;
   s.v_left = std::clamp(s.v_left, -max_wheel_, max_wheel_);
   s.v_right = std::clamp(s.v_right, -max_wheel_, max_wheel_);
   s.w_t = std::clamp(s.w_t, -max_tilt_, max_tilt_);
+  CommandOutcome outcome = CommandOutcome::Applied;
   // The mechanism's range: never drive further into a stop.
-  if ((phi_ >= tilt_max_ && s.w_t > 0.0) || (phi_ <= tilt_min_ && s.w_t < 0.0)) s.w_t = 0.0;
+  if ((phi_ >= tilt_max_ && s.w_t > 0.0) || (phi_ <= tilt_min_ && s.w_t < 0.0)) {
+    s.w_t = 0.0;
+    outcome = CommandOutcome::TiltAtStop;
+  }
+  // Time since the last write, capped: after a long pause a command may not jump further than a
+  // tenth of a second's acceleration.
+  const double dt =
+      last_write_ns_ < 0 ? 0.1 : std::clamp(static_cast<double>(now_ns - last_write_ns_) * 1e-9, 0.0, 0.1);
+  const WheelSpeeds asked = s;
+  s.v_left = accelerate(current_.v_left, s.v_left, wheel_accel_ * dt);
+  s.v_right = accelerate(current_.v_right, s.v_right, wheel_accel_ * dt);
+  s.w_t = accelerate(current_.w_t, s.w_t, tilt_accel_ * dt);
+  // Braking into the stops: toward one, no faster than the tilt can stop in the angle left.
+  if (s.w_t > 0.0) s.w_t = std::min(s.w_t, std::sqrt(2.0 * tilt_accel_ * std::max(0.0, tilt_max_ - phi_)));
+  if (s.w_t < 0.0) s.w_t = std::max(s.w_t, -std::sqrt(2.0 * tilt_accel_ * std::max(0.0, phi_ - tilt_min_)));
   write(now_ns, s);
   if (status_ != DriverStatus::Fault) status_ = DriverStatus::Ok;
-  const bool clamped = s.v_left != speeds.v_left || s.v_right != speeds.v_right || s.w_t != speeds.w_t;
-  return clamped ? CommandOutcome::Clamped : CommandOutcome::Applied;
+  const bool shaped = s.v_left != asked.v_left || s.v_right != asked.v_right || s.w_t != asked.w_t;
+  return outcome == CommandOutcome::Applied && shaped ? CommandOutcome::Limited : outcome;
 }
 
 DriverStatus DriverCore::update(std::int64_t now_ns, HardwareState& state) {

@@ -67,22 +67,27 @@ void BaseTiltDriverNode::run_lockstep() {
 }
 
 void BaseTiltDriverNode::account(const msg::WheelCommand& cmd, CommandOutcome outcome) {
-  if (outcome == CommandOutcome::Clamped) {
-    ++clamped_;
-    warn_throttled(clamp_throttle_,
-                   "WheelCommand seq {} beyond the limits (|v| <= {} m/s, |w_t| <= {} rad/s, tilt in [{}, {}] rad): "
-                   "clamped ({} so far)",
-                   cmd.seq(), config_.max_wheel_speed, config_.max_tilt_rate, config_.context.tilt_min,
-                   config_.context.tilt_max, clamped_);
-  } else if (outcome == CommandOutcome::Rejected) {
-    ++samples_dropped_;
-    const std::string why = fmt::format(
-        "WheelCommand seq {} has a non-finite speed (v_left {}, v_right {}, w_t {}): "
-        "rejected, robot stopped",
-        cmd.seq(), cmd.v_left(), cmd.v_right(), cmd.w_t());
-    note_error(why);
-    warn_throttled(reject_throttle_, "{}", why);
+  if (outcome == CommandOutcome::Limited) {
+    ++limited_;
+    return;  // shaping, not a refusal: the accel limits and the braking into a stop
   }
+  if (!refused(outcome)) return;
+  ++samples_dropped_;
+  std::string why;
+  if (outcome == CommandOutcome::Rejected)
+    why = fmt::format(
+        "WheelCommand seq {} has a non-finite speed (v_left {}, v_right {}, w_t {}): rejected, robot stopped",
+        cmd.seq(), cmd.v_left(), cmd.v_right(), cmd.w_t());
+  else if (outcome == CommandOutcome::Beyond)
+    why = fmt::format(
+        "WheelCommand seq {} beyond the limits (v_left {}, v_right {} against {} m/s; w_t {} against {} rad/s): "
+        "refused, robot stopped",
+        cmd.seq(), cmd.v_left(), cmd.v_right(), config_.max_wheel_speed, cmd.w_t(), config_.max_tilt_rate);
+  else
+    why = fmt::format("WheelCommand seq {} drives the tilt (w_t {}) into its stop (range [{}, {}] rad): tilt refused",
+                      cmd.seq(), cmd.w_t(), config_.context.tilt_min, config_.context.tilt_max);
+  note_error(why);
+  warn_throttled(reject_throttle_, "{} ({} refused so far)", why, samples_dropped_.load());
 }
 
 void BaseTiltDriverNode::run_realtime() {

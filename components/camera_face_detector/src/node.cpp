@@ -131,7 +131,8 @@ void CameraFaceDetectorNode::run() {
   }
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.rate));
   const auto start = std::chrono::steady_clock::now();
-  const std::int64_t start_ns = runtime::system_now_ns();
+  // The person moves on the run's clock, shared with a predecessor this process restarts.
+  const std::int64_t start_ns = ctx_.start_ns != 0 ? ctx_.start_ns : runtime::system_now_ns();
   auto next = start;
   std::uint32_t k = 0;
   while (!stopping()) {

@@ -15,7 +15,7 @@ Component::Component(const std::string& name, const RunContext& ctx)
       ctx_(ctx),
       log_(component_logger(name)),
       participant_(ctx.dds, name, ctx.lockstep()),
-      status_(participant_, ctx.run_dir, nullptr, "component_status_" + name) {}
+      status_(participant_, ctx.run_dir, ctx.record, nullptr, "component_status_" + name) {}
 
 Component::~Component() {
   request_stop();

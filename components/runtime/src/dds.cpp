@@ -1,6 +1,9 @@
 #include "facetrack/runtime/dds.h"
 
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include <algorithm>
 
 #include <set>
 
@@ -31,6 +34,16 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
   if (factory->get_participant_qos_from_profile(settings.profile_name, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError(settings.profile_file + ": no participant profile named '" + settings.profile_name + "'");
   qos.name("facetrack." + settings.robot + "." + component);
+  if (!settings.shared_memory) {
+    auto& transports = qos.transport().user_transports;
+    transports.erase(
+        std::remove_if(transports.begin(), transports.end(),
+                       [](const auto& t) {
+                         return std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t) !=
+                                nullptr;
+                       }),
+        transports.end());
+  }
   participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domain), qos);
   if (participant_ == nullptr)
     throw DdsError("cannot create the DDS participant for " + component + " on domain " +

@@ -1,10 +1,12 @@
 #include "facetrack/runtime/recorder.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <stdexcept>
+#include <utility>
 
 namespace facetrack::runtime {
 
@@ -12,13 +14,30 @@ namespace {
 constexpr std::size_t kFlushBytes = 1 << 16;
 }  // namespace
 
-CsvFile::CsvFile(const std::string& run_dir, const std::string& file_stem) {
+CsvFile::CsvFile(const std::string& run_dir, const std::string& file_stem, std::string header,
+                 const RecordOptions& options)
+    : header_(std::move(header)), options_(options) {
   if (run_dir.empty()) return;
   path_ = run_dir + "/" + file_stem + ".csv";
-  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error(path_ + ": cannot open for writing");
+  open_file(options_.append);
   // Room for a flush's worth and the row after it: appending never allocates in the loop.
   buffer_.reserve(2 * kFlushBytes);
+}
+
+void CsvFile::open_file(bool keep) {
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (keep ? O_APPEND : O_TRUNC), 0644);
+  if (fd_ < 0) throw std::runtime_error(path_ + ": cannot open for writing");
+  struct stat st {};
+  size_ = ::fstat(fd_, &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
+  if (size_ > 0) return;  // a restarted process goes on after its predecessor's rows
+  if (::write(fd_, header_.data(), header_.size()) == static_cast<ssize_t>(header_.size())) size_ = header_.size();
+}
+
+void CsvFile::rotate() {
+  ::close(fd_);
+  ::rename(path_.c_str(), (path_ + ".1").c_str());
+  ++rotations_;
+  open_file(false);
 }
 
 CsvFile::~CsvFile() {
@@ -34,6 +53,9 @@ void CsvFile::end_row(bool now) {
 
 void CsvFile::flush() {
   last_flush_ = std::chrono::steady_clock::now();
+  if (buffer_.empty()) return;
+  if (options_.max_file_bytes > 0 && size_ > header_.size() && size_ + buffer_.size() > options_.max_file_bytes)
+    rotate();
   std::size_t done = 0;
   while (done < buffer_.size()) {
     const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
@@ -41,6 +63,7 @@ void CsvFile::flush() {
     if (n <= 0) break;  // a full disk: the rows are lost, the robot is not stopped for it
     done += static_cast<std::size_t>(n);
   }
+  size_ += done;
   buffer_.clear();
 }
 

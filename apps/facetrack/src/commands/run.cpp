@@ -1,9 +1,11 @@
 // facetrack run and facetrack launch: one deployment, composed, --only one component, or one
 // process per component.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "facetrack/app/cli.h"
 #include "facetrack/app/deployment.h"
@@ -17,16 +19,19 @@ namespace facetrack::app {
 namespace {
 
 const char* kRunUsage =
-    "usage: facetrack run CONFIG [--only NAME] [--run-dir DIR] [--set KEY=VALUE]...\n"
+    "usage: facetrack run CONFIG [--only NAME[,NAME...]] [--run-dir DIR] [--set KEY=VALUE]...\n"
     "\n"
     "Runs every component of the deployment CONFIG in this process (composed mode), or only the\n"
-    "component NAME (multi-process mode: start the others elsewhere with the same CONFIG).\n"
+    "components named (multi-process mode: start the others elsewhere with the same CONFIG). The\n"
+    "last process of a deployment to stop writes the run folder's summary.json.\n"
     "\n"
     "options:\n"
-    "  --only NAME         camera_face_detector, tracking_controller, quantizer_robust_law or\n"
+    "  --only NAME[,NAME]  of camera_face_detector, tracking_controller, quantizer_robust_law and\n"
     "                      base_tilt_driver\n"
     "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
     "  --force             overwrite what an earlier run left in --run-dir\n"
+    "  --append            go on recording into --run-dir after an earlier process of this run\n"
+    "                      (what launch gives a restarted process)\n"
     "  --view              show the camera's frames with the overlay (needs a display)\n"
     "  --record-video FILE write the overlay to FILE (.avi)\n"
     "  --set KEY=VALUE     override a config value, e.g. --set domain=7 or\n"
@@ -36,9 +41,12 @@ const char* kRunUsage =
 const char* kLaunchUsage =
     "usage: facetrack launch CONFIG [--run-dir DIR] [--set KEY=VALUE]...\n"
     "\n"
-    "Starts one process per component ('facetrack run CONFIG --only NAME'), prefixes each output\n"
-    "line with the component's name, stops them all on SIGINT, SIGTERM or SIGHUP, and exits\n"
-    "non-zero if one of them fails.\n"
+    "Starts one process per component, or per group of `launch.groups` ('facetrack run CONFIG\n"
+    "--only NAME'), prefixes each output line with the process's name, and supervises them: in\n"
+    "real time a crashed process is restarted with backoff (launch.max_restarts within\n"
+    "launch.restart_window), a status line per process comes every launch.status_period, and on\n"
+    "SIGINT, SIGTERM or SIGHUP every process is stopped (SIGKILL after launch.stop_timeout). Exits\n"
+    "non-zero when a process fails for good.\n"
     "\n"
     "options:\n"
     "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
@@ -51,22 +59,24 @@ const char* kLaunchUsage =
 struct RunArgs {
   std::string config, run_dir;
   std::optional<std::string> only;
+  std::vector<std::string> names;  // --only's, empty for all
   std::vector<std::string> overrides;
   bool view = false;
   bool force = false;
+  bool append = false;
 };
 
 // The files this process writes into the run folder: each of its components' status and the
 // topics it publishes (the topic table), and the summary for the top-level process.
-std::vector<std::string> files_written(const std::optional<std::string>& only) {
+std::vector<std::string> files_written(const std::vector<std::string>& only) {
   std::vector<std::string> files;
   for (const auto& e : registry()) {
-    if (only && *only != e.name) continue;
+    if (!only.empty() && std::find(only.begin(), only.end(), e.name) == only.end()) continue;
     files.push_back("component_status_" + e.name + ".csv");
     for (const auto& t : runtime::topic_table())
       if (t.publisher == e.name) files.push_back(t.suffix + ".csv");
   }
-  if (!only) files.push_back("summary.json");
+  files.push_back("summary.json");
   return files;
 }
 
@@ -80,14 +90,20 @@ bool parse(const char* command, const std::vector<std::string>& args, RunArgs& a
       .flag("--force", a.force)
       .repeated("--record-video", a.overrides, "components.camera_face_detector.record_video=")
       .repeated("--set", a.overrides);
-  if (run) o.value("--only", a.only);
+  if (run) o.value("--only", a.only).flag("--append", a.append);
   if (!o.parse()) return false;
   if (a.view) a.overrides.push_back("components.camera_face_detector.view=true");
   if (a.only) {
-    bool known = false;
-    for (const auto& e : registry()) known = known || e.name == *a.only;
-    if (!known) throw UsageError{"--only: unknown component '" + *a.only + "' (" + component_list() + ")"};
+    std::istringstream list(*a.only);
+    for (std::string name; std::getline(list, name, ',');) {
+      const auto& known = component_names();
+      if (std::find(known.begin(), known.end(), name) == known.end())
+        throw UsageError{"--only: unknown component '" + name + "' (" + component_list() + ")"};
+      a.names.push_back(name);
+    }
+    if (a.names.empty()) throw UsageError{"--only: no component named (" + component_list() + ")"};
   }
+  if (a.append && (a.run_dir.empty() || a.force)) throw UsageError{"--append: needs --run-dir, and not --force"};
   return true;
 }
 
@@ -100,26 +116,41 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
     return 2;
   }
   // A run never overwrites an earlier one's files unless asked to.
-  if (!a.run_dir.empty() && !a.force) {
-    for (const std::string& f : files_written(a.only)) {
+  if (!a.run_dir.empty() && !a.force && !a.append) {
+    for (const std::string& f : files_written(a.names)) {
       if (!std::filesystem::exists(std::filesystem::path(a.run_dir) / f)) continue;
       std::cerr << "facetrack: " << a.run_dir << ": holds a run already (" << f << "); give --force to overwrite it\n";
       return 2;
     }
   }
   try {
-    const bool top = !a.only.has_value();
+    const bool top = a.names.empty();
     const std::string run_dir = make_run_dir(d, a.run_dir);
     if (top) std::cout << "run folder: " << run_dir << "\n" << std::flush;
     const auto start = std::chrono::steady_clock::now();
-    const int code = mode == "launch" ? launch(d, run_dir, self_exe()) : run_components(d, run_dir, a.only);
-    if (top) {
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const Summary s = write_summary(d, run_dir, mode, wall);
+    const std::int64_t start_ns = runtime::system_now_ns();
+    int code = 0;
+    bool last = top;
+    if (mode == "launch") {
+      code = launch(d, run_dir, self_exe());
+    } else {
+      Presence presence(run_dir, a.names.empty() ? component_names() : a.names);
+      code = run_components(d, run_dir, a.names, a.append);
+      last = presence.last_standing();
+    }
+    if (last) {
+      // A distributed run's summary comes from its last process, from the files present.
+      double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (!top)
+        wall = static_cast<double>(runtime::system_now_ns() -
+                                   (d.start_time > 0.0 ? static_cast<std::int64_t>(d.start_time * 1e9) : start_ns)) *
+               1e-9;
+      const std::string run_mode = top ? mode : "distributed";
+      const Summary s = write_summary(d, run_dir, run_mode, wall);
       std::printf(
           "summary: %s, %llu frames, %.2f s simulated in %.2f s wall; final |x_e| %.4f "
           "|y_e| %.4f |d_e| %.4f px; min SI %.1f px; final mode %s\n",
-          mode.c_str(), static_cast<unsigned long long>(s.frames), s.sim_time, s.wall_time, s.x_e, s.y_e, s.d_e,
+          run_mode.c_str(), static_cast<unsigned long long>(s.frames), s.sim_time, s.wall_time, s.x_e, s.y_e, s.d_e,
           s.min_si, s.final_mode.c_str());
       std::printf("summary file: %s/summary.json\n", run_dir.c_str());
     }

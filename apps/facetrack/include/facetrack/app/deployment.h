@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "facetrack/app/supervisor.h"
 #include "facetrack/base_tilt_driver/driver.h"
 #include "facetrack/camera_face_detector/camera_config.h"
 #include "facetrack/quantizer_robust_law/quantizer.h"
@@ -51,6 +52,13 @@ struct Deployment {
   double duration = 30.0;  // s of run time
   std::string run_root = "runs";
   double stall_timeout = 10.0;  // s
+  // s since the Unix epoch at which the run began; 0: when each process starts. launch sets it
+  // for its processes, so all of them, restarted ones too, end at start_time + duration.
+  double start_time = 0.0;
+  // MB a real-time run folder may hold: each CSV rotates (one older generation kept, .1) at its
+  // share of it. 0: no cap. Lockstep runs are bounded by duration and never rotate.
+  double record_cap = 1000.0;
+  LaunchConfig launch;  // `launch:`, the supervisor of `facetrack launch`
 
   camera_face_detector::CameraModel camera;  // `camera:`, shared by the detector and the controller
   Geometry geometry;
@@ -90,6 +98,12 @@ inline void declare(config::Fields& f, Deployment& d) {
   f.field("run_root", d.run_root, "", {}, "run folders go under here (relative to the working directory)");
   f.field("stall_timeout", d.stall_timeout, "s", config::positive(),
           "of wall time a lockstep component waits for input before failing");
+  f.field("start_time", d.start_time, "s", config::non_negative(),
+          "since the Unix epoch: the run ends at start_time + duration in every process (0: when each "
+          "process starts; launch sets it)");
+  f.field("record_cap", d.record_cap, "MB", config::non_negative(),
+          "a real-time run folder's size: each CSV rotates at its share, keeping one older file .1 (0: no cap)");
+  f.section("launch", d.launch, "the supervisor of facetrack launch");
   f.section("camera", d.camera, "the one camera, shared by the detector and the controller");
   f.section("geometry", d.geometry, "the robot's body");
   f.section("components", "one section per component", true, [&d](config::Fields& c) {

@@ -13,13 +13,34 @@ namespace facetrack::app {
 // Creates `explicit_dir` (or a fresh folder under the deployment's run_root) and returns its path.
 std::string make_run_dir(const Deployment& d, const std::string& explicit_dir);
 
-// Runs the named components (all four when `only` is empty) until the run completes, a component
-// fails, or SIGINT/SIGTERM. Returns the exit code: 0, or 1 when a component failed.
-int run_components(const Deployment& d, const std::string& run_dir, const std::optional<std::string>& only);
+// Runs the named components (all four when `only` is empty) until the run completes (real time:
+// at start_time + duration), a component fails, or SIGINT, SIGTERM or SIGHUP. `append`: go on
+// recording after an earlier process (a restart). Returns the exit code: 0, or 1 when a
+// component failed.
+int run_components(const Deployment& d, const std::string& run_dir, const std::vector<std::string>& only,
+                   bool append = false);
 
-// Starts `self_exe run CONFIG --only NAME` per component, prefixes each output line with the
-// component's name, stops all on SIGINT/SIGTERM, and fails when any child fails.
+// The supervisor (supervisor.h): starts `self_exe run CONFIG --only GROUP` per group, restarts
+// crashed ones in real time, and stops them all on SIGINT, SIGTERM or SIGHUP. 1 when a process
+// failed for good.
 int launch(const Deployment& d, const std::string& run_dir, const std::string& self_exe);
+
+// Who of a deployment's processes is still running in a run folder: each process holds a lock
+// on <run_dir>/.<component>.lock for its components while it lives (the kernel drops it however
+// the process ends). The last one to stop writes the summary.
+class Presence {
+ public:
+  Presence(const std::string& run_dir, const std::vector<std::string>& components);
+  ~Presence();
+  Presence(const Presence&) = delete;
+  Presence& operator=(const Presence&) = delete;
+  // Drops this process's locks; true when no other process holds one.
+  bool last_standing();
+
+ private:
+  std::string run_dir_;
+  std::vector<int> fds_;
+};
 
 struct Summary {
   std::uint64_t frames = 0;

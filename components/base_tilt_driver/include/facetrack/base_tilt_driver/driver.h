@@ -6,6 +6,12 @@
 //
 // The watchdog exists because a base such as the Create 2 keeps its last command forever: when no
 // command has arrived for command_timeout, the driver writes zero speeds itself and says so.
+//
+// The driver is the last line of defence and trusts no sender: a command beyond the limits (the
+// lower of the device's and the quantizer's) or not finite is refused and the robot stopped; a
+// tilt command into a stop is refused for the tilt; speeding up is limited to max_wheel_accel and
+// max_tilt_accel (slowing down never is), and toward a stop the tilt is braked so that it can
+// stop at the range.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +31,10 @@ struct DriverConfig {
   double rate = 50.0;             // Hz, RobotState rate in real time
   double command_timeout = 0.3;   // s
   double reconnect_period = 0.5;  // s between attempts to reopen a device that has gone
+  // Above what the controller's own accel limit and the robust law's steps ask for, so that they
+  // shape only a stranger's (or a bug's) jumps.
+  double max_wheel_accel = 4.0;  // m/s² per wheel, speeding up
+  double max_tilt_accel = 10.0;  // rad/s², speeding up; also the braking toward a stop
   // Every registered backend's own keys, by name (base_tilt_driver.<name>.*), at their defaults
   // until read. Shared, never changed after loading.
   std::map<std::string, std::shared_ptr<BaseRegistry::Options>> bases;
@@ -52,6 +62,10 @@ inline void declare(config::Fields& f, DriverConfig& c) {
           "without a WheelCommand for this long the driver stops the robot");
   f.field("reconnect_period", c.reconnect_period, "s", config::positive(),
           "between attempts to reopen a device that has gone");
+  f.field("max_wheel_accel", c.max_wheel_accel, "m/s²", config::positive(),
+          "per wheel: no wheel speeds up faster, whatever it is sent (slowing down is never limited)");
+  f.field("max_tilt_accel", c.max_tilt_accel, "rad/s²", config::positive(),
+          "the tilt speeds up no faster, and brakes at this rate into a stop");
   // One section per backend name; a base and a tilt of the same name (sim) share it.
   std::set<std::string> names;
   for (const auto& [name, options] : c.bases) names.insert(name);
@@ -71,10 +85,16 @@ inline void declare(config::Fields& f, DriverConfig& c) {
 
 // What the driver did with a command.
 enum class CommandOutcome {
-  Applied,   // within every limit
-  Clamped,   // beyond the device's or the quantizer's limits, or driving the tilt past its range
-  Rejected,  // a non-finite speed: no command at all; the robot is stopped
+  Applied,     // within every limit
+  Limited,     // speeding up faster than the accel limits, or braked toward a tilt stop: shaped
+  TiltAtStop,  // the tilt driving further into a stop: the tilt part refused (zero), the rest applied
+  Beyond,      // beyond the device's or the quantizer's limits: refused, the robot stopped
+  Rejected,    // a non-finite speed: no command at all; the robot stopped
 };
+// Whether the outcome refuses the sample, in whole or in part (counted as dropped).
+inline bool refused(CommandOutcome o) {
+  return o == CommandOutcome::TiltAtStop || o == CommandOutcome::Beyond || o == CommandOutcome::Rejected;
+}
 
 // Values match facetrack::msg::DriverStatus.
 enum class DriverStatus { Ok = 0, WatchdogStop = 1, Fault = 2, Idle = 3 };
@@ -84,9 +104,8 @@ class DriverCore {
   // Configures and activates both devices; throws what configure() throws (SerialError).
   DriverCore(const DriverConfig& config, BaseBackend& base, TiltBackend& tilt);
 
-  // A fresh command at `now_ns`, written to the hardware at once: clamped to the limits, with the
-  // tilt held at zero past its range toward the stop (the last angle read); a non-finite one is
-  // rejected and the robot stopped.
+  // A fresh command at `now_ns`, written to the hardware at once after the checks above (the
+  // tilt's range against the last angle read).
   CommandOutcome command(std::int64_t now_ns, const WheelSpeeds& speeds);
   // Reads the hardware at `now_ns`, applies the watchdog, and stops a tilt that has reached its
   // range while still driving toward the stop. Returns the status.
@@ -109,11 +128,13 @@ class DriverCore {
 
   std::int64_t timeout_ns_;
   double max_wheel_, max_tilt_;
+  double wheel_accel_, tilt_accel_;
   double tilt_min_, tilt_max_;
   BaseBackend& base_;
   TiltBackend& tilt_;
   double phi_;
   WheelSpeeds current_;  // what the hardware was last told
+  std::int64_t last_write_ns_ = -1;
   std::string safety_;
   std::int64_t last_command_ns_ = 0;
   bool have_command_ = false;

@@ -26,8 +26,8 @@ class BaseTiltDriverNode : public runtime::Component {
   void run_lockstep();
   void run_realtime();
   void publish_state(std::uint32_t seq, std::int64_t stamp_ns, const HardwareState& hw);
-  // Counts and reports what the core did with a command: a clamp is a throttled warning, a
-  // rejection is a dropped sample with its reason in last_error.
+  // Counts and reports what the core did with a command: a refusal is a dropped sample with its
+  // reason in last_error and a throttled warning; accel shaping is only counted.
   void account(const msg::WheelCommand& cmd, CommandOutcome outcome);
 
   DriverConfig config_;
@@ -39,9 +39,8 @@ class BaseTiltDriverNode : public runtime::Component {
   runtime::Throttle stale_throttle_;
   runtime::Throttle resend_throttle_;
   runtime::Throttle reconnect_throttle_;
-  runtime::Throttle clamp_throttle_;
   runtime::Throttle reject_throttle_;
-  std::uint64_t clamped_ = 0;
+  std::uint64_t limited_ = 0;  // commands shaped by the accel limits
   std::uint32_t last_command_seq_ = 0;
   std::int64_t now_ns_ = 0;
 };

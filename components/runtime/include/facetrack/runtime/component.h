@@ -22,6 +22,7 @@
 #include "facetrack/runtime/inbox.h"
 #include "facetrack/runtime/log.h"
 #include "facetrack/runtime/ports.h"
+#include "facetrack/runtime/recorder.h"
 #include "facetrack/runtime/topics.h"
 
 namespace facetrack::runtime {
@@ -40,6 +41,10 @@ struct RunContext {
   // Resends are not recorded, so the logged run is unchanged. (Fast DDS 2.9 can lose a reliable
   // transient-local sample to a late-joining reader: eProsima/Fast-DDS#3822.)
   double lockstep_resend = 0.25;  // s of wall time
+  // Real time: when the run began, ns on the system clock, shared by every process of a
+  // deployment (0 until the runner sets it); the sim person moves on this clock.
+  std::int64_t start_ns = 0;
+  RecordOptions record;  // how the CSV files are written
   // Lockstep also picks the pipeline topics' durability (TopicKind).
   bool lockstep() const { return clock == ClockMode::Lockstep; }
   std::int64_t stamp_of(std::uint32_t seq) const { return static_cast<std::int64_t>(seq) * period_ns; }
@@ -90,7 +95,8 @@ class Component {
   // `counted`: its samples count in ComponentStatus.samples_out (the camera's ground truth does not).
   template <class Msg>
   Output<Msg>& output(bool counted = true) {
-    return own(std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, counted ? &samples_out_ : nullptr));
+    return own(
+        std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, ctx_.record, counted ? &samples_out_ : nullptr));
   }
   template <class Msg, std::size_t N = 64>
   Input<Msg, N>& input() {

@@ -33,6 +33,11 @@ struct DdsSettings {
   std::string profile_file;                // absolute path of the Fast DDS XML profiles file
   std::string profile_name = "facetrack";  // participant profile inside it
   std::string robot;
+  // false: leave the profile's shared-memory transports out and talk UDP only. A process that
+  // replaces a killed one takes its participant id and so its SHM port, and Fast DDS 2.9 then
+  // takes seconds to deliver to it through that port again (measured: 2.5 s, against 40 ms
+  // over UDP).
+  bool shared_memory = true;
 };
 
 class DdsError : public std::runtime_error {

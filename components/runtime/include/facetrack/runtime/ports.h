@@ -27,9 +27,9 @@ template <class Msg>
 class Output : public Port {
  public:
   // `published` (may be null) counts the samples; the CSV is <run_dir>/<file_stem>.csv.
-  Output(Participant& p, const std::string& run_dir, std::atomic<std::uint64_t>* published,
+  Output(Participant& p, const std::string& run_dir, const RecordOptions& record, std::atomic<std::uint64_t>* published,
          const std::string& file_stem = Topic<Msg>::spec.suffix)
-      : writer_(p), csv_(run_dir, file_stem), published_(published) {}
+      : writer_(p), csv_(run_dir, record, file_stem), published_(published) {}
 
   void publish(const Msg& s) {
     writer_.write(s);

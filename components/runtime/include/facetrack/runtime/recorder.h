@@ -6,6 +6,11 @@
 // Rows reach the file whole: they are buffered and written with one write(2) of complete rows,
 // at least once a second and whenever 64 KiB are waiting. A process killed with SIGKILL leaves
 // complete rows only, and loses at most the last second.
+//
+// A process restarted into its run folder appends (RecordOptions::append). A file with a size
+// cap rotates when a row would take it past the cap: it becomes <stem>.csv.1 (replacing the older
+// one) and a new <stem>.csv starts with the header, so a run that lasts for days keeps the newest
+// rows in bounded space.
 #pragma once
 
 #include <chrono>
@@ -18,10 +23,16 @@
 
 namespace facetrack::runtime {
 
+struct RecordOptions {
+  bool append = false;               // keep what the file holds (a restarted process)
+  std::uint64_t max_file_bytes = 0;  // rotate past this; 0: never
+};
+
 class CsvFile {
  public:
-  // An empty run_dir records nothing.
-  CsvFile(const std::string& run_dir, const std::string& file_stem);
+  // An empty run_dir records nothing. `header` (with its newline) starts every new file.
+  CsvFile(const std::string& run_dir, const std::string& file_stem, std::string header,
+          const RecordOptions& options = {});
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
@@ -31,10 +42,18 @@ class CsvFile {
   // `now`: writes what is waiting when a second has passed or 64 KiB wait.
   void end_row(bool now = false);
   void flush();
+  std::uint64_t rotations() const { return rotations_; }
 
  private:
+  void open_file(bool keep);
+  void rotate();
+
   int fd_ = -1;
   std::string path_;
+  std::string header_;
+  RecordOptions options_;
+  std::uint64_t size_ = 0;  // bytes in the file now
+  std::uint64_t rotations_ = 0;
   std::string buffer_;  // complete rows, then the row being written
   std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
 };
@@ -43,22 +62,13 @@ template <class Msg>
 class CsvRecorder {
  public:
   // Records into <run_dir>/<file_stem>.csv (default: the topic's suffix).
-  CsvRecorder(const std::string& run_dir, const std::string& file_stem = Topic<Msg>::spec.suffix)
-      : file_(run_dir, file_stem) {}
+  CsvRecorder(const std::string& run_dir, const RecordOptions& options = {},
+              const std::string& file_stem = Topic<Msg>::spec.suffix)
+      : file_(run_dir, file_stem, header(), options) {}
 
   void write(const Msg& s) {
     if (!file_.open()) return;
     std::string& row = file_.row();
-    if (!header_written_) {
-      bool first = true;
-      Topic<Msg>::fields(s, [&](const char* name, const auto&) {
-        if (!first) row += ',';
-        row += name;
-        first = false;
-      });
-      row += '\n';
-      header_written_ = true;
-    }
     bool first = true;
     Topic<Msg>::fields(s, [&](const char*, const auto& value) {
       if (!first) row += ',';
@@ -69,8 +79,19 @@ class CsvRecorder {
     // Status rows are rare and tell why a run ended: never leave them in a buffer.
     file_.end_row(Topic<Msg>::spec.kind == TopicKind::Status);
   }
+  // Writes what is waiting now.
+  void flush() { file_.flush(); }
 
  private:
+  static std::string header() {
+    std::string h;
+    Topic<Msg>::fields(Msg{}, [&](const char* name, const auto&) {
+      if (!h.empty()) h += ',';
+      h += name;
+    });
+    return h + '\n';
+  }
+
   template <class T>
   static void put(std::string& row, const T& v) {
     char text[64];
@@ -98,7 +119,6 @@ class CsvRecorder {
   }
 
   CsvFile file_;
-  bool header_written_ = false;
 };
 
 }  // namespace facetrack::runtime

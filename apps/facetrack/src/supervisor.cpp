@@ -1,0 +1,402 @@
+#include "facetrack/app/supervisor.h"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
+#include <sys/signalfd.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+#include "facetrack/app/runner.h"
+#include "facetrack/runtime/component.h"
+
+namespace facetrack::app {
+
+std::optional<double> RestartPolicy::on_crash(double now_s) {
+  crashes_.push_back(now_s);
+  while (!crashes_.empty() && crashes_.front() < now_s - config_.restart_window) crashes_.pop_front();
+  const int in_window = static_cast<int>(crashes_.size());
+  if (!config_.restart || in_window > config_.max_restarts) return std::nullopt;
+  ++restarts_;
+  return std::min(config_.restart_delay * std::pow(2.0, in_window - 1), config_.restart_delay_max);
+}
+
+std::vector<std::vector<std::string>> parse_groups(const std::string& spec, const std::vector<std::string>& names) {
+  std::vector<std::vector<std::string>> groups;
+  if (spec.find_first_not_of(" \t") == std::string::npos) {
+    for (const auto& n : names) groups.push_back({n});
+    return groups;
+  }
+  std::set<std::string> seen;
+  std::istringstream words(spec);
+  for (std::string word; words >> word;) {
+    std::vector<std::string> group;
+    std::istringstream members(word);
+    for (std::string m; std::getline(members, m, ',');) {
+      if (std::find(names.begin(), names.end(), m) == names.end())
+        throw std::invalid_argument("unknown component '" + m + "' in group '" + word + "'");
+      if (!seen.insert(m).second) throw std::invalid_argument("component '" + m + "' is in two groups");
+      group.push_back(m);
+    }
+    if (group.empty()) throw std::invalid_argument("empty group in '" + spec + "'");
+    groups.push_back(group);
+  }
+  for (const auto& n : names)
+    if (!seen.count(n)) throw std::invalid_argument("component '" + n + "' is in no group");
+  return groups;
+}
+
+namespace {
+
+// Fast DDS's lock files: a segment's (fastrtps_<16 hex>_el|_sl) and a port's (fastrtps_port<N>_el|_sl).
+const std::regex& lock_name() {
+  static const std::regex re("^fastrtps_([0-9a-z]{16}|port[0-9]{1,5})_(el|sl)$");
+  return re;
+}
+
+bool held(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool locked = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);  // releases the lock if we took it
+  return locked;
+}
+
+}  // namespace
+
+std::set<std::string> shm_locks_of(pid_t pid, const std::string& shm_dir) {
+  std::set<std::string> locks;
+  const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd";
+  DIR* dir = ::opendir(fd_dir.c_str());
+  if (dir == nullptr) return locks;
+  const std::string prefix = shm_dir + "/";
+  while (const dirent* e = ::readdir(dir)) {
+    char target[512];
+    const ssize_t n = ::readlink((fd_dir + "/" + e->d_name).c_str(), target, sizeof target - 1);
+    if (n <= 0) continue;
+    const std::string path(target, static_cast<std::size_t>(n));
+    if (path.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string name = path.substr(prefix.size());
+    if (std::regex_match(name, lock_name())) locks.insert(name);
+  }
+  ::closedir(dir);
+  return locks;
+}
+
+std::size_t remove_dead_shm(const std::set<std::string>& locks, const std::string& shm_dir) {
+  std::size_t removed = 0;
+  for (const std::string& lock : locks) {
+    const std::string path = shm_dir + "/" + lock;
+    if (!std::filesystem::exists(path) || held(path)) continue;
+    const std::string base = lock.substr(0, lock.size() - 3);
+    std::vector<std::string> files{lock, base};
+    if (base.rfind("fastrtps_port", 0) == 0) files.push_back("sem." + base + "_mutex");
+    for (const auto& f : files) removed += ::unlink((shm_dir + "/" + f).c_str()) == 0 ? 1 : 0;
+  }
+  return removed;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+std::string exit_text(int status) {
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    return std::string("killed by ") + (sig == SIGKILL ? "SIGKILL" : sig == SIGSEGV ? "SIGSEGV" : "signal") + " (" +
+           std::to_string(sig) + ")";
+  }
+  return "exited with code " + std::to_string(WEXITSTATUS(status));
+}
+
+struct Child {
+  Child(std::vector<std::string> g, std::string n, const LaunchConfig& c)
+      : group(std::move(g)), name(std::move(n)), policy(c) {}
+  std::vector<std::string> group;
+  std::string name;  // the group's names joined with '+'
+  RestartPolicy policy;
+  pid_t pid = -1;
+  int out = -1;
+  std::string partial;
+  bool running = false;
+  bool done = false;    // exited, for good
+  bool killed = false;  // by the supervisor, at the stop deadline
+  int starts = 0;
+  Clock::time_point started;
+  std::optional<Clock::time_point> restart_at;
+  std::string last_error = "-";
+  std::set<std::string> shm;
+};
+
+class Supervisor {
+ public:
+  Supervisor(const Deployment& d, const std::string& run_dir, const std::string& self_exe)
+      : d_(d), run_dir_(run_dir), self_(self_exe), t0_(Clock::now()) {
+    // One deadline for every process, however often it restarts: `duration` means the same
+    // composed and distributed.
+    start_time_ = d.start_time > 0.0 ? d.start_time : static_cast<double>(runtime::system_now_ns()) * 1e-9;
+    std::vector<std::string> names;
+    for (const auto& e : registry()) names.push_back(e.name);
+    for (auto& g : parse_groups(d.launch.groups, names)) {
+      std::string name;
+      for (const auto& n : g) name += (name.empty() ? "" : "+") + n;
+      children_.emplace_back(g, name, d.launch);
+    }
+  }
+
+  int run() {
+    const sigset_t signals = [] {
+      sigset_t s;
+      sigemptyset(&s);
+      for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGCHLD}) sigaddset(&s, sig);
+      return s;
+    }();
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    sfd_ = signalfd(-1, &signals, SFD_CLOEXEC);
+    if (sfd_ < 0) throw std::runtime_error(std::string("signalfd: ") + std::strerror(errno));
+    for (auto& c : children_) spawn(c);
+    auto next_status = Clock::now() + period(d_.launch.status_period);
+    auto next_sample = Clock::now();
+    while (!finished()) {
+      poll_once(std::chrono::milliseconds(100));
+      reap();
+      const auto now = Clock::now();
+      for (auto& c : children_)
+        if (c.restart_at && now >= *c.restart_at && !stopping_) {
+          c.restart_at.reset();
+          spawn(c);
+          say(c.name + " restarted (pid " + std::to_string(c.pid) + ", restart " + std::to_string(c.policy.restarts()) +
+              ")");
+        }
+      if (now >= next_sample) {
+        // What a child has open now is what it leaves behind if it dies.
+        for (auto& c : children_)
+          if (c.running) c.shm.merge(shm_locks_of(c.pid));
+        next_sample = now + std::chrono::milliseconds(250);
+      }
+      if (d_.launch.status_period > 0.0 && now >= next_status) {
+        for (const auto& c : children_) say("status: " + status_of(c, now));
+        next_status = now + period(d_.launch.status_period);
+      }
+      if (stopping_ && now >= kill_at_) {
+        for (auto& c : children_) {
+          if (!c.running || c.killed) continue;
+          say(c.name + " did not stop within " + config::exact_number(d_.launch.stop_timeout) + " s: SIGKILL");
+          kill(c.pid, SIGKILL);
+          c.killed = true;
+        }
+      }
+    }
+    close(sfd_);
+    return code_;
+  }
+
+ private:
+  static Clock::duration period(double s) {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  }
+
+  void say(const std::string& line) { std::cout << "launch: " << line << "\n" << std::flush; }
+
+  std::string status_of(const Child& c, Clock::time_point now) const {
+    std::string state;
+    if (c.running)
+      state = "up (pid " + std::to_string(c.pid) + ", " + fixed(seconds(now - c.started)) + " s)";
+    else if (c.restart_at)
+      state = "down, restarting";
+    else
+      state = "exited";
+    return c.name + " " + state + ", restarts " + std::to_string(c.policy.restarts()) + ", last error: " +
+           c.last_error;
+  }
+
+  static std::string fixed(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f", v);
+    return b;
+  }
+
+  bool finished() const {
+    for (const auto& c : children_)
+      if (c.running || c.out >= 0 || (c.restart_at && !stopping_)) return false;
+    return true;
+  }
+
+  void spawn(Child& c) {
+    drain(c);
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
+    std::string only;
+    for (const auto& n : c.group) only += (only.empty() ? "" : ",") + n;
+    // The launcher has checked the folder for all of them; a restarted process appends to it.
+    std::vector<std::string> args{self_, "run", d_.file, "--only", only, "--run-dir", run_dir_,
+                                  c.starts > 0 ? "--append" : "--force"};
+    for (const auto& ov : d_.overrides) {
+      args.push_back("--set");
+      args.push_back(ov);
+    }
+    args.push_back("--set");
+    args.push_back("start_time=" + config::exact_number(start_time_));
+    const pid_t pid = fork();
+    if (pid < 0) throw std::runtime_error("fork failed");
+    if (pid == 0) {
+      // A child never outlives its launcher, even one killed with SIGKILL.
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      sigset_t none;
+      sigemptyset(&none);
+      sigprocmask(SIG_SETMASK, &none, nullptr);
+      dup2(fds[1], STDOUT_FILENO);
+      dup2(fds[1], STDERR_FILENO);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(self_.c_str(), argv.data());
+      _exit(127);
+    }
+    close(fds[1]);
+    c.pid = pid;
+    c.out = fds[0];
+    c.running = true;
+    c.killed = false;
+    c.started = Clock::now();
+    ++c.starts;
+  }
+
+  // The rest of a dead child's output, before its successor's.
+  void drain(Child& c) {
+    while (c.out >= 0) read_output(c);
+  }
+
+  void read_output(Child& c) {
+    char buf[4096];
+    const ssize_t n = read(c.out, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) return;
+    if (n <= 0) {
+      if (!c.partial.empty()) emit(c, c.partial);
+      c.partial.clear();
+      close(c.out);
+      c.out = -1;
+      return;
+    }
+    c.partial.append(buf, static_cast<std::size_t>(n));
+    for (auto nl = c.partial.find('\n'); nl != std::string::npos; nl = c.partial.find('\n')) {
+      emit(c, c.partial.substr(0, nl));
+      c.partial.erase(0, nl + 1);
+    }
+  }
+
+  void emit(Child& c, const std::string& line) {
+    std::cout << c.name << " | " << line << "\n" << std::flush;
+    for (const char* level : {"] [error] ", "] [critical] "}) {
+      const auto at = line.find(level);
+      if (at != std::string::npos) c.last_error = line.substr(at + std::strlen(level));
+    }
+    if (line.rfind("facetrack: ", 0) == 0) c.last_error = line.substr(11);  // why it would not start
+  }
+
+  void poll_once(std::chrono::milliseconds timeout) {
+    std::vector<pollfd> fds{{sfd_, POLLIN, 0}};
+    for (auto& c : children_) fds.push_back({c.out, static_cast<short>(c.out >= 0 ? POLLIN : 0), 0});
+    if (poll(fds.data(), fds.size(), static_cast<int>(timeout.count())) < 0) return;
+    if (fds[0].revents & POLLIN) {
+      signalfd_siginfo info{};
+      if (read(sfd_, &info, sizeof info) == sizeof info && info.ssi_signo != SIGCHLD && !stopping_) {
+        say("signal " + std::to_string(info.ssi_signo) + ", stopping every component");
+        stop_all();
+      }
+    }
+    for (std::size_t i = 0; i < children_.size(); ++i)
+      if (children_[i].out >= 0 && (fds[i + 1].revents & (POLLIN | POLLHUP))) read_output(children_[i]);
+  }
+
+  void stop_all() {
+    if (stopping_) return;
+    stopping_ = true;
+    kill_at_ = Clock::now() + period(d_.launch.stop_timeout);
+    for (auto& c : children_) {
+      c.restart_at.reset();
+      if (c.running) kill(c.pid, SIGTERM);
+    }
+  }
+
+  void reap() {
+    int status = 0;
+    for (pid_t pid; (pid = waitpid(-1, &status, WNOHANG)) > 0;) {
+      for (auto& c : children_) {
+        if (!c.running || c.pid != pid) continue;
+        c.running = false;
+        on_exit(c, status);
+      }
+    }
+  }
+
+  void on_exit(Child& c, int status) {
+    const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!clean) {
+      if (!(WIFEXITED(status) && WEXITSTATUS(status) == 2)) c.last_error = exit_text(status);
+      if (const std::size_t n = remove_dead_shm(c.shm)) say(c.name + ": removed " + std::to_string(n) + " shared-memory files it left");
+      c.shm.clear();
+    }
+    if (clean || stopping_) {
+      c.done = true;
+      if (!clean && !c.killed) code_ = 1;
+      return;
+    }
+    // Exit code 2 is a refusal to start (config, hardware, a robot name in use): a restart would
+    // only be refused again.
+    const bool refused = WIFEXITED(status) && WEXITSTATUS(status) == 2;
+    if (d_.clock == runtime::ClockMode::Lockstep || !d_.launch.restart || refused) {
+      say(c.name + " " + exit_text(status) + (refused ? " (refused to start: " + c.last_error + ")" : "") +
+          "; stopping the others");
+      code_ = 1;
+      stop_all();
+      return;
+    }
+    const double now = seconds(Clock::now() - t0_);
+    if (const auto delay = c.policy.on_crash(now)) {
+      say(c.name + " " + c.last_error + "; restart " + std::to_string(c.policy.restarts()) + " in " +
+          config::exact_number(*delay) + " s");
+      c.restart_at = Clock::now() + period(*delay);
+      return;
+    }
+    say(c.name + " " + c.last_error + ", more than " + std::to_string(d_.launch.max_restarts) + " crashes in " +
+        config::exact_number(d_.launch.restart_window) + " s; stopping the others");
+    code_ = 1;
+    stop_all();
+  }
+
+  const Deployment& d_;
+  std::string run_dir_, self_;
+  Clock::time_point t0_;
+  double start_time_ = 0.0;
+  std::vector<Child> children_;
+  int sfd_ = -1;
+  bool stopping_ = false;
+  Clock::time_point kill_at_;
+  int code_ = 0;
+};
+
+}  // namespace
+
+int launch(const Deployment& d, const std::string& run_dir, const std::string& self_exe) {
+  return Supervisor(d, run_dir, self_exe).run();
+}
+
+}  // namespace facetrack::app

@@ -1,0 +1,196 @@
+// facetrack launch supervising a real-time deployment on the emulated Create 2 and Dynamixel:
+// every component killed with SIGKILL in turn is restarted and the loop converges again, the
+// robot is stopped meanwhile (measured from the bytes the emulators receive), and a closed stdout
+// or a SIGHUP ends with a zero Drive Direct and a whole summary.json.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <thread>
+
+#include "facetrack/app/supervisor.h"
+#include "facetrack/emulators/create2_emulator.h"
+#include "facetrack/emulators/dynamixel_emulator.h"
+#include "facetrack/runtime/component.h"
+#include "spawn.h"
+#include "test_support.h"
+
+namespace ft = facetrack::test;
+namespace em = facetrack::emulators;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Devices {
+  explicit Devices(const std::string& dir) : base(dir + "/create2"), tilt(1, dir + "/dynamixel") {}
+  em::Create2Emulator base;
+  em::DynamixelEmulator tilt;
+  std::vector<std::string> sets() const {
+    return {"--set", "components.base_tilt_driver.create2.port=" + base.port(), "--set",
+            "components.base_tilt_driver.dynamixel.port=" + tilt.port()};
+  }
+  // The first Drive Direct (a zero one if `zero_only`) received at or after `t`, waiting up to
+  // 3 s for it; nothing if none came.
+  std::optional<em::Create2Emulator::Drive> first_drive_after(Clock::time_point t, bool zero_only) const {
+    for (const auto until = Clock::now() + std::chrono::seconds(3); Clock::now() < until;) {
+      for (const auto& d : base.drives())
+        if (d.at >= t && (!zero_only || (d.right_mm_s == 0 && d.left_mm_s == 0))) return d;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // polling a record: no event to wait on
+    }
+    return std::nullopt;
+  }
+};
+
+std::vector<std::string> launch_args(const std::string& run, const Devices& devices, double duration) {
+  std::vector<std::string> args{"launch",
+                                ft::config_path("scenarios/emulated.yaml"),
+                                "--run-dir",
+                                run,
+                                "--set",
+                                ft::domain_setting(),
+                                "--set",
+                                "duration=" + std::to_string(duration),
+                                "--set",
+                                "launch.status_period=1"};
+  for (const auto& s : devices.sets()) args.push_back(s);
+  return args;
+}
+
+pid_t pid_of(const std::string& component, const std::string& run) {
+  const auto pids = ft::find_processes({"--only " + component + " ", run});
+  return pids.size() == 1 ? pids[0] : -1;
+}
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The first capture time at or after `from_ns` from which 15 frames in a row (half a second) are
+// within 2 px on every error, or -1.
+double converged_at(const ft::Csv& cmd, double from_ns) {
+  std::size_t run = 0;
+  for (std::size_t i = 0; i < cmd.rows; ++i) {
+    if (cmd["stamp_ns"][i] < from_ns) continue;
+    const bool in = cmd["mode"][i] == 1.0 && std::abs(cmd["x_e"][i]) < 2.0 && std::abs(cmd["y_e"][i]) < 2.0 &&
+                    std::abs(cmd["d_e"][i]) < 2.0;
+    run = in ? run + 1 : 0;
+    if (run == 15) return cmd["stamp_ns"][i - 14];
+  }
+  return -1.0;
+}
+
+const std::vector<std::string> kVictims{"tracking_controller", "quantizer_robust_law", "camera_face_detector",
+                                        "base_tilt_driver"};
+
+TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
+  const std::string run = ft::fresh_dir("supervised");
+  Devices devices(ft::fresh_dir("dev"));
+  // The driver goes last and gets longest: its successor's odometry starts over, so the face is
+  // off centre by ~35 px and the distance error decays at the gain's own pace.
+  constexpr double kSettle = 8.0, kEvery = 6.0, kLast = 13.0;
+  ft::Spawned launcher(launch_args(run, devices, kSettle + kEvery * static_cast<double>(kVictims.size() - 1) + kLast));
+  ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
+  const auto started = Clock::now();
+  std::map<std::string, double> kill_ns;  // system clock
+  for (std::size_t k = 0; k < kVictims.size(); ++k) {
+    const std::string& victim = kVictims[k];
+    // Each kill comes once the loop has had time to converge again.
+    while (since(started) < kSettle + kEvery * static_cast<double>(k))
+      ASSERT_TRUE(launcher.read_until("\n")) << launcher.output();
+    std::map<std::string, pid_t> before;
+    for (const auto& c : kVictims) before[c] = pid_of(c, run);
+    ASSERT_GT(before[victim], 0) << victim << launcher.output();
+    const auto locks = facetrack::app::shm_locks_of(before[victim]);
+    EXPECT_FALSE(locks.empty()) << victim << " holds no Fast DDS shared-memory lock";
+    const auto killed = Clock::now();
+    kill_ns[victim] = static_cast<double>(facetrack::runtime::system_now_ns());
+    kill(before[victim], SIGKILL);
+    ASSERT_TRUE(launcher.read_until("launch: " + victim + " restarted (pid ")) << launcher.output();
+    const double restart_s = since(killed);
+    EXPECT_LT(restart_s, 2.0) << victim;
+    RecordProperty(victim + "_restart_s", std::to_string(restart_s));
+    for (const auto& [c, pid] : before) {
+      if (c == victim) continue;
+      EXPECT_EQ(pid_of(c, run), pid) << c << " kept running while " << victim << " restarted";
+    }
+    EXPECT_NE(pid_of(victim, run), before[victim]);
+    // What the dead process left in /dev/shm is gone; only locks others still hold remain.
+    for (const auto& lock : locks) {
+      const std::string path = "/dev/shm/" + lock;
+      if (!std::filesystem::exists(path)) continue;
+      EXPECT_EQ(facetrack::app::remove_dead_shm({lock}), 0u) << path << " was left behind by " << victim;
+    }
+    if (victim == "base_tilt_driver") {
+      // The restarted driver's first act is a zero Drive Direct, before anything else.
+      const auto first = devices.first_drive_after(killed, false);
+      ASSERT_TRUE(first.has_value()) << "no Drive Direct from the restarted driver";
+      EXPECT_EQ(first->right_mm_s, 0);
+      EXPECT_EQ(first->left_mm_s, 0);
+      const double zero_s = std::chrono::duration<double>(first->at - killed).count();
+      EXPECT_LT(zero_s, 2.0);
+      RecordProperty("driver_killed_first_drive_zero_after_s", std::to_string(zero_s));
+    } else {
+      // Upstream is down: the driver's watchdog stops the base within command_timeout + 50 ms.
+      const auto zero = devices.first_drive_after(killed, true);
+      ASSERT_TRUE(zero.has_value()) << "no zero Drive Direct after " << victim << " died";
+      const double zero_s = std::chrono::duration<double>(zero->at - killed).count();
+      EXPECT_LE(zero_s, 0.3 + 0.05) << victim;
+      RecordProperty(victim + "_zero_drive_after_s", std::to_string(zero_s));
+    }
+  }
+  EXPECT_EQ(launcher.finish(), 0) << launcher.output();
+  EXPECT_NE(launcher.output().find("launch: status: tracking_controller up (pid "), std::string::npos);
+  EXPECT_NE(launcher.output().find("restarts 1, last error: killed by SIGKILL (9)"), std::string::npos)
+      << launcher.output();
+  // The loop converges again after each restart (the restarted driver's odometry starts over, so
+  // the face is off centre until it does).
+  const ft::Csv cmd = ft::read_csv(run + "/tracking_command.csv");
+  for (const auto& victim : kVictims) {
+    const double back = converged_at(cmd, kill_ns[victim]);
+    ASSERT_GT(back, 0.0) << "no convergence after " << victim << " was killed\n" << launcher.output();
+    const double s = (back - kill_ns[victim]) * 1e-9;
+    EXPECT_LT(s, victim == kVictims.back() ? kLast - 1.0 : kEvery) << victim;
+    RecordProperty(victim + "_reconverged_s", std::to_string(s));
+  }
+  EXPECT_TRUE(std::filesystem::exists(run + "/summary.json"));
+  EXPECT_EQ(ft::read_file(run + "/robot_state.csv").back(), '\n');
+}
+
+// A closed stdout (`launch … | head -n 3`) and a SIGHUP both end the run cleanly: the base's last
+// Drive Direct is zero and summary.json is whole.
+TEST(Supervisor, AClosedStdoutAndASighupEndWithAZeroDriveAndASummary) {
+  for (const std::string how : {"pipe", "sighup"}) {
+    const std::string dir = ft::fresh_dir("end_" + how);
+    Devices devices(ft::fresh_dir("dev_" + how));
+    const auto args = launch_args(dir + "/run", devices, how == "pipe" ? 4.0 : 60.0);
+    int code = -1;
+    if (how == "pipe") {
+      std::string cmd = "'" + std::string(FACETRACK_BIN) + "'";
+      for (const auto& a : args) cmd += " '" + a + "'";
+      const std::string script = ft::write_file(dir, "pipe.sh", cmd + " | head -n 3 >/dev/null\nexit ${PIPESTATUS[0]}\n");
+      code = WEXITSTATUS(std::system(("bash '" + script + "'").c_str()));
+    } else {
+      ft::Spawned launcher(args);
+      ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
+      kill(launcher.pid(), SIGHUP);
+      code = launcher.finish();
+    }
+    EXPECT_EQ(code, 0) << how;
+    const auto drives = devices.base.drives();
+    ASSERT_FALSE(drives.empty()) << how;
+    EXPECT_EQ(drives.back().right_mm_s, 0) << how;
+    EXPECT_EQ(drives.back().left_mm_s, 0) << how;
+    const std::string summary = ft::read_file(dir + "/run/summary.json");
+    EXPECT_NE(summary.find("\"run_mode\": \"launch\""), std::string::npos) << how << summary;
+    EXPECT_EQ(summary.substr(summary.size() - 2), "}\n") << how;
+  }
+}
+
+}  // namespace
