@@ -89,6 +89,8 @@ components:
     si_threshold: 30.0          # px; below it the PID fallback takes over
     si_hysteresis: 20.0         # px; back to law (11) above si_threshold + si_hysteresis
     interpolate_capture_time: true  # model evaluated with the pose at the frame's capture time
+    max_observation_age: 0.5        # s; real time: an observation captured longer ago is refused
+    max_observation_lead: 0.1       # s; real time: one stamped further ahead (clock skew) is refused
     limits:
       v_max: 0.45               # m/s; at most quantizer wheel_speed_max - wheel_step
       w_max: 1.5                # rad/s
@@ -106,6 +108,9 @@ components:
       search_time: 8.0          # s turning toward where it was last seen (SEARCH), then STOPPED
       search_w: 0.3             # rad/s
       search_w_t: 0.1           # rad/s
+      search_deadband: 10.0     # px: SEARCH turns (tilts) only toward a face expected this far off
+                                # centre (its last measurement carried on at its image velocity);
+                                # a face lost near the centre is waited for
     estimator:                  # constant-velocity Kalman filter on the head's world position
       process_noise: 0.002      # m²/s³: a walker at near-constant velocity
       pixel_noise: 0.5          # px, measurement noise of x_i, y_i, d_x

@@ -51,16 +51,11 @@ struct Devices {
 };
 
 std::vector<std::string> launch_args(const std::string& run, const Devices& devices, double duration) {
-  std::vector<std::string> args{"launch",
-                                ft::config_path("scenarios/emulated.yaml"),
-                                "--run-dir",
-                                run,
-                                "--set",
-                                ft::domain_setting(),
-                                "--set",
-                                "duration=" + std::to_string(duration),
-                                "--set",
-                                "launch.status_period=1"};
+  std::vector<std::string> args{"launch",    ft::config_path("scenarios/emulated.yaml"),
+                                "--run-dir", run,
+                                "--set",     ft::domain_setting(),
+                                "--set",     "duration=" + std::to_string(duration),
+                                "--set",     "launch.status_period=1"};
   for (const auto& s : devices.sets()) args.push_back(s);
   return args;
 }
@@ -174,7 +169,8 @@ TEST(Supervisor, AClosedStdoutAndASighupEndWithAZeroDriveAndASummary) {
     if (how == "pipe") {
       std::string cmd = "'" + std::string(FACETRACK_BIN) + "'";
       for (const auto& a : args) cmd += " '" + a + "'";
-      const std::string script = ft::write_file(dir, "pipe.sh", cmd + " | head -n 3 >/dev/null\nexit ${PIPESTATUS[0]}\n");
+      const std::string script =
+          ft::write_file(dir, "pipe.sh", cmd + " | head -n 3 >/dev/null\nexit ${PIPESTATUS[0]}\n");
       code = WEXITSTATUS(std::system(("bash '" + script + "'").c_str()));
     } else {
       ft::Spawned launcher(args);

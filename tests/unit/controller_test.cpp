@@ -40,6 +40,13 @@ tc::ControllerInput unseen(std::int64_t stamp) {
   return in;
 }
 
+// Received `age_s` after its capture (negative: stamped in the future), at 1000 s on the clock.
+tc::ControllerInput received(double age_s) {
+  tc::ControllerInput in = seen(20, 10, 40, 0.0, 1000'000'000'000);
+  in.received_ns = in.stamp_ns + static_cast<std::int64_t>(age_s * 1e9);
+  return in;
+}
+
 void expect_inside_limits(const Eigen::Vector3d& u, const tc::Limits& l) {
   ASSERT_TRUE(u.allFinite());
   EXPECT_LE(std::abs(u.x()), l.v_max + 1e-12);
@@ -171,6 +178,10 @@ INSTANTIATE_TEST_SUITE_P(Cases, ControllerBadInput,
                                            BadInput{"too_far", seen(0, 0, 1.0), tc::Mode::InvalidInput},
                                            BadInput{"right_of_the_image", seen(400, 0, 40), tc::Mode::InvalidInput},
                                            BadInput{"below_the_image", seen(0, -300, 40), tc::Mode::InvalidInput},
+                                           BadInput{"stamped_10_s_in_the_future", received(-10.0),
+                                                    tc::Mode::InvalidInput},
+                                           BadInput{"stamped_0_2_s_ahead", received(-0.2), tc::Mode::InvalidInput},
+                                           BadInput{"captured_a_second_ago", received(1.0), tc::Mode::InvalidInput},
                                            BadInput{"no_face", tc::ControllerInput{}, tc::Mode::NoFace}),
                          [](const auto& case_info) { return std::string(case_info.param.name); });
 
@@ -314,6 +325,47 @@ TEST(TrackingController, LostFaceIsCoastedSearchedThenGivenUp) {
   EXPECT_EQ(out.mode, tc::Mode::Tracking);
   check_step(out);
 }
+
+// A stamp within the allowed age and lead (clock skew) is tracked.
+TEST(ControllerBadInput, AFreshStampIsTracked) {
+  for (double age : {0.0, 0.3, -0.05}) {
+    tc::TrackingController ctl(table1());
+    EXPECT_EQ(ctl.step(received(age)).mode, tc::Mode::Tracking) << age;
+  }
+}
+
+// SEARCH turns toward where the face is expected, not toward the sign of a near-zero position:
+// a face lost near the centre (an occlusion) is waited for; one lost near the centre while moving
+// right is searched for on the right.
+struct LostAt {
+  const char* name;
+  double x0, vx;  // px, px/s: the face's image position and velocity before it is lost
+  int turn;       // the sign of the SEARCH turn w (0: none)
+};
+void PrintTo(const LostAt& c, std::ostream* os) { *os << c.name; }
+class SearchDirection : public ::testing::TestWithParam<LostAt> {};
+
+TEST_P(SearchDirection, ComesFromTheLastMeasurementAndItsVelocity) {
+  const tc::TrackingControllerConfig c = table1();
+  tc::TrackingController ctl(c);
+  std::int64_t t = 0;
+  for (int k = 0; k < 10; ++k) {
+    ctl.step(seen(GetParam().x0 + GetParam().vx * (k - 9) / 30.0, 0, 40, 0.0, t));
+    t += kPeriodNs;
+  }
+  tc::ControllerOutput out;
+  for (int k = 0; k < static_cast<int>((c.lost.hold_time + 2.0) * 30); ++k) out = ctl.step(unseen(t += kPeriodNs));
+  ASSERT_EQ(out.mode, tc::Mode::Search);
+  EXPECT_EQ((out.u.y() > 0.0) - (out.u.y() < 0.0), GetParam().turn) << "w = " << out.u.y();
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, SearchDirection,
+                         ::testing::Values(LostAt{"centred_and_still", -0.24, 0.0, 0},
+                                           LostAt{"centred_moving_right", 2.0, 60.0, -1},
+                                           LostAt{"centred_moving_left", -2.0, -60.0, 1},
+                                           LostAt{"right_and_still", 40.0, 0.0, -1},
+                                           LostAt{"right_coming_back_left", 40.0, -30.0, 1}),
+                         [](const auto& case_info) { return std::string(case_info.param.name); });
 
 // The head-velocity estimator on a head walking at constant velocity past a robot that moves.
 TEST(HeadVelocityEstimator, ConvergesToTheTrueVelocity) {

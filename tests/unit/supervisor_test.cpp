@@ -68,8 +68,7 @@ TEST(Groups, ABadGroupIsAConfigErrorNamingTheKey) {
                                           "extends: " + ft::config_path("sim.yaml") +
                                               "\nlaunch:\n  groups: \"camera_face_detector,tracking_controller\"\n");
   const std::string error = ft::error_of([&] { fa::load_deployment(file, {}); });
-  EXPECT_NE(error.find("bad.yaml:3: launch.groups: component 'base_tilt_driver' is in no group"),
-            std::string::npos)
+  EXPECT_NE(error.find("bad.yaml:3: launch.groups: component 'base_tilt_driver' is in no group"), std::string::npos)
       << error;
 }
 
@@ -78,8 +77,9 @@ TEST(Groups, ABadGroupIsAConfigErrorNamingTheKey) {
 TEST(SharedMemory, OnlyFilesNobodyHoldsAreRemoved) {
   const std::string shm = ft::fresh_dir("shm");
   auto touch = [&](const std::string& name) { ft::write_file(shm, name, ""); };
-  for (const char* f : {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7411",
-                        "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex", "fastrtps_port7413", "fastrtps_port7413_el"})
+  for (const char* f :
+       {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7411", "fastrtps_port7411_el",
+        "sem.fastrtps_port7411_mutex", "fastrtps_port7413", "fastrtps_port7413_el"})
     touch(f);
   const int held = ::open((shm + "/fastrtps_port7413_el").c_str(), O_RDONLY);
   ASSERT_EQ(::flock(held, LOCK_SH), 0);

@@ -120,8 +120,11 @@ double seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 std::string exit_text(int status) {
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
-    return std::string("killed by ") + (sig == SIGKILL ? "SIGKILL" : sig == SIGSEGV ? "SIGSEGV" : "signal") + " (" +
-           std::to_string(sig) + ")";
+    return std::string("killed by ") +
+           (sig == SIGKILL   ? "SIGKILL"
+            : sig == SIGSEGV ? "SIGSEGV"
+                             : "signal") +
+           " (" + std::to_string(sig) + ")";
   }
   return "exited with code " + std::to_string(WEXITSTATUS(status));
 }
@@ -223,8 +226,7 @@ class Supervisor {
       state = "down, restarting";
     else
       state = "exited";
-    return c.name + " " + state + ", restarts " + std::to_string(c.policy.restarts()) + ", last error: " +
-           c.last_error;
+    return c.name + " " + state + ", restarts " + std::to_string(c.policy.restarts()) + ", last error: " + c.last_error;
   }
 
   static std::string fixed(double v) {
@@ -246,8 +248,8 @@ class Supervisor {
     std::string only;
     for (const auto& n : c.group) only += (only.empty() ? "" : ",") + n;
     // The launcher has checked the folder for all of them; a restarted process appends to it.
-    std::vector<std::string> args{self_, "run", d_.file, "--only", only, "--run-dir", run_dir_,
-                                  c.starts > 0 ? "--append" : "--force"};
+    std::vector<std::string> args{self_, "run",       d_.file,  "--only",
+                                  only,  "--run-dir", run_dir_, c.starts > 0 ? "--append" : "--force"};
     for (const auto& ov : d_.overrides) {
       args.push_back("--set");
       args.push_back(ov);
@@ -351,7 +353,8 @@ class Supervisor {
     const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (!clean) {
       if (!(WIFEXITED(status) && WEXITSTATUS(status) == 2)) c.last_error = exit_text(status);
-      if (const std::size_t n = remove_dead_shm(c.shm)) say(c.name + ": removed " + std::to_string(n) + " shared-memory files it left");
+      if (const std::size_t n = remove_dead_shm(c.shm))
+        say(c.name + ": removed " + std::to_string(n) + " shared-memory files it left");
       c.shm.clear();
     }
     if (clean || stopping_) {

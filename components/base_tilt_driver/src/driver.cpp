@@ -32,7 +32,6 @@ std::string DriverCore::describe() const { return base_.describe() + " + " + til
 
 void DriverCore::write(std::int64_t now_ns, const WheelSpeeds& speeds) {
   current_ = speeds;
-  last_write_ns_ = now_ns;
   bool ok = base_.write(now_ns, speeds.v_left, speeds.v_right);
   ok = tilt_.write(now_ns, speeds.w_t, phi_) && ok;
   if (!ok) status_ = DriverStatus::Fault;
@@ -67,6 +66,9 @@ double accelerate(double current, double target, double step) {
 }  // namespace
 
 CommandOutcome DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speeds) {
+  // The acceleration allowed is over the time since the previous command; the driver's own writes
+  // between two (the tilt held at a stop, the watchdog's zero) never shrink it.
+  const std::int64_t previous_ns = have_command_ ? last_command_ns_ : -1;
   last_command_ns_ = now_ns;
   have_command_ = true;
   const auto stop = [&](CommandOutcome why) {
@@ -91,10 +93,9 @@ CommandOutcome DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speed
     s.w_t = 0.0;
     outcome = CommandOutcome::TiltAtStop;
   }
-  // Time since the last write, capped: after a long pause a command may not jump further than a
+  // Time since the previous command, capped: after a long pause a command may not jump further than a
   // tenth of a second's acceleration.
-  const double dt =
-      last_write_ns_ < 0 ? 0.1 : std::clamp(static_cast<double>(now_ns - last_write_ns_) * 1e-9, 0.0, 0.1);
+  const double dt = previous_ns < 0 ? 0.1 : std::clamp(static_cast<double>(now_ns - previous_ns) * 1e-9, 0.0, 0.1);
   const WheelSpeeds asked = s;
   s.v_left = accelerate(current_.v_left, s.v_left, wheel_accel_ * dt);
   s.v_right = accelerate(current_.v_right, s.v_right, wheel_accel_ * dt);

@@ -46,6 +46,20 @@ Eigen::Vector3d TrackingController::pid(const Eigen::Vector3d& x_e, double dt) {
 }
 
 ControllerOutput TrackingController::step(const ControllerInput& in) {
+  // A stamp from the future or from too long ago: refused before it can touch dt or the estimator.
+  if (in.received_ns != 0) {
+    const double age = static_cast<double>(in.received_ns - in.stamp_ns) * 1e-9;
+    if (age > config_.max_observation_age || age < -config_.max_observation_lead) {
+      ControllerOutput out;
+      out.mode = Mode::InvalidInput;
+      const double dt = config_.period;
+      out.u = limit_scaled(limit_rate(u_prev_, Eigen::Vector3d::Zero(), dt, config_.limits),
+                           std::isfinite(in.pose.phi) ? in.pose.phi : 0.0, dt, config_.limits);
+      u_prev_ = out.u;
+      consecutive_ = false;
+      return out;
+    }
+  }
   double dt = config_.period;
   if (stepped_) dt = std::clamp(static_cast<double>(in.stamp_ns - last_stamp_ns_) * 1e-9, 1e-4, 0.5);
   last_stamp_ns_ = in.stamp_ns;
@@ -61,9 +75,13 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
 
   if (in.detected && (!finite || in.x_i.z() <= 0.0 || !plausible(in.x_i))) {
     out.mode = Mode::InvalidInput;  // dropped: nothing of it reaches the estimator or the law
+    consecutive_ = false;
   } else if (in.detected) {
     seen_ = true;
     last_seen_ns_ = in.stamp_ns;
+    image_velocity_ = consecutive_ ? Eigen::Vector3d((in.x_i - measured_x_i_) / dt) : Eigen::Vector3d::Zero();
+    consecutive_ = true;
+    measured_x_i_ = in.x_i;
     last_x_i_ = in.x_i;
     estimator_.update(t, in.x_i, pose);
     switch (config_.velocity_source) {
@@ -101,12 +119,14 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
   } else if (!seen_) {
     out.mode = Mode::NoFace;
   } else {
+    consecutive_ = false;
     const double lost = static_cast<double>(in.stamp_ns - last_seen_ns_) * 1e-9;
     const LostFace& lf = config_.lost;
     if (lost <= lf.hold_time) {
       // Coast: carry the last image state forward with the model (3) and the command in force.
-      const Eigen::Vector3d v_head =
-          config_.velocity_source == VelocitySource::Zero ? Eigen::Vector3d::Zero() : estimator_.velocity();
+      const Eigen::Vector3d v_head = config_.velocity_source == VelocitySource::Zero    ? Eigen::Vector3d::Zero()
+                                     : config_.velocity_source == VelocitySource::Truth ? in.v_head
+                                                                                        : estimator_.velocity();
       const model::ImageModel m = model::image_model(last_x_i_, pose.phi, pose.theta, v_head, config_.model);
       const Eigen::Vector3d predicted = last_x_i_ + dt * (m.a_diag.cwiseProduct(last_x_i_) + m.b * u_prev_ + m.c);
       if (predicted.allFinite() && predicted.z() > 0.0) last_x_i_ = predicted;
@@ -116,9 +136,12 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
       if (out.si >= config_.si_threshold && law(last_x_i_, pose, v_head, dt, out)) target = out.u;
       out.mode = Mode::Hold;
     } else if (lost <= lf.hold_time + lf.search_time) {
-      // Toward where the face was last seen: right of centre means turn right (w < 0).
-      const double side = last_x_i_.x() > 0.0 ? -1.0 : 1.0;
-      const double up = last_x_i_.y() > 0.0 ? 1.0 : -1.0;
+      // Toward where the face is expected: its last measurement carried on at its image velocity.
+      // Right of centre means turn right (w < 0); within the deadband, wait instead.
+      const Eigen::Vector3d expected = measured_x_i_ + image_velocity_ * lost;
+      const auto toward = [&](double v) { return v > lf.search_deadband ? 1.0 : v < -lf.search_deadband ? -1.0 : 0.0; };
+      const double side = -toward(expected.x());
+      const double up = toward(expected.y());
       target = limit_scaled({0.0, side * lf.search_w, up * lf.search_w_t}, pose.phi, dt, config_.limits);
       out.mode = Mode::Search;
     } else {

@@ -89,15 +89,19 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const model
   } else {
     ControllerInput in = to_core(obs, *pose);
     if (person != nullptr) in.v_head << person->v_x(), person->v_y(), person->v_z();
+    if (!ctx_.lockstep()) in.received_ns = runtime::system_now_ns();
     out = core_.step(in);
   }
   if (out.mode == Mode::InvalidInput) {
     ++samples_dropped_;
-    warn_throttled(invalid_throttle_,
-                   "dropped FaceObservation seq {}: x_i={} y_i={} d_x={} (must be finite, a face inside the image at "
-                   "0.1 to 30 m); "
-                   "commanding zero",
-                   obs.seq(), obs.x_i(), obs.y_i(), obs.d_x());
+    const double age = ctx_.lockstep() ? 0.0 : static_cast<double>(runtime::system_now_ns() - obs.stamp_ns()) * 1e-9;
+    const std::string why = fmt::format(
+        "dropped FaceObservation seq {}: x_i={} y_i={} d_x={}, captured {:.3f} s ago (must be finite, a face inside "
+        "the image at 0.1 to 30 m, captured at most {} s ago and at most {} s ahead); commanding zero",
+        obs.seq(), obs.x_i(), obs.y_i(), obs.d_x(), age, core_.config().max_observation_age,
+        core_.config().max_observation_lead);
+    note_error(why);
+    warn_throttled(invalid_throttle_, "{}", why);
   }
   commands_.publish(to_msg(out, obs.stamp_ns(), obs.seq(), runtime::system_now_ns()));
   log_progress(obs, out);

@@ -13,9 +13,9 @@
 #include <sys/types.h>
 
 #include <deque>
-#include <stdexcept>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 

@@ -134,7 +134,6 @@ class DriverCore {
   TiltBackend& tilt_;
   double phi_;
   WheelSpeeds current_;  // what the hardware was last told
-  std::int64_t last_write_ns_ = -1;
   std::string safety_;
   std::int64_t last_command_ns_ = 0;
   bool have_command_ = false;

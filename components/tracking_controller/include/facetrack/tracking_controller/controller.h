@@ -70,6 +70,10 @@ struct LostFace {
   double search_time = 8.0;  // s of searching after that
   double search_w = 0.3;     // rad/s, turning toward the side the face was last seen
   double search_w_t = 0.1;   // rad/s, tilting toward where it was last seen
+  // px: where the face is expected (its last measured position carried on at its last image
+  // velocity) must be this far off centre for SEARCH to turn (or tilt) toward it; a face lost
+  // near the centre, as behind an occlusion, is waited for instead.
+  double search_deadband = 10.0;
 };
 
 inline void declare(config::Fields& f, LostFace& c) {
@@ -78,6 +82,9 @@ inline void declare(config::Fields& f, LostFace& c) {
           "turning toward where it was last seen (SEARCH), then STOPPED");
   f.field("search_w", c.search_w, "rad/s", config::non_negative(), "");
   f.field("search_w_t", c.search_w_t, "rad/s", config::non_negative(), "");
+  f.field("search_deadband", c.search_deadband, "px", config::non_negative(),
+          "SEARCH turns (tilts) only toward a face expected this far off centre: its last measured position "
+          "carried on at its last image velocity");
 }
 
 // Where a real face can be: its centre inside the image (give or take half its width), at 0.1 to
@@ -99,6 +106,10 @@ struct TrackingControllerConfig {
   double si_threshold = 30.0;   // px
   double si_hysteresis = 20.0;  // px
   double period = 1.0 / 30.0;   // s, the camera period (first step's dt)
+  // Real time: an observation captured longer ago than this, or stamped further ahead of the
+  // controller's clock than max_observation_lead (clock skew between hosts), is refused.
+  double max_observation_age = 0.5;   // s
+  double max_observation_lead = 0.1;  // s
   // The adapter evaluates the model with the pose at the frame's capture time (from the
   // RobotState history) instead of the latest pose.
   bool interpolate_capture_time = true;
@@ -121,6 +132,10 @@ inline void declare(config::Fields& f, TrackingControllerConfig& c) {
   f.field("si_hysteresis", c.si_hysteresis, "px", config::non_negative(), "back to law (11) above si_threshold + this");
   f.field("interpolate_capture_time", c.interpolate_capture_time, "", {},
           "the model is evaluated with the pose at the frame's capture time");
+  f.field("max_observation_age", c.max_observation_age, "s", config::positive(),
+          "real time: an observation captured longer ago is refused (INVALID_INPUT)");
+  f.field("max_observation_lead", c.max_observation_lead, "s", config::non_negative(),
+          "real time: an observation stamped further in the future (clock skew) is refused");
   f.section("limits", c.limits, "every command stays inside these");
   f.section("pid", c.pid, "gains for (x_e -> w, y_e -> w_t, d_e -> v)");
   f.section("lost_face", c.lost, "");
@@ -133,6 +148,9 @@ struct ControllerInput {
   Eigen::Vector3d x_i = Eigen::Vector3d::Zero();     // px
   model::RobotPose pose;                             // odometry and tilt at capture time
   Eigen::Vector3d v_head = Eigen::Vector3d::Zero();  // m/s, world: truth (velocity_source truth)
+  // When it reached the controller, on the stamp's clock; 0: not checked (lockstep, where
+  // stamps are run time).
+  std::int64_t received_ns = 0;
 };
 
 struct ControllerOutput {
@@ -171,7 +189,10 @@ class TrackingController {
   Eigen::Vector3d pid_prev_error_ = Eigen::Vector3d::Zero();
   bool seen_ = false;
   std::int64_t last_seen_ns_ = 0;
-  Eigen::Vector3d last_x_i_ = Eigen::Vector3d::Zero();  // measured, then predicted while holding
+  Eigen::Vector3d last_x_i_ = Eigen::Vector3d::Zero();        // measured, then predicted while holding
+  Eigen::Vector3d measured_x_i_ = Eigen::Vector3d::Zero();    // the last measurement
+  Eigen::Vector3d image_velocity_ = Eigen::Vector3d::Zero();  // px/s, between the last two measurements
+  bool consecutive_ = false;                                  // the previous step measured a face
 };
 
 }  // namespace facetrack::tracking_controller
