@@ -5,7 +5,7 @@ target_link_libraries(facetrack_config PUBLIC yaml-cpp Eigen3::Eigen)
 target_link_libraries(facetrack_config PRIVATE facetrack_warnings)
 
 # The DDS runtime all components share: participant, QoS, topic table, ports, status, recording.
-add_library(facetrack_runtime src/dds.cpp src/topics.cpp src/log.cpp src/recorder.cpp src/component.cpp)
+add_library(facetrack_runtime src/dds.cpp src/discovery.cpp src/topics.cpp src/log.cpp src/recorder.cpp src/component.cpp)
 target_include_directories(facetrack_runtime PUBLIC include)
 target_link_libraries(facetrack_runtime PUBLIC facetrack_idl facetrack_config spdlog::spdlog Threads::Threads)
 target_link_libraries(facetrack_runtime PRIVATE facetrack_warnings)

@@ -76,6 +76,43 @@ TEST(TrackingControllerNode, DropsBadObservationsAndCommandsZeroWithAReason) {
   EXPECT_FALSE(node->failed());
 }
 
+// Real time, from a stranger: a face 10⁶ px wide, a box outside the image and a stamp 10 s in the
+// future are each refused with a zero command and counted; ComponentStatus says why.
+TEST(TrackingControllerNode, RefusesImplausibleOrMistimedObservationsInRealTime) {
+  const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Realtime, 0);
+  auto node = rt::make_component<facetrack::tracking_controller::TrackingControllerNode>(
+      ctx, facetrack::tracking_controller::TrackingControllerConfig{});
+  node->start();
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::TrackingCommand> commands(test);
+  Probe<msg::ComponentStatus> status(test);
+  rt::Writer<msg::FaceObservation> obs(test);
+  rt::Writer<msg::RobotState> states(test);
+  ASSERT_TRUE(obs.wait_for_readers(1, std::chrono::milliseconds(20000)));
+  ASSERT_TRUE(states.wait_for_readers(1, std::chrono::milliseconds(20000)));
+  states.write(state_at(0, rt::system_now_ns()));
+  const std::int64_t now = rt::system_now_ns();
+  const std::vector<msg::FaceObservation> bad{observation(0, now, 0, 0, 1e6), observation(1, now, 500, 0, 40),
+                                              observation(2, now + 10'000'000'000, 10, 5, 40)};
+  for (const auto& o : bad) {
+    const std::size_t before = commands.samples.size();
+    obs.write(o);
+    ASSERT_TRUE(commands.wait([&](const auto& s) { return s.size() > before; }));
+  }
+  ASSERT_TRUE(status.wait([](const auto& s) { return !s.empty() && s.back().samples_dropped() >= 3; }));
+  for (const auto& c : commands.samples) {
+    EXPECT_EQ(c.mode(), msg::CONTROLLER_INVALID_INPUT) << c.seq();
+    EXPECT_EQ(c.v(), 0.0);
+    EXPECT_EQ(c.w(), 0.0);
+    EXPECT_EQ(c.w_t(), 0.0);
+  }
+  const std::string why = status.samples.back().last_error().c_str();
+  EXPECT_NE(why.find("dropped FaceObservation seq 2"), std::string::npos) << why;
+  EXPECT_NE(why.find("captured -1"), std::string::npos) << why;  // about -10 s: from the future
+  node->request_stop();
+  node->join();
+}
+
 TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {
   const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Lockstep, 2);
   auto node = rt::make_component<facetrack::quantizer_robust_law::QuantizerNode>(
@@ -204,37 +241,80 @@ TEST(BaseTiltDriverNode, WatchdogStopsTheRobotWhenCommandsStop) {
   node->join();
 }
 
-// Real time: a WheelCommand with a NaN speed from anyone moves nothing; it is counted as dropped
-// and ComponentStatus says why.
-TEST(BaseTiltDriverNode, RejectsANonFiniteCommandCountsItAndSaysWhy) {
+// Real time: whatever a stranger sends the driver, the tilt stays in its range and the speeds
+// within the device's limits; a NaN, an infinite or a 1e300 speed stops the robot, a tilt command
+// into the stop is refused for the tilt, and each is counted as dropped with its reason in
+// ComponentStatus.
+struct BadCommand {
+  const char* name;
+  double v_left, v_right, w_t;
+  const char* reason;  // in last_error
+  bool at_stop;        // first drive the tilt to its stop
+};
+void PrintTo(const BadCommand& c, std::ostream* os) { *os << c.name; }
+class DriverRefuses : public ::testing::TestWithParam<BadCommand> {};
+
+TEST_P(DriverRefuses, CountsItSaysWhyAndNeverLeavesTheLimits) {
+  const BadCommand& bad = GetParam();
   const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Realtime, 0);
-  auto node = rt::make_component<facetrack::base_tilt_driver::BaseTiltDriverNode>(
-      ctx, facetrack::base_tilt_driver::DriverConfig{});
+  facetrack::base_tilt_driver::DriverConfig config;
+  config.context.tilt_max = 0.05;  // rad: reached in a fraction of a second
+  config.read_period = 1.0 / config.rate;
+  auto node = rt::make_component<facetrack::base_tilt_driver::BaseTiltDriverNode>(ctx, config);
   rt::Participant test(ctx.dds, "test", ctx.lockstep());
   Probe<msg::RobotState> states(test);
   Probe<msg::ComponentStatus> status(test);
   rt::Writer<msg::WheelCommand> writer(test);
   node->start();
   ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));
-  msg::WheelCommand cmd;
-  cmd.seq(3);
-  cmd.stamp_ns(rt::system_now_ns());
-  cmd.v_left(std::nan(""));
-  cmd.v_right(0.2);
-  cmd.w_t(0.1);
-  writer.write(cmd);
+  std::uint32_t seq = 0;
+  auto send = [&](double l, double r, double w_t) {
+    msg::WheelCommand cmd;
+    cmd.seq(seq++);
+    cmd.stamp_ns(rt::system_now_ns());
+    cmd.v_left(l);
+    cmd.v_right(r);
+    cmd.w_t(w_t);
+    writer.write(cmd);
+  };
+  if (bad.at_stop) {
+    // Up toward the stop, a command per RobotState, until the tilt is there (braked, it comes
+    // within the driver's 1e-4 rad margin rather than exactly onto it).
+    for (std::size_t seen = 0, n = 0;; ++n) {
+      ASSERT_LT(n, 500u) << "the tilt never reached its stop: phi " << states.samples.back().phi();
+      ASSERT_TRUE(states.wait([&](const auto& s) { return s.size() > seen; }));
+      seen = states.samples.size();
+      if (states.samples.back().phi() >= config.context.tilt_max - 1e-4) break;
+      send(0.0, 0.0, 0.8);
+    }
+  }
+  send(bad.v_left, bad.v_right, bad.w_t);
   ASSERT_TRUE(status.wait([](const auto& s) { return !s.empty() && s.back().samples_dropped() >= 1; }));
-  const msg::ComponentStatus last = status.samples.back();
-  EXPECT_NE(std::string(last.last_error().c_str()).find("WheelCommand seq 3 has a non-finite speed"), std::string::npos)
-      << last.last_error().c_str();
+  const std::string why = status.samples.back().last_error().c_str();
+  EXPECT_NE(why.find(bad.reason), std::string::npos) << why;
   const std::size_t seen = states.samples.size();
   ASSERT_TRUE(states.wait([&](const auto& s) { return s.size() >= seen + 5; }));
-  for (std::size_t i = 0; i < states.samples.size(); ++i) {
-    EXPECT_EQ(states.samples[i].v(), 0.0);
-    EXPECT_EQ(states.samples[i].w_t(), 0.0);
+  for (const auto& st : states.samples) {
+    EXPECT_LE(st.phi(), config.context.tilt_max + 1e-12);
+    EXPECT_LE(std::abs(st.v_left()), config.max_wheel_speed);
+    EXPECT_LE(std::abs(st.v_right()), config.max_wheel_speed);
+    EXPECT_LE(std::abs(st.w_t()), config.max_tilt_rate);
+  }
+  EXPECT_EQ(states.samples.back().w_t(), 0.0);
+  if (!bad.at_stop) {
+    EXPECT_EQ(states.samples.back().v(), 0.0) << "the robot is stopped";
   }
   node->request_stop();
   node->join();
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, DriverRefuses,
+    ::testing::Values(BadCommand{"nan", std::nan(""), 0.2, 0.1, "WheelCommand seq 0 has a non-finite speed", false},
+                      BadCommand{"inf", 0.2, INFINITY, 0.1, "WheelCommand seq 0 has a non-finite speed", false},
+                      BadCommand{"huge", 1e300, 0.2, 0.1, "WheelCommand seq 0 beyond the limits (v_left 1e+300", false},
+                      BadCommand{"huge_tilt", 0.0, 0.0, -1e300, "beyond the limits", false},
+                      BadCommand{"tilt_into_the_stop", 0.0, 0.0, 0.5, "drives the tilt (w_t 0.5) into its stop", true}),
+    [](const auto& case_info) { return std::string(case_info.param.name); });
 
 }  // namespace

@@ -90,7 +90,9 @@ TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
   // The driver goes last and gets longest: its successor's odometry starts over, so the face is
   // off centre by ~35 px and the distance error decays at the gain's own pace.
   constexpr double kSettle = 8.0, kEvery = 6.0, kLast = 13.0;
-  ft::Spawned launcher(launch_args(run, devices, kSettle + kEvery * static_cast<double>(kVictims.size() - 1) + kLast));
+  const double duration = kSettle + kEvery * static_cast<double>(kVictims.size() - 1) + kLast;
+  const auto launched = Clock::now();
+  ft::Spawned launcher(launch_args(run, devices, duration));
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
   const auto started = Clock::now();
   std::map<std::string, double> kill_ns;  // system clock
@@ -141,6 +143,10 @@ TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
     }
   }
   EXPECT_EQ(launcher.finish(), 0) << launcher.output();
+  // One deadline for all, restarted processes too: none runs its own `duration` from its restart.
+  const double total = since(launched);
+  EXPECT_LT(total, duration + 4.0) << "start-up, the deadline, and the stop";
+  RecordProperty("wall_s_for_duration_s", std::to_string(total) + " for " + std::to_string(duration));
   EXPECT_NE(launcher.output().find("launch: status: tracking_controller up (pid "), std::string::npos);
   EXPECT_NE(launcher.output().find("restarts 1, last error: killed by SIGKILL (9)"), std::string::npos)
       << launcher.output();

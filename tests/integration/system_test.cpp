@@ -56,6 +56,21 @@ TEST(Lockstep, ComposedAndLaunchedRunsLogTheSameTrajectory) {
   }
 }
 
+// launch.groups: two components per process, the same trajectory as composed.
+TEST(Lockstep, GroupedProcessesLogTheSameTrajectoryAsComposed) {
+  const std::string a = run_sim("run", "composed", {"components.camera_face_detector.pixel_noise=0.5"});
+  const std::string dir = ft::fresh_dir("grouped");
+  const ft::ProcessResult r = ft::run_facetrack(
+      {"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set", ft::domain_setting(), "--set",
+       "components.camera_face_detector.pixel_noise=0.5", "--set",
+       "launch.groups=camera_face_detector,tracking_controller quantizer_robust_law,base_tilt_driver"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\ncamera_face_detector+tracking_controller | "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\nquantizer_robust_law+base_tilt_driver | "), std::string::npos) << r.output;
+  for (const char* f : kTrajectoryFiles)
+    EXPECT_EQ(ft::read_file(a + "/" + f + ".csv"), ft::read_file(dir + "/" + f + ".csv")) << f;
+}
+
 struct Channel {
   const char* column;
   double rate;      // ρβ of (20), 1/s

@@ -162,8 +162,8 @@ TEST(DriverCore, ShutdownLeavesTheHardwareStopped) {
   EXPECT_NEAR(r.pose.z, 0.03, 1e-12);
 }
 
-// Whatever the command, the tilt stops at its range: a command toward the stop is held at zero
-// there, and one in force when the stop is reached is stopped on the next read.
+// Whatever the command, the tilt stops at its range: braked on the way so that it never passes
+// it, and a command toward the stop is refused for the tilt there.
 TEST(DriverCore, TheTiltNeverDrivesPastItsRange) {
   bd::DriverConfig c;
   c.context.tilt_min = -0.2;
@@ -175,10 +175,12 @@ TEST(DriverCore, TheTiltNeverDrivesPastItsRange) {
   EXPECT_EQ(core.command(0, {0.0, 0.0, 1.0}), bd::CommandOutcome::Applied);
   double highest = 0.0;
   for (std::int64_t t = 1; t <= 2000; ++t) {
+    if (t % 10 == 0) core.command(t * kMs, {0.0, 0.0, 1.0});  // insisting, toward the stop
     core.update(t * kMs, st);
     highest = std::max(highest, st.pose.phi);
   }
   EXPECT_LE(highest, 0.3 + 1e-12) << "braked into the stop: never past it";
+  EXPECT_GT(st.pose.phi, 0.3 - 1e-4) << "at the stop";
   EXPECT_EQ(st.measured.w_t, 0.0);
   EXPECT_EQ(core.command(2001 * kMs, {0.0, 0.0, 0.5}), bd::CommandOutcome::TiltAtStop) << "further into the stop";
   EXPECT_FALSE(bd::refused(core.command(2002 * kMs, {0.0, 0.0, -0.5}))) << "away from it is fine";

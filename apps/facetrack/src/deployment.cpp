@@ -62,6 +62,7 @@ void derive_shared_facts(Deployment& d, const ConfigSite& site) {
   // limits are the lower of its own and the device's.
   d.quantizer.wheel_speed_max = std::min(d.quantizer.wheel_speed_max, base.max);
   d.quantizer.tilt_rate_max = std::min(d.quantizer.tilt_rate_max, tilt.max);
+  d.driver.read_period = std::max(1.0 / d.driver.rate, 1.0 / d.camera_component.rate);
   // The driver never allows more than the device or the quantizer does.
   d.driver.max_wheel_speed = std::min(base.max, d.quantizer.wheel_speed_max);
   d.driver.max_tilt_rate = std::min(tilt.max, d.quantizer.tilt_rate_max);

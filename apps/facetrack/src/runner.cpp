@@ -76,6 +76,31 @@ bool Presence::last_standing() {
   return true;
 }
 
+void check_robot_free(const Deployment& d, const runtime::RunContext& ctx, const std::vector<std::string>& only) {
+  std::vector<std::string> topics, participants;
+  for (const auto& name : component_names())
+    if (only.empty() || std::find(only.begin(), only.end(), name) != only.end())
+      participants.push_back(runtime::participant_name(d.robot, name));
+  for (const auto& t : runtime::topic_table()) {
+    if (t.kind == runtime::TopicKind::Status) continue;  // every component publishes status
+    if (only.empty() || std::find(only.begin(), only.end(), t.publisher) != only.end())
+      topics.push_back(runtime::topic_name(d.robot, t.suffix));
+  }
+  // A participant that only listens: nothing of this process is announced until the check passes,
+  // so a refused second deployment leaves the first one's run untouched.
+  runtime::Participant probe(ctx.dds, "startup_check", ctx.lockstep());
+  runtime::PeerWriter who;
+  const auto deadline =
+      std::chrono::steady_clock::now() +
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(d.discovery_wait));
+  const std::string found = probe.discovery().wait_for_foreign_writer(topics, participants, deadline, who);
+  if (found.empty()) return;
+  const bool topic = found.find('/') != std::string::npos;
+  throw RobotInUse("robot '" + d.robot + "' is in use on domain " + std::to_string(d.domain) + ": " +
+                   (topic ? found + " is published by " + who.describe() : who.describe() + " is running") +
+                   "; stop it, or give this deployment another robot name");
+}
+
 int run_components(const Deployment& d, const std::string& run_dir, const std::vector<std::string>& only, bool append) {
   // Block the stop signals before any thread exists, so every thread (DDS ones included) inherits
   // the mask and only the watcher below receives them.
@@ -87,6 +112,7 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::v
   ctx.dds.shared_memory = !append;  // a restarted process talks UDP (DdsSettings::shared_memory)
   if (ctx.start_ns == 0) ctx.start_ns = runtime::system_now_ns();
   const std::int64_t deadline_ns = ctx.start_ns + static_cast<std::int64_t>(std::llround(d.duration * 1e9));
+  check_robot_free(d, ctx, only);
   runtime::Wakeup wake;
   std::vector<runtime::ComponentPtr> components;
   for (const auto& entry : registry())

@@ -17,6 +17,7 @@ DriverCore::DriverCore(const DriverConfig& config, BaseBackend& base, TiltBacken
       max_tilt_(config.max_tilt_rate),
       wheel_accel_(config.max_wheel_accel),
       tilt_accel_(config.max_tilt_accel),
+      read_period_(config.read_period),
       tilt_min_(config.context.tilt_min),
       tilt_max_(config.context.tilt_max),
       base_(base),
@@ -48,6 +49,7 @@ bool DriverCore::read(std::int64_t now_ns, HardwareState& state) {
   safety_ = r.safety_stop ? r.event : "";
   double w_t = 0.0;
   if (!tilt_.read(now_ns, phi_, w_t)) return false;
+  last_read_ns_ = now_ns;
   state.pose.phi = phi_;
   state.measured.w_t = w_t;
   return safety_.empty();
@@ -64,6 +66,18 @@ double accelerate(double current, double target, double step) {
 }
 
 }  // namespace
+
+double DriverCore::brake(double w_t, double phi) const {
+  // Toward a stop, no faster than the tilt can stop in the angle left, and never further before
+  // the next read than half that angle (a late read, in real time, must not pass it either).
+  const auto toward_stop = [&](double left) {
+    left = std::max(0.0, left);
+    return std::min(std::sqrt(2.0 * tilt_accel_ * left), left / (2.0 * read_period_));
+  };
+  if (w_t > 0.0) return std::min(w_t, toward_stop(tilt_max_ - phi));
+  if (w_t < 0.0) return std::max(w_t, -toward_stop(phi - tilt_min_));
+  return w_t;
+}
 
 CommandOutcome DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speeds) {
   // The acceleration allowed is over the time since the previous command; the driver's own writes
@@ -88,8 +102,10 @@ CommandOutcome DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speed
   s.v_right = std::clamp(s.v_right, -max_wheel_, max_wheel_);
   s.w_t = std::clamp(s.w_t, -max_tilt_, max_tilt_);
   CommandOutcome outcome = CommandOutcome::Applied;
-  // The mechanism's range: never drive further into a stop.
-  if ((phi_ >= tilt_max_ && s.w_t > 0.0) || (phi_ <= tilt_min_ && s.w_t < 0.0)) {
+  // The mechanism's range: never drive further into a stop. Braking approaches a stop without
+  // ever reaching it exactly, so within kStopMargin is at it.
+  constexpr double kStopMargin = 1e-4;  // rad
+  if ((phi_ >= tilt_max_ - kStopMargin && s.w_t > 0.0) || (phi_ <= tilt_min_ + kStopMargin && s.w_t < 0.0)) {
     s.w_t = 0.0;
     outcome = CommandOutcome::TiltAtStop;
   }
@@ -100,9 +116,7 @@ CommandOutcome DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speed
   s.v_left = accelerate(current_.v_left, s.v_left, wheel_accel_ * dt);
   s.v_right = accelerate(current_.v_right, s.v_right, wheel_accel_ * dt);
   s.w_t = accelerate(current_.w_t, s.w_t, tilt_accel_ * dt);
-  // Braking into the stops: toward one, no faster than the tilt can stop in the angle left.
-  if (s.w_t > 0.0) s.w_t = std::min(s.w_t, std::sqrt(2.0 * tilt_accel_ * std::max(0.0, tilt_max_ - phi_)));
-  if (s.w_t < 0.0) s.w_t = std::max(s.w_t, -std::sqrt(2.0 * tilt_accel_ * std::max(0.0, phi_ - tilt_min_)));
+  s.w_t = brake(s.w_t, phi_ + current_.w_t * std::max(0.0, static_cast<double>(now_ns - last_read_ns_) * 1e-9));
   write(now_ns, s);
   if (status_ != DriverStatus::Fault) status_ = DriverStatus::Ok;
   const bool shaped = s.v_left != asked.v_left || s.v_right != asked.v_right || s.w_t != asked.w_t;
@@ -117,11 +131,13 @@ DriverStatus DriverCore::update(std::int64_t now_ns, HardwareState& state) {
     have_command_ = false;
     return status_;
   }
-  if ((phi_ >= tilt_max_ && current_.w_t > 0.0) || (phi_ <= tilt_min_ && current_.w_t < 0.0)) {
+  // A tilt moving toward a stop is braked on every read, whatever the command in force: held at
+  // zero there, slowed before it.
+  if (const double braked = brake(current_.w_t, phi_); braked != current_.w_t) {
     WheelSpeeds held = current_;
-    held.w_t = 0.0;
+    held.w_t = braked;
     write(now_ns, held);
-    state.measured.w_t = 0.0;
+    state.measured.w_t = braked;
   }
   if (have_command_ && status_ == DriverStatus::Ok && now_ns - last_command_ns_ > timeout_ns_) {
     write(now_ns, WheelSpeeds{});
@@ -137,6 +153,12 @@ void DriverCore::reconnect() {
   safety_.clear();
   have_command_ = false;
   status_ = DriverStatus::Idle;
+}
+
+void DriverCore::stop(std::int64_t now_ns) {
+  write(now_ns, WheelSpeeds{});
+  have_command_ = false;
+  if (status_ != DriverStatus::Fault) status_ = DriverStatus::Idle;
 }
 
 void DriverCore::shutdown(std::int64_t now_ns) {

@@ -90,6 +90,28 @@ void BaseTiltDriverNode::account(const msg::WheelCommand& cmd, CommandOutcome ou
   warn_throttled(reject_throttle_, "{} ({} refused so far)", why, samples_dropped_.load());
 }
 
+bool BaseTiltDriverNode::check_writers(std::chrono::steady_clock::time_point now) {
+  // The matched count is an atomic read; naming the writers (and telling a dead process's apart)
+  // is done only when there is more than one, ten times a second.
+  if (commands_.matched_writers() <= 1 && !second_writer_) return false;
+  if (now - last_writer_check_ < std::chrono::milliseconds(100)) return second_writer_;
+  last_writer_check_ = now;
+  const auto live = commands_.live_writers();
+  if (live.size() > 1 && !second_writer_) {
+    second_writer_ = true;
+    core_.stop(now_ns_);
+    std::string names;
+    for (const auto& w : live) names += (names.empty() ? "" : "; ") + w.describe();
+    set_device_fault(
+        fmt::format("{} writers on {} ({}): robot stopped until one remains", live.size(), commands_.topic(), names));
+  } else if (live.size() <= 1 && second_writer_) {
+    second_writer_ = false;
+    clear_device_fault();
+    log_->warn("one writer on {} again; waiting for a fresh command", commands_.topic());
+  }
+  return second_writer_;
+}
+
 void BaseTiltDriverNode::run_realtime() {
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.rate));
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.command_timeout * 1e9);
@@ -128,6 +150,15 @@ void BaseTiltDriverNode::run_realtime() {
           warn_throttled(reconnect_throttle_, "reconnecting: {}", e.what());
         }
       }
+      publish_state(seq++, now_ns_, hw);
+      continue;
+    }
+    if (check_writers(now_tp)) {
+      // Nothing moves while two command it, and afterwards only on a command captured later.
+      msg::WheelCommand ignored;
+      if (commands_.pop_latest(ignored)) ++samples_dropped_;
+      reconnected_ns = now_ns_;
+      core_.update(now_ns_, hw);
       publish_state(seq++, now_ns_, hw);
       continue;
     }

@@ -33,7 +33,7 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
   DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(settings.profile_name, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError(settings.profile_file + ": no participant profile named '" + settings.profile_name + "'");
-  qos.name("facetrack." + settings.robot + "." + component);
+  qos.name(participant_name(settings.robot, component));
   if (!settings.shared_memory) {
     auto& transports = qos.transport().user_transports;
     transports.erase(
@@ -44,7 +44,12 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
                        }),
         transports.end());
   }
-  participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domain), qos);
+  // Who this participant is, for the one-writer check of whoever discovers it (discovery.h).
+  const std::string who = own_user_data();
+  qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(who.begin(), who.end()));
+  // No statuses: the listener is for discovery, which Fast DDS reports whatever the mask.
+  participant_ =
+      factory->create_participant(static_cast<DomainId_t>(settings.domain), qos, &discovery_, StatusMask::none());
   if (participant_ == nullptr)
     throw DdsError("cannot create the DDS participant for " + component + " on domain " +
                    std::to_string(settings.domain) + " with profile " + settings.profile_file);

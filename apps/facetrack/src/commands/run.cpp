@@ -155,6 +155,10 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
       std::printf("summary file: %s/summary.json\n", run_dir.c_str());
     }
     return code;
+  } catch (const RobotInUse& e) {
+    // Nothing of this deployment was announced: the one running goes on untouched.
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 2;
   } catch (const base_tilt_driver::SerialError& e) {
     // A missing port, a wrong baud rate, a servo that does not answer: nothing was started.
     std::cerr << "facetrack: " << e.what() << "\n";

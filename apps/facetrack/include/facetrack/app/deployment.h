@@ -48,6 +48,9 @@ struct Deployment {
   int domain = 0;
   std::string profile_file;  // absolute
   std::string profile_name = "facetrack";
+  // s a process listens to discovery before it starts, to refuse a robot name another deployment
+  // on the domain publishes already.
+  double discovery_wait = 1.0;
   runtime::ClockMode clock = runtime::ClockMode::Realtime;
   double duration = 30.0;  // s of run time
   std::string run_root = "runs";
@@ -91,6 +94,8 @@ inline void declare(config::Fields& f, Deployment& d) {
       d.profile_file = std::filesystem::absolute(p).lexically_normal().string();
     }
     g.field("participant_profile", d.profile_name, "", {}, "the participant profile in that file");
+    g.field("discovery_wait", d.discovery_wait, "s", config::in_range(0.0, 30.0),
+            "listened to discovery before starting: a robot another deployment on the domain publishes is refused");
   });
   f.option("clock", d.clock, {{"lockstep", runtime::ClockMode::Lockstep}, {"realtime", runtime::ClockMode::Realtime}},
            "lockstep: deterministic, faster than real time | realtime: for hardware");

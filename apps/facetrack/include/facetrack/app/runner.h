@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,16 @@ namespace facetrack::app {
 
 // Creates `explicit_dir` (or a fresh folder under the deployment's run_root) and returns its path.
 std::string make_run_dir(const Deployment& d, const std::string& explicit_dir);
+
+// Another participant on the domain publishes a topic of this robot (one robot, one writer).
+class RobotInUse : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Waits up to the deployment's discovery_wait and throws RobotInUse when a live participant
+// outside this process already publishes a topic that `only` (all, when empty) would publish.
+void check_robot_free(const Deployment& d, const runtime::RunContext& ctx, const std::vector<std::string>& only);
 
 // Runs the named components (all four when `only` is empty) until the run completes (real time:
 // at start_time + duration), a component fails, or SIGINT, SIGTERM or SIGHUP. `append`: go on

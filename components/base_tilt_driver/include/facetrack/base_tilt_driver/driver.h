@@ -44,6 +44,9 @@ struct DriverConfig {
   BackendContext context;
   double max_wheel_speed = SimBase::kMaxSpeed;  // m/s per wheel
   double max_tilt_rate = SimTilt::kMaxRate;     // rad/s
+  // s between two reads of the tilt angle (the longer of the driver's period and the camera's,
+  // the lockstep step): toward a stop the tilt never moves further in one than the angle left.
+  double read_period = 1.0 / 30.0;
 
   DriverConfig();
   // What the chosen devices allow, before they are opened.
@@ -110,6 +113,8 @@ class DriverCore {
   // Reads the hardware at `now_ns`, applies the watchdog, and stops a tilt that has reached its
   // range while still driving toward the stop. Returns the status.
   DriverStatus update(std::int64_t now_ns, HardwareState& state);
+  // Zero speeds and no command in force: the next command is awaited (a second writer).
+  void stop(std::int64_t now_ns);
   // Zero speeds, then deactivate.
   void shutdown(std::int64_t now_ns);
   // Opens both devices again after a fault (throws SerialError while one is absent); then idle,
@@ -125,15 +130,18 @@ class DriverCore {
  private:
   void write(std::int64_t now_ns, const WheelSpeeds& speeds);
   bool read(std::int64_t now_ns, HardwareState& state);
+  // w_t braked toward a stop, at tilt angle phi.
+  double brake(double w_t, double phi) const;
 
   std::int64_t timeout_ns_;
   double max_wheel_, max_tilt_;
-  double wheel_accel_, tilt_accel_;
+  double wheel_accel_, tilt_accel_, read_period_;
   double tilt_min_, tilt_max_;
   BaseBackend& base_;
   TiltBackend& tilt_;
   double phi_;
   WheelSpeeds current_;  // what the hardware was last told
+  std::int64_t last_read_ns_ = 0;
   std::string safety_;
   std::int64_t last_command_ns_ = 0;
   bool have_command_ = false;

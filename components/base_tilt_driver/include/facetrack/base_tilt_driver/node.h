@@ -6,7 +6,8 @@
 // and a command older than command_timeout when it arrives is ignored, never applied. A device
 // that goes away (or a base safety event) is a FAULT with zero speeds; the driver tries to
 // reconnect every reconnect_period and, once back, moves again only on a command captured after
-// the reconnection.
+// the reconnection. A second live writer of WheelCommand for this robot (another process, a
+// stranger) stops the robot likewise, DEGRADED and naming both, until only one remains.
 #pragma once
 
 #include <memory>
@@ -29,6 +30,9 @@ class BaseTiltDriverNode : public runtime::Component {
   // Counts and reports what the core did with a command: a refusal is a dropped sample with its
   // reason in last_error and a throttled warning; accel shaping is only counted.
   void account(const msg::WheelCommand& cmd, CommandOutcome outcome);
+  // Real time: true while more than one live participant writes WheelCommand for this robot;
+  // the robot is then stopped and the component DEGRADED, naming them.
+  bool check_writers(std::chrono::steady_clock::time_point now);
 
   DriverConfig config_;
   std::unique_ptr<BaseBackend> base_;
@@ -43,6 +47,8 @@ class BaseTiltDriverNode : public runtime::Component {
   std::uint64_t limited_ = 0;  // commands shaped by the accel limits
   std::uint32_t last_command_seq_ = 0;
   std::int64_t now_ns_ = 0;
+  bool second_writer_ = false;
+  std::chrono::steady_clock::time_point last_writer_check_{};
 };
 
 }  // namespace facetrack::base_tilt_driver

@@ -24,6 +24,13 @@
 #include <stdexcept>
 #include <string>
 
+#include <fastdds/rtps/common/InstanceHandle.h>
+
+#include <atomic>
+#include <set>
+#include <vector>
+
+#include "facetrack/runtime/discovery.h"
 #include "facetrack/runtime/topics.h"
 
 namespace facetrack::runtime {
@@ -39,6 +46,11 @@ struct DdsSettings {
   // over UDP).
   bool shared_memory = true;
 };
+
+// "facetrack.<robot>.<component>": every facetrack participant's name.
+inline std::string participant_name(const std::string& robot, const std::string& component) {
+  return "facetrack." + robot + "." + component;
+}
 
 class DdsError : public std::runtime_error {
  public:
@@ -70,6 +82,7 @@ class Participant {
   eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind) const;
 
   eprosima::fastdds::dds::DomainParticipant* get() { return participant_; }
+  const Discovery& discovery() const { return discovery_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
   const DdsSettings& settings() const { return settings_; }
@@ -77,6 +90,7 @@ class Participant {
  private:
   DdsSettings settings_;
   bool lockstep_;
+  Discovery discovery_;  // the participant's listener: outlives it
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
@@ -139,12 +153,24 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   using Sample = Msg;
 
   Reader(Participant& p, std::function<void(const Sample&)> on_sample)
-      : participant_(p), on_sample_(std::move(on_sample)) {
-    const std::string name = topic_name(p.settings().robot, Topic<Msg>::spec.suffix);
-    reader_ = p.subscriber()->create_datareader(p.topic<typename Topic<Msg>::PubSubType>(name),
+      : participant_(p),
+        on_sample_(std::move(on_sample)),
+        name_(topic_name(p.settings().robot, Topic<Msg>::spec.suffix)) {
+    reader_ = p.subscriber()->create_datareader(p.topic<typename Topic<Msg>::PubSubType>(name_),
                                                 p.reader_qos(Topic<Msg>::spec.kind), this);
-    if (reader_ == nullptr) throw DdsError("cannot create reader for " + name);
+    if (reader_ == nullptr) throw DdsError("cannot create reader for " + name_);
   }
+  int matched_writers() const { return matched_count_.load(); }
+  std::vector<PeerWriter> live_writers() const {
+    std::vector<PeerWriter> live;
+    std::lock_guard<std::mutex> lock(matched_mutex_);
+    for (const auto& guid : matched_) {
+      PeerWriter w;
+      if (participant_.discovery().describe_writer(guid, w)) live.push_back(w);
+    }
+    return live;
+  }
+  const std::string& topic() const { return name_; }
   ~Reader() {
     reader_->set_listener(nullptr);
     participant_.subscriber()->delete_datareader(reader_);
@@ -153,6 +179,17 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   Reader& operator=(const Reader&) = delete;
 
  private:
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& st) override {
+    std::lock_guard<std::mutex> lock(matched_mutex_);
+    const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(st.last_publication_handle);
+    if (st.current_count_change > 0)
+      matched_.insert(guid);
+    else if (st.current_count_change < 0)
+      matched_.erase(guid);
+    matched_count_.store(static_cast<int>(matched_.size()));
+  }
+
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
@@ -162,6 +199,10 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
 
   Participant& participant_;
   std::function<void(const Sample&)> on_sample_;
+  std::string name_;
+  mutable std::mutex matched_mutex_;
+  std::set<eprosima::fastrtps::rtps::GUID_t> matched_;
+  std::atomic<int> matched_count_{0};
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   Sample sample_{};
 };

@@ -59,6 +59,11 @@ class Input : public Port {
   Input(Participant& p, Wakeup& wakeup) : queue_(wakeup), reader_(p, [this](const Msg& s) { queue_.push(s); }) {}
   bool pop(Msg& out) { return queue_.pop(out); }
   bool pop_latest(Msg& out) { return queue_.pop_latest(out); }
+  // The writers matched now (the DDS subscription-matched status), dead processes' included.
+  int matched_writers() const { return reader_.matched_writers(); }
+  // Those of them that are alive, named. Allocates: call it only when matched_writers() > 1.
+  std::vector<PeerWriter> live_writers() const { return reader_.live_writers(); }
+  const std::string& topic() const { return reader_.topic(); }
 
  private:
   GuardedQueue<Msg, N> queue_;  // declared first: it outlives the reader that pushes into it

@@ -1,0 +1,97 @@
+// One robot, one writer: a second deployment with the same robot name on the same domain is
+// refused before it announces anything, leaving the first one's run bit-identical to a run alone;
+// and a second writer of WheelCommand makes the driver stop the robot and report DEGRADED,
+// naming both writers, until it goes.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <memory>
+
+#include "dds_support.h"
+#include "spawn.h"
+#include "test_support.h"
+
+namespace ft = facetrack::test;
+namespace rt = facetrack::runtime;
+namespace msg = facetrack::msg;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::string domain_of(int slot) { return "domain=" + std::to_string(ft::test_domain(slot)); }
+
+TEST(OneRobotOneWriter, ASecondDeploymentWithTheSameRobotIsRefusedAndTheFirstRunIsUnchanged) {
+  const std::string first = ft::fresh_dir("first"), alone = ft::fresh_dir("alone"), second = ft::fresh_dir("second");
+  // Long enough in lockstep that the second deployment starts while the first runs.
+  const std::vector<std::string> common{"--set", "duration=240", "--set", "components.camera_face_detector.pixel_noise=0.5"};
+  std::vector<std::string> args{"run", ft::config_path("sim.yaml"), "--run-dir", first, "--set", domain_of(0)};
+  args.insert(args.end(), common.begin(), common.end());
+  ft::Spawned running(args);
+  ASSERT_TRUE(running.read_until("mode=TRACKING")) << running.output();
+  const ft::ProcessResult refused = ft::run_facetrack(
+      {"run", ft::config_path("sim.yaml"), "--run-dir", second, "--set", domain_of(0), "--set", "duration=240"});
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  const std::string expected =
+      "facetrack: robot 'sim_robot' is in use on domain " + std::to_string(ft::test_domain(0)) + ": ";
+  const auto at = refused.output.find(expected);
+  ASSERT_NE(at, std::string::npos) << refused.output;
+  const std::string line = refused.output.substr(at, refused.output.find('\n', at) - at);
+  EXPECT_NE(line.find("facetrack.sim_robot."), std::string::npos) << line;
+  EXPECT_NE(line.find(", pid " + std::to_string(running.pid())), std::string::npos) << line;
+  EXPECT_EQ(running.finish(), 0) << running.output();
+  std::vector<std::string> solo{"run", ft::config_path("sim.yaml"), "--run-dir", alone, "--set", domain_of(1)};
+  solo.insert(solo.end(), common.begin(), common.end());
+  ASSERT_EQ(ft::run_facetrack(solo).exit_code, 0);
+  for (const char* f : {"tracking_command.csv", "wheel_command.csv", "robot_state.csv"})
+    EXPECT_EQ(ft::read_file(first + "/" + f), ft::read_file(alone + "/" + f)) << f << " differs from a run alone";
+}
+
+TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {
+  const int domain = ft::test_domain();
+  const std::string dir = ft::fresh_dir("second_writer");
+  ft::Spawned running({"run", ft::config_path("sim.yaml"), "--run-dir", dir, "--set", "domain=" + std::to_string(domain),
+                       "--set", "clock=realtime", "--set", "duration=60"});
+  ASSERT_TRUE(running.read_until("mode=TRACKING")) << running.output();
+  rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
+  ctx.dds.robot = "sim_robot";
+  rt::Participant test(ctx.dds, "stranger", false);
+  ft::Probe<msg::ComponentStatus> status(test);
+  ft::Probe<msg::RobotState> states(test);
+  auto is_driver = [](const msg::ComponentStatus& s) { return std::string(s.name().c_str()) == "base_tilt_driver"; };
+  auto driver_state = [&](msg::ComponentState want) {
+    return [&, want](const std::vector<msg::ComponentStatus>& all) {
+      for (auto it = all.rbegin(); it != all.rend(); ++it)
+        if (is_driver(*it)) return it->state() == want;
+      return false;
+    };
+  };
+  ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING)));
+  auto writer = std::make_unique<rt::Writer<msg::WheelCommand>>(test);
+  const auto joined = Clock::now();
+  ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_DEGRADED), std::chrono::seconds(5)));
+  const double degraded_s = std::chrono::duration<double>(Clock::now() - joined).count();
+  EXPECT_LT(degraded_s, 1.0);
+  RecordProperty("degraded_after_s", std::to_string(degraded_s));
+  {
+    std::lock_guard<std::mutex> lock(status.m);
+    for (auto it = status.samples.rbegin(); it != status.samples.rend(); ++it) {
+      if (!is_driver(*it)) continue;
+      const std::string why = it->last_error().c_str();
+      EXPECT_NE(why.find("2 writers on facetrack/sim_robot/wheel_command"), std::string::npos) << why;
+      EXPECT_NE(why.find("facetrack.sim_robot.quantizer_robust_law"), std::string::npos) << why;
+      EXPECT_NE(why.find("facetrack.sim_robot.stranger"), std::string::npos) << why;
+      break;
+    }
+  }
+  // Stopped: the RobotState after the refusal reports zero wheel speeds.
+  const std::size_t seen = states.samples.size();
+  ASSERT_TRUE(states.wait([&](const auto& s) {
+    return s.size() > seen + 5 && s.back().v_left() == 0.0 && s.back().v_right() == 0.0;
+  }));
+  writer.reset();
+  ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING), std::chrono::seconds(5))) << "one writer again";
+  kill(running.pid(), SIGTERM);
+  EXPECT_EQ(running.finish(), 0) << running.output();
+}
+
+}  // namespace
