@@ -7,7 +7,7 @@ domain: 0                   # DDS domain id, 0..232
 dds:
   profile: fastdds_loopback.xml   # relative to this file; loopback only
   participant_profile: facetrack
-  discovery_wait: 1.0       # s listened to discovery before starting: a robot name another
+  discovery_wait: 0.5       # s listened to discovery before starting: a robot name another
                             # deployment on this domain publishes already is refused (exit 2)
 clock: lockstep             # lockstep (deterministic, faster than real time) | realtime
 duration: 30.0              # s of run time

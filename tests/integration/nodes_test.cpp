@@ -108,7 +108,7 @@ TEST(TrackingControllerNode, RefusesImplausibleOrMistimedObservationsInRealTime)
   }
   const std::string why = status.samples.back().last_error().c_str();
   EXPECT_NE(why.find("dropped FaceObservation seq 2"), std::string::npos) << why;
-  EXPECT_NE(why.find("captured -1"), std::string::npos) << why;  // about -10 s: from the future
+  EXPECT_NE(why.find("captured -9.9"), std::string::npos) << why;  // about -10 s: from the future
   node->request_stop();
   node->join();
 }

@@ -23,7 +23,8 @@ std::string domain_of(int slot) { return "domain=" + std::to_string(ft::test_dom
 TEST(OneRobotOneWriter, ASecondDeploymentWithTheSameRobotIsRefusedAndTheFirstRunIsUnchanged) {
   const std::string first = ft::fresh_dir("first"), alone = ft::fresh_dir("alone"), second = ft::fresh_dir("second");
   // Long enough in lockstep that the second deployment starts while the first runs.
-  const std::vector<std::string> common{"--set", "duration=240", "--set", "components.camera_face_detector.pixel_noise=0.5"};
+  const std::vector<std::string> common{"--set", "duration=240", "--set",
+                                        "components.camera_face_detector.pixel_noise=0.5"};
   std::vector<std::string> args{"run", ft::config_path("sim.yaml"), "--run-dir", first, "--set", domain_of(0)};
   args.insert(args.end(), common.begin(), common.end());
   ft::Spawned running(args);
@@ -49,8 +50,8 @@ TEST(OneRobotOneWriter, ASecondDeploymentWithTheSameRobotIsRefusedAndTheFirstRun
 TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {
   const int domain = ft::test_domain();
   const std::string dir = ft::fresh_dir("second_writer");
-  ft::Spawned running({"run", ft::config_path("sim.yaml"), "--run-dir", dir, "--set", "domain=" + std::to_string(domain),
-                       "--set", "clock=realtime", "--set", "duration=60"});
+  ft::Spawned running({"run", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
+                       "domain=" + std::to_string(domain), "--set", "clock=realtime", "--set", "duration=60"});
   ASSERT_TRUE(running.read_until("mode=TRACKING")) << running.output();
   rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
   ctx.dds.robot = "sim_robot";
@@ -85,9 +86,8 @@ TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {
   }
   // Stopped: the RobotState after the refusal reports zero wheel speeds.
   const std::size_t seen = states.samples.size();
-  ASSERT_TRUE(states.wait([&](const auto& s) {
-    return s.size() > seen + 5 && s.back().v_left() == 0.0 && s.back().v_right() == 0.0;
-  }));
+  ASSERT_TRUE(states.wait(
+      [&](const auto& s) { return s.size() > seen + 5 && s.back().v_left() == 0.0 && s.back().v_right() == 0.0; }));
   writer.reset();
   ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING), std::chrono::seconds(5))) << "one writer again";
   kill(running.pid(), SIGTERM);

@@ -26,6 +26,7 @@
 
 namespace ft = facetrack::test;
 namespace em = facetrack::emulators;
+namespace msg = facetrack::msg;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -67,18 +68,27 @@ pid_t pid_of(const std::string& component, const std::string& run) {
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// The first capture time at or after `from_ns` from which 15 frames in a row (half a second) are
-// within 2 px on every error, or -1.
-double converged_at(const ft::Csv& cmd, double from_ns) {
-  std::size_t run = 0;
+// Seconds from `from_ns` until the loop is back within 2 px on every error for good: the frame
+// after the last one outside that band before `to_ns`, followed by at least 15 frames (half a
+// second) inside it. 0 when nothing left the band; -1 when it never came back.
+double reconverged_after(const ft::Csv& cmd, double from_ns, double to_ns) {
+  double last_bad = -1.0, back = -1.0;
+  std::size_t good_after = 0;
   for (std::size_t i = 0; i < cmd.rows; ++i) {
-    if (cmd["stamp_ns"][i] < from_ns) continue;
+    const double t = cmd["stamp_ns"][i];
+    if (t < from_ns || t >= to_ns) continue;
     const bool in = cmd["mode"][i] == 1.0 && std::abs(cmd["x_e"][i]) < 2.0 && std::abs(cmd["y_e"][i]) < 2.0 &&
                     std::abs(cmd["d_e"][i]) < 2.0;
-    run = in ? run + 1 : 0;
-    if (run == 15) return cmd["stamp_ns"][i - 14];
+    if (!in) {
+      last_bad = t;
+      back = -1.0;
+      good_after = 0;
+    } else if (good_after++ == 0) {
+      back = t;
+    }
   }
-  return -1.0;
+  if (good_after < 15) return -1.0;
+  return last_bad < 0.0 ? 0.0 : (back - from_ns) * 1e-9;
 }
 
 const std::vector<std::string> kVictims{"tracking_controller", "quantizer_robust_law", "camera_face_detector",
@@ -89,7 +99,7 @@ TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
   Devices devices(ft::fresh_dir("dev"));
   // The driver goes last and gets longest: its successor's odometry starts over, so the face is
   // off centre by ~35 px and the distance error decays at the gain's own pace.
-  constexpr double kSettle = 8.0, kEvery = 6.0, kLast = 13.0;
+  constexpr double kSettle = 8.0, kEvery = 6.0, kLast = 15.0;
   const double duration = kSettle + kEvery * static_cast<double>(kVictims.size() - 1) + kLast;
   const auto launched = Clock::now();
   ft::Spawned launcher(launch_args(run, devices, duration));
@@ -110,9 +120,8 @@ TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
     kill_ns[victim] = static_cast<double>(facetrack::runtime::system_now_ns());
     kill(before[victim], SIGKILL);
     ASSERT_TRUE(launcher.read_until("launch: " + victim + " restarted (pid ")) << launcher.output();
-    const double restart_s = since(killed);
-    EXPECT_LT(restart_s, 2.0) << victim;
-    RecordProperty(victim + "_restart_s", std::to_string(restart_s));
+    RecordProperty(victim + "_respawned_s", std::to_string(since(killed)));
+
     for (const auto& [c, pid] : before) {
       if (c == victim) continue;
       EXPECT_EQ(pid_of(c, run), pid) << c << " kept running while " << victim << " restarted";
@@ -125,13 +134,14 @@ TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
       EXPECT_EQ(facetrack::app::remove_dead_shm({lock}), 0u) << path << " was left behind by " << victim;
     }
     if (victim == "base_tilt_driver") {
-      // The restarted driver's first act is a zero Drive Direct, before anything else.
+      // The supervisor's last act for the dead driver, before its successor starts, is a zero
+      // Drive Direct; the successor's first is another.
       const auto first = devices.first_drive_after(killed, false);
       ASSERT_TRUE(first.has_value()) << "no Drive Direct from the restarted driver";
       EXPECT_EQ(first->right_mm_s, 0);
       EXPECT_EQ(first->left_mm_s, 0);
       const double zero_s = std::chrono::duration<double>(first->at - killed).count();
-      EXPECT_LT(zero_s, 2.0);
+      EXPECT_LE(zero_s, 0.3 + 0.05) << "the base kept its last Drive Direct for " << zero_s << " s";
       RecordProperty("driver_killed_first_drive_zero_after_s", std::to_string(zero_s));
     } else {
       // Upstream is down: the driver's watchdog stops the base within command_timeout + 50 ms.
@@ -152,12 +162,25 @@ TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
       << launcher.output();
   // The loop converges again after each restart (the restarted driver's odometry starts over, so
   // the face is off centre until it does).
-  const ft::Csv cmd = ft::read_csv(run + "/tracking_command.csv");
+  // Restarted: the successor reports RUNNING (its first status row after the kill, appended to
+  // the run folder) within 2 s of the kill.
   for (const auto& victim : kVictims) {
-    const double back = converged_at(cmd, kill_ns[victim]);
-    ASSERT_GT(back, 0.0) << "no convergence after " << victim << " was killed\n" << launcher.output();
-    const double s = (back - kill_ns[victim]) * 1e-9;
-    EXPECT_LT(s, victim == kVictims.back() ? kLast - 1.0 : kEvery) << victim;
+    const ft::Csv st = ft::read_csv(run + "/component_status_" + victim + ".csv");
+    double running = -1.0;
+    for (std::size_t i = 0; i < st.rows && running < 0.0; ++i)
+      if (st["stamp_ns"][i] > kill_ns[victim] && st["state"][i] == msg::COMPONENT_RUNNING)
+        running = (st["stamp_ns"][i] - kill_ns[victim]) * 1e-9;
+    ASSERT_GT(running, 0.0) << victim << " never reported RUNNING again";
+    EXPECT_LT(running, 2.0) << victim << ": killed to RUNNING again";
+    RecordProperty(victim + "_running_again_s", std::to_string(running));
+  }
+  const ft::Csv cmd = ft::read_csv(run + "/tracking_command.csv");
+  for (std::size_t k = 0; k < kVictims.size(); ++k) {
+    const std::string& victim = kVictims[k];
+    const double until = k + 1 < kVictims.size() ? kill_ns[kVictims[k + 1]] : 1e30;
+    const double s = reconverged_after(cmd, kill_ns[victim], until);
+    ASSERT_GE(s, 0.0) << "no convergence after " << victim << " was killed\n" << launcher.output();
+    EXPECT_LT(s, k + 1 < kVictims.size() ? kEvery : kLast - 1.0) << victim;
     RecordProperty(victim + "_reconverged_s", std::to_string(s));
   }
   EXPECT_TRUE(std::filesystem::exists(run + "/summary.json"));

@@ -349,8 +349,27 @@ class Supervisor {
     }
   }
 
+  // A driver that died left its devices as they were: a Create 2 keeps driving its last Drive
+  // Direct. Open them here and write zero before anything restarts (best effort: a device that
+  // is gone has nothing to stop).
+  void zero_devices(const Child& c) {
+    if (std::find(c.group.begin(), c.group.end(), "base_tilt_driver") == c.group.end()) return;
+    try {
+      const auto base = d_.driver.open_base();
+      base->configure();
+      base->deactivate();
+      const auto tilt = d_.driver.open_tilt();
+      tilt->configure();
+      tilt->deactivate();
+      say(c.name + ": zero speeds written to the devices it left");
+    } catch (const std::exception& e) {
+      say(c.name + ": could not stop the devices it left: " + e.what());
+    }
+  }
+
   void on_exit(Child& c, int status) {
     const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!clean && WIFSIGNALED(status)) zero_devices(c);
     if (!clean) {
       if (!(WIFEXITED(status) && WEXITSTATUS(status) == 2)) c.last_error = exit_text(status);
       if (const std::size_t n = remove_dead_shm(c.shm))

@@ -50,7 +50,7 @@ struct Deployment {
   std::string profile_name = "facetrack";
   // s a process listens to discovery before it starts, to refuse a robot name another deployment
   // on the domain publishes already.
-  double discovery_wait = 1.0;
+  double discovery_wait = 0.5;
   runtime::ClockMode clock = runtime::ClockMode::Realtime;
   double duration = 30.0;  // s of run time
   std::string run_root = "runs";

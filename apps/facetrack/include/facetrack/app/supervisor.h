@@ -2,8 +2,9 @@
 // with backoff when it crashes, stopped within a deadline, and reported on every few seconds.
 //
 // Inputs:  LaunchConfig (`launch:` in the deployment), the children's exits and output.
-// Outputs: restarts, a one-line status per group every status_period, and the shared-memory
-//          files of a dead child removed.
+// Outputs: restarts, a one-line status per group every status_period, the shared-memory files
+//          of a dead child removed, and zero speeds written to the devices of a driver that died
+//          (before its successor starts).
 // A real robot must not lose its controller for good to one crash, nor keep a half-dead
 // deployment: a crash is restarted while the restart budget lasts (max_restarts in
 // restart_window); past it, every component is stopped and launch exits 1. Lockstep runs are
