@@ -17,6 +17,7 @@
 #include <mutex>
 
 #include "dds_support.h"
+#include "emulated_devices.h"
 #include "facetrack/base_tilt_driver/node.h"
 #include "facetrack/emulators/create2_emulator.h"
 #include "facetrack/emulators/dynamixel_emulator.h"
@@ -31,15 +32,7 @@ namespace dx = facetrack::base_tilt_driver::dynamixel;
 
 namespace {
 
-struct Devices {
-  explicit Devices(const std::string& dir) : base(dir + "/create2"), tilt(1, dir + "/dynamixel") {}
-  em::Create2Emulator base;
-  em::DynamixelEmulator tilt;
-  std::vector<std::string> overrides() const {
-    return {"--set", "components.base_tilt_driver.create2.port=" + base.port(), "--set",
-            "components.base_tilt_driver.dynamixel.port=" + tilt.port()};
-  }
-};
+using Devices = ft::EmulatedDevices;
 
 std::string emulated() { return ft::config_path("scenarios/emulated.yaml"); }
 

@@ -17,9 +17,8 @@
 #include <optional>
 #include <thread>
 
+#include "emulated_devices.h"
 #include "facetrack/app/supervisor.h"
-#include "facetrack/emulators/create2_emulator.h"
-#include "facetrack/emulators/dynamixel_emulator.h"
 #include "facetrack/runtime/component.h"
 #include "spawn.h"
 #include "test_support.h"
@@ -31,25 +30,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-struct Devices {
-  explicit Devices(const std::string& dir) : base(dir + "/create2"), tilt(1, dir + "/dynamixel") {}
-  em::Create2Emulator base;
-  em::DynamixelEmulator tilt;
-  std::vector<std::string> sets() const {
-    return {"--set", "components.base_tilt_driver.create2.port=" + base.port(), "--set",
-            "components.base_tilt_driver.dynamixel.port=" + tilt.port()};
-  }
-  // The first Drive Direct (a zero one if `zero_only`) received at or after `t`, waiting up to
-  // 3 s for it; nothing if none came.
-  std::optional<em::Create2Emulator::Drive> first_drive_after(Clock::time_point t, bool zero_only) const {
-    for (const auto until = Clock::now() + std::chrono::seconds(3); Clock::now() < until;) {
-      for (const auto& d : base.drives())
-        if (d.at >= t && (!zero_only || (d.right_mm_s == 0 && d.left_mm_s == 0))) return d;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // polling a record: no event to wait on
-    }
-    return std::nullopt;
-  }
-};
+using Devices = ft::EmulatedDevices;
 
 std::vector<std::string> launch_args(const std::string& run, const Devices& devices, double duration) {
   std::vector<std::string> args{"launch",    ft::config_path("scenarios/emulated.yaml"),
@@ -57,7 +38,7 @@ std::vector<std::string> launch_args(const std::string& run, const Devices& devi
                                 "--set",     ft::domain_setting(),
                                 "--set",     "duration=" + std::to_string(duration),
                                 "--set",     "launch.status_period=1"};
-  for (const auto& s : devices.sets()) args.push_back(s);
+  for (const auto& s : devices.overrides()) args.push_back(s);
   return args;
 }
 
@@ -135,14 +116,17 @@ TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
     }
     if (victim == "base_tilt_driver") {
       // The supervisor's last act for the dead driver, before its successor starts, is a zero
-      // Drive Direct; the successor's first is another.
-      const auto first = devices.first_drive_after(killed, false);
-      ASSERT_TRUE(first.has_value()) << "no Drive Direct from the restarted driver";
-      EXPECT_EQ(first->right_mm_s, 0);
-      EXPECT_EQ(first->left_mm_s, 0);
-      const double zero_s = std::chrono::duration<double>(first->at - killed).count();
+      // Drive Direct; the successor's first is another. Before it, only what the dead driver
+      // wrote just before dying can arrive (bytes in flight, read by the emulator a moment later).
+      const auto zero = devices.first_drive_after(killed, true);
+      ASSERT_TRUE(zero.has_value()) << "no zero Drive Direct after the driver died";
+      const double zero_s = std::chrono::duration<double>(zero->at - killed).count();
       EXPECT_LE(zero_s, 0.3 + 0.05) << "the base kept its last Drive Direct for " << zero_s << " s";
-      RecordProperty("driver_killed_first_drive_zero_after_s", std::to_string(zero_s));
+      RecordProperty("driver_killed_zero_drive_after_s", std::to_string(zero_s));
+      for (const auto& d : devices.base.drives()) {
+        if (d.at < killed || d.at >= zero->at) continue;
+        EXPECT_LT(std::chrono::duration<double>(d.at - killed).count(), 0.05) << "a Drive Direct after the kill";
+      }
     } else {
       // Upstream is down: the driver's watchdog stops the base within command_timeout + 50 ms.
       const auto zero = devices.first_drive_after(killed, true);
