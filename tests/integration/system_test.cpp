@@ -3,7 +3,10 @@
 // are identical, two robots share a domain without cross-talk, and launch supervises its children.
 #include <gtest/gtest.h>
 
+#include <poll.h>
 #include <signal.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -135,6 +138,31 @@ TEST(Launch, ExitsNonZeroWhenAComponentDiesPastItsRestarts) {
   // The driver left the robot stopped on its way out.
   EXPECT_NE(launcher.output().find("base_tilt_driver | "), std::string::npos);
   EXPECT_NE(launcher.output().find("stopped: zero speeds written to sim"), std::string::npos);
+}
+
+// launch itself killed with SIGKILL: its children are told to stop (SIGTERM, PR_SET_PDEATHSIG),
+// stop cleanly, and the last of them writes summary.json; the driver leaves the robot stopped.
+TEST(Launch, KilledWithSigkillStillLeavesAStoppedRobotAndASummary) {
+  const std::string dir = ft::fresh_dir("launch_killed");
+  ft::Spawned launcher({"launch", ft::config_path("sim.yaml"), "--run-dir", dir, "--set", ft::domain_setting(), "--set",
+                        "clock=realtime", "--set", "duration=120"});
+  ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
+  const auto children = ft::find_processes({"--only ", dir});
+  ASSERT_EQ(children.size(), 4u);
+  std::vector<int> exits;  // pidfds: an event when each child (not ours to wait for) ends
+  for (pid_t pid : children) exits.push_back(static_cast<int>(syscall(SYS_pidfd_open, pid, 0)));
+  kill(launcher.pid(), SIGKILL);
+  for (int fd : exits) {
+    ASSERT_GE(fd, 0);
+    pollfd p{fd, POLLIN, 0};
+    EXPECT_EQ(poll(&p, 1, 10000), 1) << "a child outlived its launcher by 10 s";
+    close(fd);
+  }
+  const std::string summary = ft::read_file(dir + "/summary.json");
+  EXPECT_NE(summary.find("\"run_mode\": \"distributed\""), std::string::npos) << summary;
+  EXPECT_EQ(summary.substr(summary.size() - 2), "}\n");
+  const std::string status = ft::read_file(dir + "/component_status_base_tilt_driver.csv");
+  EXPECT_NE(status.find(",base_tilt_driver,2,"), std::string::npos) << "the driver ended DONE, after its zero";
 }
 
 // SIGINT, SIGTERM and SIGHUP (a closed terminal) stop every component cleanly: the driver writes
