@@ -43,6 +43,20 @@ TEST(Create2Backend, StartsInSafeModeWithItsStreamRunning) {
   EXPECT_GE(base.frames(), 1u);
 }
 
+// One driver per device: a second process opening the port (another deployment's driver) is
+// refused with one line, and the first keeps it; reconfiguring (a reconnection) is not refused.
+TEST(Create2Backend, ASecondOpenOfThePortIsRefused) {
+  em::Create2Emulator robot;
+  bd::Create2Base first(config_for(robot));
+  first.configure();
+  first.configure();  // a reconnection reopens it
+  bd::Create2Base second(config_for(robot));
+  EXPECT_EQ(ft::error_of([&] { second.configure(); }),
+            robot.port() + ": Create 2 base: in use by another process (another driver on this device?)");
+  first.deactivate();
+  EXPECT_TRUE(robot.wait_for_drive(0, 0, std::chrono::seconds(2))) << "the first still drives it";
+}
+
 TEST(Create2Backend, DrivesAndFollowsItsOdometry) {
   em::Create2Emulator robot;
   bd::Create2Base base(config_for(robot));

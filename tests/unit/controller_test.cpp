@@ -364,7 +364,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, SearchDirection,
                                            LostAt{"centred_moving_right", 2.0, 60.0, -1},
                                            LostAt{"centred_moving_left", -2.0, -60.0, 1},
                                            LostAt{"right_and_still", 40.0, 0.0, -1},
-                                           LostAt{"right_coming_back_left", 40.0, -30.0, 1}),
+                                           LostAt{"right_coming_back_left", 40.0, -60.0, 1}),
                          [](const auto& case_info) { return std::string(case_info.param.name); });
 
 // The head-velocity estimator on a head walking at constant velocity past a robot that moves.

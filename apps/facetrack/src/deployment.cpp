@@ -63,9 +63,10 @@ void derive_shared_facts(Deployment& d, const ConfigSite& site) {
   d.quantizer.wheel_speed_max = std::min(d.quantizer.wheel_speed_max, base.max);
   d.quantizer.tilt_rate_max = std::min(d.quantizer.tilt_rate_max, tilt.max);
   d.driver.read_period = std::max(1.0 / d.driver.rate, 1.0 / d.camera_component.rate);
+  d.driver.tilt_step = d.quantizer.tilt_step;
   // The driver never allows more than the device or the quantizer does.
-  d.driver.max_wheel_speed = std::min(base.max, d.quantizer.wheel_speed_max);
-  d.driver.max_tilt_rate = std::min(tilt.max, d.quantizer.tilt_rate_max);
+  d.driver.max_wheel_speed = d.quantizer.wheel_speed_max;
+  d.driver.max_tilt_rate = d.quantizer.tilt_rate_max;
   // One quantization step of headroom below the quantizer's limits, so the robust law (18) can
   // always move a saturated command by a step.
   c.limits.wheel_speed_max = d.quantizer.wheel_speed_max - d.quantizer.wheel_step;

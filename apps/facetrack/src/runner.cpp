@@ -55,7 +55,11 @@ std::string make_run_dir(const Deployment& d, const std::string& explicit_dir) {
 Presence::Presence(const std::string& run_dir, const std::vector<std::string>& components) : run_dir_(run_dir) {
   for (const auto& name : components) {
     const int fd = ::open((run_dir + "/." + name + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd >= 0 && ::flock(fd, LOCK_SH) == 0) fds_.push_back(fd);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_SH) == 0)
+      fds_.push_back(fd);
+    else
+      ::close(fd);
   }
 }
 

@@ -101,10 +101,11 @@ std::set<std::string> shm_locks_of(pid_t pid, const std::string& shm_dir) {
 std::size_t remove_dead_shm(const std::set<std::string>& locks, const std::string& shm_dir) {
   std::size_t removed = 0;
   for (const std::string& lock : locks) {
-    const std::string path = shm_dir + "/" + lock;
-    if (!std::filesystem::exists(path) || held(path)) continue;
     const std::string base = lock.substr(0, lock.size() - 3);
-    std::vector<std::string> files{lock, base};
+    // Its owner's lock (_el) and its users' (_sl) both free: nobody alive has it open.
+    const std::string el = shm_dir + "/" + base + "_el", sl = shm_dir + "/" + base + "_sl";
+    if (!std::filesystem::exists(shm_dir + "/" + lock) || held(el) || held(sl)) continue;
+    std::vector<std::string> files{base + "_el", base + "_sl", base};
     if (base.rfind("fastrtps_port", 0) == 0) files.push_back("sem." + base + "_mutex");
     for (const auto& f : files) removed += ::unlink((shm_dir + "/" + f).c_str()) == 0 ? 1 : 0;
   }
@@ -155,9 +156,7 @@ class Supervisor {
     // One deadline for every process, however often it restarts: `duration` means the same
     // composed and distributed.
     start_time_ = d.start_time > 0.0 ? d.start_time : static_cast<double>(runtime::system_now_ns()) * 1e-9;
-    std::vector<std::string> names;
-    for (const auto& e : registry()) names.push_back(e.name);
-    for (auto& g : parse_groups(d.launch.groups, names)) {
+    for (auto& g : parse_groups(d.launch.groups, component_names())) {
       std::string name;
       for (const auto& n : g) name += (name.empty() ? "" : "+") + n;
       children_.emplace_back(g, name, d.launch);
@@ -198,6 +197,12 @@ class Supervisor {
         for (const auto& c : children_) say("status: " + status_of(c, now));
         next_status = now + period(d_.launch.status_period);
       }
+      // A process that does not end at the deadline by itself is stopped (and killed after
+      // stop_timeout): launch never waits forever on a hung child.
+      if (!stopping_ && d_.clock == runtime::ClockMode::Realtime && !before_deadline(-1.0)) {
+        say("the run's end has passed; stopping every component");
+        stop_all();
+      }
       if (stopping_ && now >= kill_at_) {
         for (auto& c : children_) {
           if (!c.running || c.killed) continue;
@@ -235,6 +240,12 @@ class Supervisor {
     return b;
   }
 
+  // Whether the run's end (start_time + duration) is more than `margin_s` away.
+  bool before_deadline(double margin_s = 1.0) const {
+    const double now = static_cast<double>(runtime::system_now_ns()) * 1e-9;
+    return now < start_time_ + d_.duration - margin_s;
+  }
+
   bool finished() const {
     for (const auto& c : children_)
       if (c.running || c.out >= 0 || (c.restart_at && !stopping_)) return false;
@@ -256,19 +267,22 @@ class Supervisor {
     }
     args.push_back("--set");
     args.push_back("start_time=" + config::exact_number(start_time_));
+    std::vector<char*> argv;  // built before fork: the child only calls async-signal-safe functions
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t parent = ::getpid();
     const pid_t pid = fork();
     if (pid < 0) throw std::runtime_error("fork failed");
     if (pid == 0) {
-      // A child never outlives its launcher, even one killed with SIGKILL.
+      // A child never outlives its launcher, even one killed with SIGKILL (and one that died
+      // before the prctl).
       prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != parent) _exit(1);
       sigset_t none;
       sigemptyset(&none);
       sigprocmask(SIG_SETMASK, &none, nullptr);
       dup2(fds[1], STDOUT_FILENO);
       dup2(fds[1], STDERR_FILENO);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
       execv(self_.c_str(), argv.data());
       _exit(127);
     }
@@ -354,16 +368,21 @@ class Supervisor {
   // is gone has nothing to stop).
   void zero_devices(const Child& c) {
     if (std::find(c.group.begin(), c.group.end(), "base_tilt_driver") == c.group.end()) return;
+    // Each device on its own: a base that is gone must not keep the tilt from being stopped.
     try {
       const auto base = d_.driver.open_base();
       base->configure();
       base->deactivate();
+      say(c.name + ": zero speeds written to the base it left");
+    } catch (const std::exception& e) {
+      say(c.name + ": could not stop the base it left: " + e.what());
+    }
+    try {
       const auto tilt = d_.driver.open_tilt();
       tilt->configure();
       tilt->deactivate();
-      say(c.name + ": zero speeds written to the devices it left");
     } catch (const std::exception& e) {
-      say(c.name + ": could not stop the devices it left: " + e.what());
+      say(c.name + ": could not stop the tilt it left: " + e.what());
     }
   }
 
@@ -379,6 +398,12 @@ class Supervisor {
     if (clean || stopping_) {
       c.done = true;
       if (!clean && !c.killed) code_ = 1;
+      // Real time: every process ends at the same deadline, so one that ends early (a video that
+      // ran out, a SIGTERM of its own) leaves a deployment that cannot work: stop the rest.
+      if (clean && !stopping_ && d_.clock == runtime::ClockMode::Realtime && before_deadline()) {
+        say(c.name + " ended before the run's end; stopping the others");
+        stop_all();
+      }
       return;
     }
     // Exit code 2 is a refusal to start (config, hardware, a robot name in use): a restart would

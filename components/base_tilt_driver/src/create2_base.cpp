@@ -11,6 +11,7 @@ Create2Base::Create2Base(const Create2Config& config)
 void Create2Base::send(const std::uint8_t* data, std::size_t n) { port_->write(data, n); }
 
 void Create2Base::configure() {
+  port_.reset();  // the old descriptor first: the port is locked to one open at a time
   port_ = std::make_unique<SerialPort>(config_.port, config_.baud, "Create 2 base");
   odometry_.reset();
   parser_.discard();

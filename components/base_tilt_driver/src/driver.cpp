@@ -18,6 +18,7 @@ DriverCore::DriverCore(const DriverConfig& config, BaseBackend& base, TiltBacken
       wheel_accel_(config.max_wheel_accel),
       tilt_accel_(config.max_tilt_accel),
       read_period_(config.read_period),
+      tilt_step_(config.tilt_step),
       tilt_min_(config.context.tilt_min),
       tilt_max_(config.context.tilt_max),
       base_(base),
@@ -106,8 +107,8 @@ CommandOutcome DriverCore::command(std::int64_t now_ns, const WheelSpeeds& speed
   // ever reaching it exactly, so within kStopMargin is at it.
   constexpr double kStopMargin = 1e-4;  // rad
   if ((phi_ >= tilt_max_ - kStopMargin && s.w_t > 0.0) || (phi_ <= tilt_min_ + kStopMargin && s.w_t < 0.0)) {
+    if (std::abs(s.w_t) > tilt_step_ * (1 + kTolerance)) outcome = CommandOutcome::TiltAtStop;
     s.w_t = 0.0;
-    outcome = CommandOutcome::TiltAtStop;
   }
   // Time since the previous command, capped: after a long pause a command may not jump further than a
   // tenth of a second's acceleration.

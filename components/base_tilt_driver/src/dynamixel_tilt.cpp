@@ -39,6 +39,7 @@ void DynamixelTilt::expect_ok(const dx::Packet& p, const std::string& what) {
 }
 
 void DynamixelTilt::configure() {
+  port_.reset();  // the old descriptor first: the port is locked to one open at a time
   port_ = std::make_unique<SerialPort>(config_.port, config_.baud, "Dynamixel ID " + std::to_string(config_.id));
   parser_.discard();
   const auto id = static_cast<std::uint8_t>(config_.id);

@@ -73,6 +73,13 @@ void BaseTiltDriverNode::account(const msg::WheelCommand& cmd, CommandOutcome ou
   }
   if (!refused(outcome)) return;
   ++samples_dropped_;
+  ++warnings_;
+  // A flood of refusals is counted in full; its reason is written (and logged) once a second,
+  // and at once when the kind changes, so last_error always names the latest kind.
+  std::uint64_t suppressed = 0;
+  const bool due = reject_throttle_.allow(suppressed);
+  if (!due && outcome == last_refusal_) return;
+  last_refusal_ = outcome;
   std::string why;
   if (outcome == CommandOutcome::Rejected)
     why = fmt::format(
@@ -87,14 +94,20 @@ void BaseTiltDriverNode::account(const msg::WheelCommand& cmd, CommandOutcome ou
     why = fmt::format("WheelCommand seq {} drives the tilt (w_t {}) into its stop (range [{}, {}] rad): tilt refused",
                       cmd.seq(), cmd.w_t(), config_.context.tilt_min, config_.context.tilt_max);
   note_error(why);
-  warn_throttled(reject_throttle_, "{} ({} refused so far)", why, samples_dropped_.load());
+  log_->warn("{} ({} refused so far)", why, samples_dropped_.load());
 }
 
 bool BaseTiltDriverNode::check_writers(std::chrono::steady_clock::time_point now) {
-  // The matched count is an atomic read; naming the writers (and telling a dead process's apart)
-  // is done only when there is more than one, ten times a second.
-  if (commands_.matched_writers() <= 1 && !second_writer_) return false;
-  if (now - last_writer_check_ < std::chrono::milliseconds(100)) return second_writer_;
+  // Cheap while all is well: an atomic count and a generation. The writers are named (and a dead
+  // process's told apart, which allocates) only when the matched set has changed with more than
+  // one in it, and ten times a second while two command the robot.
+  if (!second_writer_) {
+    const std::uint64_t generation = commands_.writers_generation();
+    if (commands_.matched_writers() <= 1 || generation == writers_seen_) return false;
+    writers_seen_ = generation;
+  } else {
+    if (now - last_writer_check_ < std::chrono::milliseconds(100)) return true;
+  }
   last_writer_check_ = now;
   const auto live = commands_.live_writers();
   if (live.size() > 1 && !second_writer_) {
@@ -106,6 +119,7 @@ bool BaseTiltDriverNode::check_writers(std::chrono::steady_clock::time_point now
         fmt::format("{} writers on {} ({}): robot stopped until one remains", live.size(), commands_.topic(), names));
   } else if (live.size() <= 1 && second_writer_) {
     second_writer_ = false;
+    writers_seen_ = commands_.writers_generation();
     clear_device_fault();
     log_->warn("one writer on {} again; waiting for a fresh command", commands_.topic());
   }
@@ -153,17 +167,12 @@ void BaseTiltDriverNode::run_realtime() {
       publish_state(seq++, now_ns_, hw);
       continue;
     }
+    msg::WheelCommand cmd;
     if (check_writers(now_tp)) {
       // Nothing moves while two command it, and afterwards only on a command captured later.
-      msg::WheelCommand ignored;
-      if (commands_.pop_latest(ignored)) ++samples_dropped_;
+      if (commands_.pop_latest(cmd)) ++samples_dropped_;
       reconnected_ns = now_ns_;
-      core_.update(now_ns_, hw);
-      publish_state(seq++, now_ns_, hw);
-      continue;
-    }
-    msg::WheelCommand cmd;
-    if (commands_.pop_latest(cmd)) {
+    } else if (commands_.pop_latest(cmd)) {
       ++samples_in_;
       const std::int64_t age = now_ns_ - cmd.stamp_ns();
       if (age > timeout_ns || age < -timeout_ns || cmd.stamp_ns() < reconnected_ns) {

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/file.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -57,6 +58,13 @@ SerialPort::SerialPort(const std::string& path, int baud, const std::string& dev
       throw SerialError(path + ": " + device + ": permission denied (is the user in the dialout group?)");
     if (e == EBUSY) throw SerialError(path + ": " + device + ": port is busy");
     throw SerialError(path + ": " + device + ": cannot open: " + std::strerror(e));
+  }
+  // One driver per device: a second process (another deployment's driver) is refused the port
+  // instead of interleaving its commands with ours.
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw SerialError(path + ": " + device + ": in use by another process (another driver on this device?)");
   }
   termios tio{};
   if (tcgetattr(fd_, &tio) != 0) fail("not a serial port");

@@ -19,43 +19,53 @@ CsvFile::CsvFile(const std::string& run_dir, const std::string& file_stem, std::
     : header_(std::move(header)), options_(options) {
   if (run_dir.empty()) return;
   path_ = run_dir + "/" + file_stem + ".csv";
-  open_file(options_.append);
+  if (!open_file(options_.append)) throw std::runtime_error(path_ + ": cannot open for writing");
   // Room for a flush's worth and the row after it: appending never allocates in the loop.
   buffer_.reserve(2 * kFlushBytes);
 }
 
-void CsvFile::open_file(bool keep) {
+bool CsvFile::open_file(bool keep) {
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (keep ? O_APPEND : O_TRUNC), 0644);
-  if (fd_ < 0) throw std::runtime_error(path_ + ": cannot open for writing");
+  if (fd_ < 0) return false;
   struct stat st {};
   size_ = ::fstat(fd_, &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
-  if (size_ > 0) return;  // a restarted process goes on after its predecessor's rows
+  if (size_ > 0) return true;  // a restarted process goes on after its predecessor's rows
   if (::write(fd_, header_.data(), header_.size()) == static_cast<ssize_t>(header_.size())) size_ = header_.size();
+  return true;
 }
 
 void CsvFile::rotate() {
+  // Never throws (it runs from publish() and from the destructor): a folder that cannot take the
+  // new file (a full disk, no descriptors) ends the recording, never the component.
   ::close(fd_);
-  ::rename(path_.c_str(), (path_ + ".1").c_str());
-  ++rotations_;
-  open_file(false);
+  fd_ = -1;
+  if (::rename(path_.c_str(), (path_ + ".1").c_str()) != 0 || !open_file(false)) fd_ = -1;
 }
 
 CsvFile::~CsvFile() {
   if (fd_ < 0) return;
   flush();
-  ::close(fd_);
+  if (fd_ >= 0) ::close(fd_);  // a rotation in that flush may have ended the recording
 }
 
 void CsvFile::end_row(bool now) {
+  if (fd_ < 0) {
+    buffer_.clear();  // recording has ended (rotate): the rows go nowhere
+    return;
+  }
   const auto t = std::chrono::steady_clock::now();
   if (now || buffer_.size() >= kFlushBytes || t - last_flush_ >= std::chrono::seconds(1)) flush();
 }
 
 void CsvFile::flush() {
   last_flush_ = std::chrono::steady_clock::now();
-  if (buffer_.empty()) return;
+  if (buffer_.empty() || fd_ < 0) return;
   if (options_.max_file_bytes > 0 && size_ > header_.size() && size_ + buffer_.size() > options_.max_file_bytes)
     rotate();
+  if (fd_ < 0) {
+    buffer_.clear();
+    return;
+  }
   std::size_t done = 0;
   while (done < buffer_.size()) {
     const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);

@@ -48,7 +48,8 @@ Eigen::Vector3d TrackingController::pid(const Eigen::Vector3d& x_e, double dt) {
 ControllerOutput TrackingController::step(const ControllerInput& in) {
   // A stamp from the future or from too long ago: refused before it can touch dt or the estimator.
   if (in.received_ns != 0) {
-    const double age = static_cast<double>(in.received_ns - in.stamp_ns) * 1e-9;
+    // In double: a stranger's stamp may be anything, and an int64 difference could overflow.
+    const double age = (static_cast<double>(in.received_ns) - static_cast<double>(in.stamp_ns)) * 1e-9;
     if (age > config_.max_observation_age || age < -config_.max_observation_lead) {
       ControllerOutput out;
       out.mode = Mode::InvalidInput;
@@ -79,7 +80,9 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
   } else if (in.detected) {
     seen_ = true;
     last_seen_ns_ = in.stamp_ns;
-    image_velocity_ = consecutive_ ? Eigen::Vector3d((in.x_i - measured_x_i_) / dt) : Eigen::Vector3d::Zero();
+    // Low-passed: one frame's detector jitter must not decide where SEARCH turns.
+    image_velocity_ = consecutive_ ? Eigen::Vector3d(0.7 * image_velocity_ + 0.3 * (in.x_i - measured_x_i_) / dt)
+                                   : Eigen::Vector3d::Zero();
     consecutive_ = true;
     measured_x_i_ = in.x_i;
     last_x_i_ = in.x_i;
@@ -138,7 +141,8 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
     } else if (lost <= lf.hold_time + lf.search_time) {
       // Toward where the face is expected: its last measurement carried on at its image velocity.
       // Right of centre means turn right (w < 0); within the deadband, wait instead.
-      const Eigen::Vector3d expected = measured_x_i_ + image_velocity_ * lost;
+      // Carried on for at most hold_time: longer, a small velocity error would decide alone.
+      const Eigen::Vector3d expected = measured_x_i_ + image_velocity_ * std::min(lost, lf.hold_time);
       const auto toward = [&](double v) { return v > lf.search_deadband ? 1.0 : v < -lf.search_deadband ? -1.0 : 0.0; };
       const double side = -toward(expected.x());
       const double up = toward(expected.y());

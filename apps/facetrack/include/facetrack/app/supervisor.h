@@ -39,6 +39,8 @@ struct LaunchConfig {
 
 // The registered components' names, in start order (deployment.cpp).
 const std::vector<std::string>& component_names();
+// The groups of `spec` (LaunchConfig::groups) over `names`, every name in exactly one group, in
+// the order of `names` when `spec` is empty. Throws std::invalid_argument with the rule broken.
 std::vector<std::vector<std::string>> parse_groups(const std::string& spec, const std::vector<std::string>& names);
 
 inline void declare(config::Fields& f, LaunchConfig& c) {
@@ -77,10 +79,6 @@ class RestartPolicy {
   std::deque<double> crashes_;  // within the window
   int restarts_ = 0;
 };
-
-// The groups of `spec` (LaunchConfig::groups) over `names`, every name in exactly one group, in
-// the order of `names` when `spec` is empty. Throws std::invalid_argument with the rule broken.
-std::vector<std::vector<std::string>> parse_groups(const std::string& spec, const std::vector<std::string>& names);
 
 // Fast DDS's shared-memory files (/dev/shm/fastrtps_*) that a process has open: its segments and
 // ports, named by their lock files. Read from /proc while the process lives.

@@ -47,6 +47,9 @@ struct DriverConfig {
   // s between two reads of the tilt angle (the longer of the driver's period and the camera's,
   // the lockstep step): toward a stop the tilt never moves further in one than the angle left.
   double read_period = 1.0 / 30.0;
+  // rad/s: the quantizer's tilt step. The robust law (18) dithers by a step, so a command into a
+  // stop no larger than this is our own pipeline at the stop: held at zero, not refused.
+  double tilt_step = 0.0;
 
   DriverConfig();
   // What the chosen devices allow, before they are opened.
@@ -135,7 +138,7 @@ class DriverCore {
 
   std::int64_t timeout_ns_;
   double max_wheel_, max_tilt_;
-  double wheel_accel_, tilt_accel_, read_period_;
+  double wheel_accel_, tilt_accel_, read_period_, tilt_step_;
   double tilt_min_, tilt_max_;
   BaseBackend& base_;
   TiltBackend& tilt_;

@@ -48,6 +48,8 @@ class BaseTiltDriverNode : public runtime::Component {
   std::uint32_t last_command_seq_ = 0;
   std::int64_t now_ns_ = 0;
   bool second_writer_ = false;
+  CommandOutcome last_refusal_ = CommandOutcome::Applied;
+  std::uint64_t writers_seen_ = ~0ull;  // the matched-writers generation last examined
   std::chrono::steady_clock::time_point last_writer_check_{};
 };
 

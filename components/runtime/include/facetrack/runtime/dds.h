@@ -161,6 +161,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     if (reader_ == nullptr) throw DdsError("cannot create reader for " + name_);
   }
   int matched_writers() const { return matched_count_.load(); }
+  // Changes whenever a writer matches or unmatches.
+  std::uint64_t writers_generation() const { return generation_.load(); }
   std::vector<PeerWriter> live_writers() const {
     std::vector<PeerWriter> live;
     std::lock_guard<std::mutex> lock(matched_mutex_);
@@ -188,6 +190,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     else if (st.current_count_change < 0)
       matched_.erase(guid);
     matched_count_.store(static_cast<int>(matched_.size()));
+    ++generation_;
   }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
@@ -203,6 +206,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   mutable std::mutex matched_mutex_;
   std::set<eprosima::fastrtps::rtps::GUID_t> matched_;
   std::atomic<int> matched_count_{0};
+  std::atomic<std::uint64_t> generation_{0};
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   Sample sample_{};
 };

@@ -61,6 +61,7 @@ class Input : public Port {
   bool pop_latest(Msg& out) { return queue_.pop_latest(out); }
   // The writers matched now (the DDS subscription-matched status), dead processes' included.
   int matched_writers() const { return reader_.matched_writers(); }
+  std::uint64_t writers_generation() const { return reader_.writers_generation(); }
   // Those of them that are alive, named. Allocates: call it only when matched_writers() > 1.
   std::vector<PeerWriter> live_writers() const { return reader_.live_writers(); }
   const std::string& topic() const { return reader_.topic(); }

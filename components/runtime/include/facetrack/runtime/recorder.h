@@ -42,10 +42,9 @@ class CsvFile {
   // `now`: writes what is waiting when a second has passed or 64 KiB wait.
   void end_row(bool now = false);
   void flush();
-  std::uint64_t rotations() const { return rotations_; }
 
  private:
-  void open_file(bool keep);
+  bool open_file(bool keep);
   void rotate();
 
   int fd_ = -1;
@@ -53,7 +52,7 @@ class CsvFile {
   std::string header_;
   RecordOptions options_;
   std::uint64_t size_ = 0;  // bytes in the file now
-  std::uint64_t rotations_ = 0;
+
   std::string buffer_;  // complete rows, then the row being written
   std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
 };
