@@ -76,7 +76,7 @@ facetrack_test(supervisor_test slow SERIAL
 
 facetrack_test(one_writer_test integration
   SOURCES integration/one_writer_test.cpp
-  LIBS facetrack_dds_test_support)
+  LIBS facetrack_app facetrack_dds_test_support)
 
 facetrack_test(camera_test integration
   SOURCES integration/camera_test.cpp

@@ -8,10 +8,13 @@
 #include <memory>
 
 #include "dds_support.h"
+#include "facetrack/app/deployment.h"
+#include "facetrack/app/runner.h"
 #include "spawn.h"
 #include "test_support.h"
 
 namespace ft = facetrack::test;
+namespace fa = facetrack::app;
 namespace rt = facetrack::runtime;
 namespace msg = facetrack::msg;
 using Clock = std::chrono::steady_clock;
@@ -37,14 +40,39 @@ TEST(OneRobotOneWriter, ASecondDeploymentWithTheSameRobotIsRefusedAndTheFirstRun
   const auto at = refused.output.find(expected);
   ASSERT_NE(at, std::string::npos) << refused.output;
   const std::string line = refused.output.substr(at, refused.output.find('\n', at) - at);
-  EXPECT_NE(line.find("facetrack.sim_robot."), std::string::npos) << line;
-  EXPECT_NE(line.find(", pid " + std::to_string(running.pid())), std::string::npos) << line;
+  EXPECT_NE(line.find("its base_tilt_driver runs on "), std::string::npos) << line;  // this host's claim
+  EXPECT_NE(line.find(", pid " + std::to_string(running.pid()) + ";"), std::string::npos) << line;
   EXPECT_EQ(running.finish(), 0) << running.output();
   std::vector<std::string> solo{"run", ft::config_path("sim.yaml"), "--run-dir", alone, "--set", domain_of(1)};
   solo.insert(solo.end(), common.begin(), common.end());
   ASSERT_EQ(ft::run_facetrack(solo).exit_code, 0);
   for (const char* f : {"tracking_command.csv", "wheel_command.csv", "robot_state.csv"})
     EXPECT_EQ(ft::read_file(first + "/" + f), ft::read_file(alone + "/" + f)) << f << " differs from a run alone";
+}
+
+// Across hosts there is no shared lock: discovery tells. A process of this deployment is found by
+// its participant's announcement (name, host, pid), within the wait, before anything starts.
+TEST(OneRobotOneWriter, DiscoveryFindsTheRobotInUseByAnotherProcess) {
+  const int domain = ft::test_domain();
+  const std::string dir = ft::fresh_dir("discovered");
+  ft::Spawned driver({"run", ft::config_path("sim.yaml"), "--only", "base_tilt_driver", "--run-dir", dir, "--set",
+                      "domain=" + std::to_string(domain), "--set", "clock=realtime", "--set", "duration=60"});
+  fa::Deployment d = fa::load_deployment(ft::config_path("sim.yaml"), {"domain=" + std::to_string(domain)});
+  d.discovery_wait = 10.0;  // an upper bound: the check returns as soon as discovery shows it
+  const rt::RunContext ctx = d.context("");
+  const auto start = Clock::now();
+  const std::string error = ft::error_of([&] { fa::check_robot_free(d, ctx, {"base_tilt_driver"}); });
+  EXPECT_EQ(error, "robot 'sim_robot' is in use on domain " + std::to_string(domain) +
+                       ": facetrack.sim_robot.base_tilt_driver on " + rt::host_name() + ", pid " +
+                       std::to_string(driver.pid()) +
+                       " is running; stop it, or give this deployment another robot name");
+  RecordProperty("found_after_s", std::to_string(std::chrono::duration<double>(Clock::now() - start).count()));
+  d.discovery_wait = 1.0;
+  EXPECT_EQ(ft::error_of([&] { fa::check_robot_free(d, ctx, {"camera_face_detector"}); }).find("in use"),
+            std::string::npos)
+      << "another component of the same robot is no clash";
+  kill(driver.pid(), SIGTERM);
+  EXPECT_EQ(driver.finish(), 0) << driver.output();
 }
 
 TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {

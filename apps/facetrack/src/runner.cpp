@@ -80,6 +80,38 @@ bool Presence::last_standing() {
   return true;
 }
 
+HostClaims::HostClaims(const Deployment& d, const std::vector<std::string>& only) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("facetrack-" + std::to_string(::getuid()));
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  for (const auto& name : component_names()) {
+    if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
+    const std::string path =
+        (dir / ("domain" + std::to_string(d.domain) + "-" + d.robot + "-" + name + ".lock")).string();
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) continue;  // no claim possible here: discovery still checks
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      char text[32] = {};
+      const ssize_t n = ::pread(fd, text, sizeof text - 1, 0);
+      ::close(fd);
+      throw RobotInUse("robot '" + d.robot + "' is in use on domain " + std::to_string(d.domain) + ": its " + name +
+                       " runs on " + runtime::host_name() + ", pid " +
+                       std::string(text, n > 0 ? static_cast<std::size_t>(n) : 0) +
+                       "; stop it, or give this deployment another robot name");
+    }
+    const std::string pid = std::to_string(::getpid());
+    if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+      // The claim holds by the lock; the pid is only for the message.
+    }
+    fds_.push_back(fd);
+  }
+}
+
+HostClaims::~HostClaims() {
+  for (int fd : fds_) ::close(fd);
+}
+
 void check_robot_free(const Deployment& d, const runtime::RunContext& ctx, const std::vector<std::string>& only) {
   std::vector<std::string> topics, participants;
   for (const auto& name : component_names())
@@ -116,6 +148,9 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::v
   ctx.dds.shared_memory = !append;  // a restarted process talks UDP (DdsSettings::shared_memory)
   if (ctx.start_ns == 0) ctx.start_ns = runtime::system_now_ns();
   const std::int64_t deadline_ns = ctx.start_ns + static_cast<std::int64_t>(std::llround(d.duration * 1e9));
+  // One robot, one writer: this host's claims first (exact, and free the moment a process dies),
+  // then discovery for the other hosts.
+  const HostClaims claims(d, only);
   check_robot_free(d, ctx, only);
   runtime::Wakeup wake;
   std::vector<runtime::ComponentPtr> components;

@@ -20,6 +20,21 @@ class RobotInUse : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// This host's claim on a robot's components: a lock per (domain, robot, component) under
+// $TMPDIR/facetrack-<uid>/, held while the process lives (the kernel drops it however the process
+// ends, so a restart is never refused by its dead predecessor). Throws RobotInUse, naming the
+// holder's pid, when another process of this host has one of them.
+class HostClaims {
+ public:
+  HostClaims(const Deployment& d, const std::vector<std::string>& only);
+  ~HostClaims();
+  HostClaims(const HostClaims&) = delete;
+  HostClaims& operator=(const HostClaims&) = delete;
+
+ private:
+  std::vector<int> fds_;
+};
+
 // Waits up to the deployment's discovery_wait and throws RobotInUse when a live participant
 // outside this process already publishes a topic that `only` (all, when empty) would publish.
 void check_robot_free(const Deployment& d, const runtime::RunContext& ctx, const std::vector<std::string>& only);
