@@ -81,3 +81,12 @@ facetrack_test(one_writer_test integration
 facetrack_test(camera_test integration
   SOURCES integration/camera_test.cpp
   LIBS facetrack::camera_core)
+
+# scripts/soak, shortened: three kills in 40 s, every one restarted, and the run's summary.
+add_test(NAME Soak.ShortRunRestartsEveryKill
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak 40 10)
+set_tests_properties(Soak.ShortRunRestartsEveryKill PROPERTIES
+  LABELS slow RUN_SERIAL TRUE
+  ENVIRONMENT "FACETRACK_BIN=$<TARGET_FILE:facetrack>"
+  PASS_REGULAR_EXPRESSION "kills: 3, restarts: 3\n(.|\n)*launch exit: ok"
+  FAIL_REGULAR_EXPRESSION "did not re-converge")
