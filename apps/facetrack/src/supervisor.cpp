@@ -197,9 +197,9 @@ class Supervisor {
         for (const auto& c : children_) say("status: " + status_of(c, now));
         next_status = now + period(d_.launch.status_period);
       }
-      // A process that does not end at the deadline by itself is stopped (and killed after
-      // stop_timeout): launch never waits forever on a hung child.
-      if (!stopping_ && d_.clock == runtime::ClockMode::Realtime && !before_deadline(-1.0)) {
+      // A process that has not ended stop_timeout after the deadline (it stops by itself there) is
+      // stopped, and killed after another stop_timeout: launch never waits forever on a hung child.
+      if (!stopping_ && d_.clock == runtime::ClockMode::Realtime && !before_deadline(-d_.launch.stop_timeout)) {
         say("the run's end has passed; stopping every component");
         stop_all();
       }
