@@ -140,7 +140,6 @@ struct Child {
   int out = -1;
   std::string partial;
   bool running = false;
-  bool done = false;    // exited, for good
   bool killed = false;  // by the supervisor, at the stop deadline
   int starts = 0;
   Clock::time_point started;
@@ -396,7 +395,6 @@ class Supervisor {
       c.shm.clear();
     }
     if (clean || stopping_) {
-      c.done = true;
       if (!clean && !c.killed) code_ = 1;
       // Real time: every process ends at the same deadline, so one that ends early (a video that
       // ran out, a SIGTERM of its own) leaves a deployment that cannot work: stop the rest.

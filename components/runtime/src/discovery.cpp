@@ -66,11 +66,6 @@ void Discovery::on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant
   changed_.notify_all();
 }
 
-std::vector<PeerWriter> Discovery::foreign_writers(const std::string& topic) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return foreign_writers_locked(topic);
-}
-
 std::string Discovery::wait_for_foreign_writer(const std::vector<std::string>& topics,
                                                const std::vector<std::string>& participants,
                                                std::chrono::steady_clock::time_point deadline, PeerWriter& who) const {

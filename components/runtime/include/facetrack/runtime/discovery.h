@@ -37,8 +37,6 @@ struct PeerWriter {
 
 class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
-  // Writers of `topic` that are alive and not in this process.
-  std::vector<PeerWriter> foreign_writers(const std::string& topic) const;
   // Waits until `deadline` for discovery to show, outside this process and alive, a writer of
   // one of `topics` or a participant named one of `participants` (a facetrack component of the
   // same robot: known from its announcement, before its writers are); returns that topic or
@@ -62,6 +60,7 @@ class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
   bool alive(const Peer& p) const;
   PeerWriter writer_of(const Peer& p) const { return {p.name, p.host, p.pid}; }
 
+  // Writers of `topic` that are alive and not in this process (mutex_ held).
   std::vector<PeerWriter> foreign_writers_locked(const std::string& topic) const;
 
   mutable std::mutex mutex_;
