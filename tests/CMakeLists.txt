@@ -90,3 +90,14 @@ set_tests_properties(Soak.ShortRunRestartsEveryKill PROPERTIES
   ENVIRONMENT "FACETRACK_BIN=$<TARGET_FILE:facetrack>"
   PASS_REGULAR_EXPRESSION "kills: 3, restarts: 3\n(.|\n)*launch exit: ok"
   FAIL_REGULAR_EXPRESSION "did not re-converge")
+
+# Outside tools, built from idl/ with other people's code generators only (tests/outside).
+find_package(CycloneDDS REQUIRED)
+idlc_generate(TARGET facetrack_cyclone_types FILES "${PROJECT_SOURCE_DIR}/idl/facetrack.idl")
+add_executable(facetrack_cyclone_sub outside/cyclone_sub.c)
+target_link_libraries(facetrack_cyclone_sub PRIVATE facetrack_cyclone_types CycloneDDS::ddsc)
+
+facetrack_test(outside_tools_test integration
+  SOURCES integration/outside_tools_test.cpp)
+target_compile_definitions(outside_tools_test PRIVATE FACETRACK_CYCLONE_SUB="$<TARGET_FILE:facetrack_cyclone_sub>")
+add_dependencies(outside_tools_test facetrack_cyclone_sub)

@@ -11,7 +11,10 @@
 
 namespace facetrack::test {
 
-Spawned::Spawned(const std::vector<std::string>& args) {
+Spawned::Spawned(const std::vector<std::string>& args) : Spawned(FACETRACK_BIN, args) {}
+
+Spawned::Spawned(const std::string& program, const std::vector<std::string>& args,
+                 const std::vector<std::string>& env) {
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe");
   pid_ = fork();
@@ -21,12 +24,14 @@ Spawned::Spawned(const std::vector<std::string>& args) {
     dup2(fds[1], STDERR_FILENO);
     close(fds[0]);
     close(fds[1]);
-    std::vector<std::string> all{FACETRACK_BIN};
+    std::vector<std::string> all{program};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& a : all) argv.push_back(a.data());
     argv.push_back(nullptr);
-    execv(FACETRACK_BIN, argv.data());
+    std::vector<std::string> vars = env;
+    for (auto& v : vars) putenv(v.data());
+    execv(program.c_str(), argv.data());
     _exit(127);
   }
   close(fds[1]);

@@ -11,6 +11,8 @@ namespace facetrack::test {
 class Spawned {
  public:
   explicit Spawned(const std::vector<std::string>& args);  // FACETRACK_BIN args...
+  // `program` (a path) with `args`, and `env` ("NAME=value") added to this process's environment.
+  Spawned(const std::string& program, const std::vector<std::string>& args, const std::vector<std::string>& env = {});
   ~Spawned();
   // Reads output until a line contains `needle`; false at end of output. Blocks on the pipe.
   bool read_until(const std::string& needle);

@@ -65,6 +65,14 @@ Participant::~Participant() {
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+void Participant::announce_types(TypeSupport& type) {
+  // Fast DDS 2.9 serialises PID_TYPE_INFORMATION (0x0075) in a form stock Cyclone DDS 0.10 rejects
+  // ("pid 75 (TYPE_INFORMATION) invalid"), and Cyclone then ignores the whole endpoint. The
+  // TypeObject (PID 0x0072) is kept: Cyclone skips it, and tools that read it still can.
+  type->auto_fill_type_information(false);
+  type->auto_fill_type_object(true);
+}
+
 // Writers and readers of a topic kind get the same reliability, history and durability.
 template <class Qos>
 static Qos topic_qos(Qos q, TopicKind kind, bool lockstep, int status_depth) {

@@ -103,7 +103,9 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const model
     note_error(why);
     warn_throttled(invalid_throttle_, "{}", why);
   }
-  commands_.publish(to_msg(out, obs.stamp_ns(), obs.seq(), runtime::system_now_ns()));
+  // On the run's clock: a lockstep command is computed at its frame's simulated time.
+  const std::int64_t computed = ctx_.lockstep() ? obs.stamp_ns() : runtime::system_now_ns();
+  commands_.publish(to_msg(out, obs.stamp_ns(), obs.seq(), computed));
   log_progress(obs, out);
 }
 

@@ -71,12 +71,16 @@ class Participant {
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
     eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    announce_types(type);
     type.register_type(participant_);
     auto* t = participant_->create_topic(name, type.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
     if (t == nullptr) throw DdsError("cannot create topic " + name);
     topics_[name] = t;
     return t;
   }
+
+  // What each endpoint's discovery data says of its type (docs/topics.md, "What the types announce").
+  static void announce_types(eprosima::fastdds::dds::TypeSupport& type);
 
   eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind kind) const;
   eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind) const;

@@ -61,7 +61,7 @@ struct Topic<msg::TrackingCommand> : TopicOf<msg::TrackingCommandPubSubType> {
     static const char* const b_names[9] = {"b11", "b12", "b13", "b21", "b22", "b23", "b31", "b32", "b33"};
     static const char* const vh_names[3] = {"v_head_x", "v_head_y", "v_head_z"};
     static const char* const vs_names[3] = {"v_head_std_x", "v_head_std_y", "v_head_std_z"};
-    v("stamp_ns", s.stamp_ns()), v("seq", s.seq());
+    v("stamp_ns", s.stamp_ns()), v("seq", s.seq()), v("compute_ns", s.compute_ns());
     v("v", s.v()), v("w", s.w()), v("w_t", s.w_t());
     v("x_e", s.x_e()), v("y_e", s.y_e()), v("d_e", s.d_e());
     for (std::size_t i = 0; i < 9; ++i) v(b_names[i], s.b_i()[i]);
