@@ -16,6 +16,7 @@ find_package(fastrtps REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(tinyxml2 REQUIRED)
 find_package(Threads REQUIRED)
 
 # Warnings apply to our own code only (every target links facetrack_warnings); generated IDL code

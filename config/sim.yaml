@@ -9,6 +9,10 @@ dds:
   participant_profile: facetrack
   discovery_wait: 0.5       # s listened to discovery before starting: a robot name another
                             # deployment on this domain publishes already is refused (exit 2)
+  command_deadline: 0.5     # s, real time: a command topic quiet this long is reported by both ends
+  liveliness_lease: 1.0     # s, real time: a command writer silent this long is reported lost
+  shared_memory: true       # false: UDP only, so a packet capture (tshark) sees every sample
+  interfaces: ""            # space-separated IPv4 addresses for the UDP transports ("": the profile's)
 clock: lockstep             # lockstep (deterministic, faster than real time) | realtime
 duration: 30.0              # s of run time
 run_root: runs              # run folders go under here (relative to the working directory)

@@ -101,3 +101,9 @@ facetrack_test(outside_tools_test integration
   SOURCES integration/outside_tools_test.cpp)
 target_compile_definitions(outside_tools_test PRIVATE FACETRACK_CYCLONE_SUB="$<TARGET_FILE:facetrack_cyclone_sub>")
 add_dependencies(outside_tools_test facetrack_cyclone_sub)
+
+facetrack_test(tools_test integration
+  SOURCES integration/tools_test.cpp)
+
+facetrack_test(docs_test unit
+  SOURCES integration/docs_test.cpp)

@@ -140,6 +140,43 @@ TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {
   EXPECT_NEAR(wheels.samples[1].v_left(), 0.2, 1e-12);
 }
 
+// Real time: commands that stop for longer than dds.command_deadline are reported by the reader
+// that misses them and the writer that failed to send, once each, in the log and in
+// ComponentStatus (warnings, last_error), while the component runs on.
+TEST(QuantizerNode, ReportsAMissedCommandDeadlineInItsStatus) {
+  rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Realtime, 0);
+  ctx.dds.command_deadline = 0.2;
+  auto node = rt::make_component<facetrack::quantizer_robust_law::QuantizerNode>(
+      ctx, facetrack::quantizer_robust_law::QuantizerConfig{});
+  node->start();
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::WheelCommand> wheels(test);
+  Probe<msg::ComponentStatus> status(test);
+  rt::Writer<msg::TrackingCommand> writer(test);
+  ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::seconds(10)));
+  msg::TrackingCommand cmd;
+  cmd.seq(0);
+  cmd.stamp_ns(rt::system_now_ns());
+  cmd.v(0.1);
+  writer.write(cmd);
+  ASSERT_TRUE(wheels.wait([](const auto& s) { return !s.empty(); }));
+  // Then nothing: the deadline passes on both of the quantizer's command topics.
+  const std::string missed = "facetrack/testbot/tracking_command: requested deadline missed";
+  msg::ComponentStatus reported;
+  ASSERT_TRUE(status.wait([&](const auto& s) {
+    for (const auto& st : s)
+      if (st.last_error().to_string().find(missed) != std::string::npos && st.warnings() > 0) {
+        reported = st;
+        return true;
+      }
+    return false;
+  })) << (status.samples.empty() ? std::string("no status") : status.samples.back().last_error());
+  EXPECT_EQ(reported.state(), msg::COMPONENT_RUNNING);
+  EXPECT_NE(reported.last_error().to_string().find("nothing received for 0.2 s"), std::string::npos)
+      << reported.last_error();
+  EXPECT_FALSE(node->failed());
+}
+
 // Lockstep never hangs on one lost sample. With nobody answering, the driver re-sends the state
 // it waits on; the run folder still holds it once.
 TEST(BaseTiltDriverNode, LockstepReSendsTheStateItWaitsOn) {

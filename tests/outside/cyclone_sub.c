@@ -81,6 +81,7 @@ static void print_status(const void* p) {
 
 struct topic_entry {
   const char* suffix;
+  int best_effort;  // docs/topics.md: observations are best effort, and a reliable reader never matches them
   const dds_topic_descriptor_t* desc;
   size_t size;
   void (*print)(const void*);
@@ -101,12 +102,12 @@ int main(int argc, char** argv) {
   const char* robot = argv[2];
   const double seconds = strtod(argv[3], NULL);
   struct topic_entry topics[] = {
-      {"face_observation", &facetrack_msg_FaceObservation_desc, sizeof(facetrack_msg_FaceObservation), print_face, 0, 0},
-      {"tracking_command", &facetrack_msg_TrackingCommand_desc, sizeof(facetrack_msg_TrackingCommand), print_tracking, 0, 0},
-      {"wheel_command", &facetrack_msg_WheelCommand_desc, sizeof(facetrack_msg_WheelCommand), print_wheel, 0, 0},
-      {"robot_state", &facetrack_msg_RobotState_desc, sizeof(facetrack_msg_RobotState), print_robot, 0, 0},
-      {"person_state", &facetrack_msg_PersonState_desc, sizeof(facetrack_msg_PersonState), print_person, 0, 0},
-      {"component_status", &facetrack_msg_ComponentStatus_desc, sizeof(facetrack_msg_ComponentStatus), print_status, 0, 0},
+      {"face_observation", 1, &facetrack_msg_FaceObservation_desc, sizeof(facetrack_msg_FaceObservation), print_face, 0, 0},
+      {"tracking_command", 0, &facetrack_msg_TrackingCommand_desc, sizeof(facetrack_msg_TrackingCommand), print_tracking, 0, 0},
+      {"wheel_command", 0, &facetrack_msg_WheelCommand_desc, sizeof(facetrack_msg_WheelCommand), print_wheel, 0, 0},
+      {"robot_state", 0, &facetrack_msg_RobotState_desc, sizeof(facetrack_msg_RobotState), print_robot, 0, 0},
+      {"person_state", 0, &facetrack_msg_PersonState_desc, sizeof(facetrack_msg_PersonState), print_person, 0, 0},
+      {"component_status", 0, &facetrack_msg_ComponentStatus_desc, sizeof(facetrack_msg_ComponentStatus), print_status, 0, 0},
   };
   const size_t n = sizeof topics / sizeof topics[0];
   signal(SIGINT, on_signal);
@@ -118,7 +119,6 @@ int main(int argc, char** argv) {
     return 1;
   }
   dds_qos_t* qos = dds_create_qos();
-  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
   const dds_entity_t waitset = dds_create_waitset(participant);
   for (size_t i = 0; i < n; ++i) {
@@ -129,6 +129,10 @@ int main(int argc, char** argv) {
       fprintf(stderr, "cyclone_sub: dds_create_topic %s: %s\n", name, dds_strretcode(-topic));
       return 1;
     }
+    if (topics[i].best_effort)
+      dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    else
+      dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
     topics[i].reader = dds_create_reader(participant, topic, qos, NULL);
     if (topics[i].reader < 0) {
       fprintf(stderr, "cyclone_sub: dds_create_reader %s: %s\n", name, dds_strretcode(-topics[i].reader));

@@ -16,6 +16,9 @@ runtime::RunContext test_context(int domain, runtime::ClockMode clock, std::uint
   ctx.clock = clock;
   ctx.frames = frames;
   ctx.stall_timeout = 20.0;
+  // Tests send commands one at a time: a deadline would report every pause. A test of the
+  // deadline sets its own.
+  ctx.dds.command_deadline = 30.0;
   return ctx;
 }
 

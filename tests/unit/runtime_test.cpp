@@ -113,7 +113,7 @@ TEST(TopicTable, ListsEveryTopicOnceWithItsCsvColumns) {
   EXPECT_EQ(wheel.suffix, "wheel_command");
   EXPECT_EQ(wheel.type, "facetrack::msg::WheelCommand");
   EXPECT_EQ(wheel.publisher, "quantizer_robust_law");
-  EXPECT_EQ(wheel.kind, rt::TopicKind::Pipeline);
+  EXPECT_EQ(wheel.kind, rt::TopicKind::Command);
   const std::string dir = facetrack::test::fresh_dir("csv");
   {
     rt::CsvRecorder<facetrack::msg::WheelCommand> csv(dir);

@@ -1,5 +1,6 @@
 // The subcommands, one table: a new one is a file under commands/ and a row here.
 #include "facetrack/app/cli.h"
+#include "facetrack/app/tools.h"
 
 namespace facetrack::app {
 
@@ -11,6 +12,10 @@ const std::vector<Command>& commands() {
       {"report", "draw a run folder's plots (PNG, with gnuplot)", report_main},
       {"emulate", "play a create2 base or a dynamixel servo on a pseudo-terminal", emulate_main},
       {"detect", "find faces in an image, image list or video", detect_main},
+      {"topics", "list the topics on a domain, with their writers and readers", topics_main},
+      {"echo", "print a topic's samples as YAML or JSON lines", echo_main},
+      {"hz", "measure a topic's rate and the gaps between its samples", hz_main},
+      {"status", "show each component's last ComponentStatus as a table", status_main},
   };
   return table;
 }

@@ -152,6 +152,11 @@ runtime::RunContext Deployment::context(const std::string& run_dir) const {
   ctx.dds.profile_file = profile_file;
   ctx.dds.profile_name = profile_name;
   ctx.dds.robot = robot;
+  ctx.dds.command_deadline = command_deadline;
+  ctx.dds.liveliness_lease = liveliness_lease;
+  ctx.dds.shared_memory = shared_memory;
+  std::istringstream words(interfaces);
+  for (std::string a; words >> a;) ctx.dds.interfaces.push_back(a);
   ctx.run_dir = run_dir;
   ctx.clock = clock;
   ctx.period_ns = static_cast<std::int64_t>(std::llround(1e9 / camera_component.rate));

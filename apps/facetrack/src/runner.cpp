@@ -145,7 +145,7 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::v
 
   runtime::RunContext ctx = d.context(run_dir);
   ctx.record.append = append;
-  ctx.dds.shared_memory = !append;  // a restarted process talks UDP (DdsSettings::shared_memory)
+  if (append) ctx.dds.shared_memory = false;  // a restarted process talks UDP (DdsSettings::shared_memory)
   if (ctx.start_ns == 0) ctx.start_ns = runtime::system_now_ns();
   const std::int64_t deadline_ns = ctx.start_ns + static_cast<std::int64_t>(std::llround(d.duration * 1e9));
   // One robot, one writer: this host's claims first (exact, and free the moment a process dies),

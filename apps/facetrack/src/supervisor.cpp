@@ -1,7 +1,10 @@
 #include "facetrack/app/supervisor.h"
 
+#include <arpa/inet.h>
 #include <dirent.h>
 #include <fcntl.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -135,12 +138,15 @@ struct Child {
       : group(std::move(g)), name(std::move(n)), policy(c) {}
   std::vector<std::string> group;
   std::string name;  // the group's names joined with '+'
+  // The discovery server (`fastdds discovery ...`): its command line. Empty for components.
+  std::vector<std::string> command;
   RestartPolicy policy;
   pid_t pid = -1;
   int out = -1;
   std::string partial;
   bool running = false;
-  bool killed = false;  // by the supervisor, at the stop deadline
+  bool killed = false;     // by the supervisor, at the stop deadline
+  bool stop_sent = false;  // the server: SIGTERM sent once the components had ended
   int starts = 0;
   Clock::time_point started;
   std::optional<Clock::time_point> restart_at;
@@ -155,6 +161,14 @@ class Supervisor {
     // One deadline for every process, however often it restarts: `duration` means the same
     // composed and distributed.
     start_time_ = d.start_time > 0.0 ? d.start_time : static_cast<double>(runtime::system_now_ns()) * 1e-9;
+    // The discovery server the profile's participants are clients of, when it is this host's to
+    // run (its address is one of this host's): started first, restarted when it dies, and
+    // stopped once every component has ended.
+    if (const auto server = runtime::discovery_server_of(d.profile_file); server && is_local_address(server->address)) {
+      children_.emplace_back(std::vector<std::string>{}, "discovery_server", d.launch);
+      children_.back().command = {"fastdds", "discovery",     "-i", std::to_string(server->id),
+                                  "-l",      server->address, "-p", std::to_string(server->port)};
+    }
     for (auto& g : parse_groups(d.launch.groups, component_names())) {
       std::string name;
       for (const auto& n : g) name += (name.empty() ? "" : "+") + n;
@@ -179,6 +193,15 @@ class Supervisor {
       poll_once(std::chrono::milliseconds(100));
       reap();
       const auto now = Clock::now();
+      if (components_finished())
+        for (auto& c : children_)
+          if (!c.command.empty() && c.running && !c.stop_sent) {
+            kill(c.pid, SIGTERM);
+            c.stop_sent = true;
+            c.restart_at.reset();
+            if (!stopping_) kill_at_ = now + period(d_.launch.stop_timeout);
+            stopping_ = true;
+          }
       for (auto& c : children_)
         if (c.restart_at && now >= *c.restart_at && !stopping_) {
           c.restart_at.reset();
@@ -251,6 +274,25 @@ class Supervisor {
     return true;
   }
 
+  bool components_finished() const {
+    for (const auto& c : children_)
+      if (c.command.empty() && (c.running || c.out >= 0 || (c.restart_at && !stopping_))) return false;
+    return true;
+  }
+
+  static bool is_local_address(const std::string& address) {
+    in_addr want{};
+    if (inet_pton(AF_INET, address.c_str(), &want) != 1) return false;
+    ifaddrs* list = nullptr;
+    if (getifaddrs(&list) != 0) return false;
+    bool found = false;
+    for (ifaddrs* i = list; i != nullptr && !found; i = i->ifa_next)
+      found = i->ifa_addr != nullptr && i->ifa_addr->sa_family == AF_INET &&
+              reinterpret_cast<sockaddr_in*>(i->ifa_addr)->sin_addr.s_addr == want.s_addr;
+    freeifaddrs(list);
+    return found;
+  }
+
   void spawn(Child& c) {
     drain(c);
     int fds[2];
@@ -266,6 +308,7 @@ class Supervisor {
     }
     args.push_back("--set");
     args.push_back("start_time=" + config::exact_number(start_time_));
+    if (!c.command.empty()) args = c.command;
     std::vector<char*> argv;  // built before fork: the child only calls async-signal-safe functions
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -282,7 +325,7 @@ class Supervisor {
       sigprocmask(SIG_SETMASK, &none, nullptr);
       dup2(fds[1], STDOUT_FILENO);
       dup2(fds[1], STDERR_FILENO);
-      execv(self_.c_str(), argv.data());
+      execvp(argv[0], argv.data());
       _exit(127);
     }
     close(fds[1]);
@@ -386,6 +429,10 @@ class Supervisor {
   }
 
   void on_exit(Child& c, int status) {
+    if (!c.command.empty()) {
+      on_server_exit(c, status);
+      return;
+    }
     const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (!clean && WIFSIGNALED(status)) zero_devices(c);
     if (!clean) {
@@ -414,6 +461,24 @@ class Supervisor {
       stop_all();
       return;
     }
+    const double now = seconds(Clock::now() - t0_);
+    if (const auto delay = c.policy.on_crash(now)) {
+      say(c.name + " " + c.last_error + "; restart " + std::to_string(c.policy.restarts()) + " in " +
+          config::exact_number(*delay) + " s");
+      c.restart_at = Clock::now() + period(*delay);
+      return;
+    }
+    say(c.name + " " + c.last_error + ", more than " + std::to_string(d_.launch.max_restarts) + " crashes in " +
+        config::exact_number(d_.launch.restart_window) + " s; stopping the others");
+    code_ = 1;
+    stop_all();
+  }
+
+  // The discovery server ends only when told to: any other end is a crash, restarted within the
+  // same budget as a component's (the clients find it again by themselves).
+  void on_server_exit(Child& c, int status) {
+    if (c.stop_sent || stopping_) return;
+    c.last_error = exit_text(status);
     const double now = seconds(Clock::now() - t0_);
     if (const auto delay = c.policy.on_crash(now)) {
       say(c.name + " " + c.last_error + "; restart " + std::to_string(c.policy.restarts()) + " in " +

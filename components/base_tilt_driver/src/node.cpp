@@ -13,7 +13,9 @@ BaseTiltDriverNode::BaseTiltDriverNode(const runtime::RunContext& ctx, const Dri
       base_(config.open_base()),
       tilt_(config.open_tilt()),
       core_(config, *base_, *tilt_),
-      commands_(input<msg::WheelCommand>()),
+      // Every writer matches, a stranger's too, so a second one is seen and refused (the
+      // one-writer rule); the watchdog, not a DDS deadline, guards the command stream.
+      commands_(input<msg::WheelCommand>(runtime::ReaderRole::AnyWriter)),
       states_(output<msg::RobotState>()) {}
 
 void BaseTiltDriverNode::run() {

@@ -128,7 +128,24 @@ void Component::clear_device_fault() {
   set_state(msg::COMPONENT_RUNNING);
 }
 
+void Component::check_qos_events() {
+  // A missed deadline or a lost writer on the command path: counted as a warning, logged (each
+  // kind throttled on its own), and the reason kept in last_error for ComponentStatus. Not while
+  // stopping: a pipeline that ends goes quiet on purpose.
+  auto& events = participant_.qos_events();
+  for (const auto kind : {runtime::QosEvents::Deadline, runtime::QosEvents::Liveliness}) {
+    const std::uint64_t n = events.count(kind);
+    if (n == qos_events_seen_[kind]) continue;
+    qos_events_seen_[kind] = n;
+    if (stopping()) continue;
+    const std::string what = events.last(kind);
+    note_error(what);
+    warn_throttled(qos_throttle_[kind], "{}", what);
+  }
+}
+
 void Component::publish_status_if_due() {
+  check_qos_events();
   const auto now = std::chrono::steady_clock::now();
   if (now - last_status_ >= std::chrono::seconds(1)) publish_status();
 }

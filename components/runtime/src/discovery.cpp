@@ -1,6 +1,7 @@
 #include "facetrack/runtime/discovery.h"
 
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/reader/ReaderDiscoveryInfo.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <signal.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 namespace facetrack::runtime {
 
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+using eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
 using eprosima::fastrtps::rtps::WriterDiscoveryInfo;
 
 const std::string& host_name() {
@@ -43,6 +45,10 @@ void Discovery::on_participant_discovery(eprosima::fastdds::dds::DomainParticipa
     peers_.erase(prefix);
     for (auto it = writers_.begin(); it != writers_.end();)
       it = it->first.guidPrefix == prefix ? writers_.erase(it) : std::next(it);
+    for (auto it = endpoints_.begin(); it != endpoints_.end();)
+      it = it->first.guidPrefix == prefix ? endpoints_.erase(it) : std::next(it);
+    ++generation_;
+    changed_.notify_all();
     return;
   }
   Peer peer;
@@ -54,16 +60,49 @@ void Discovery::on_participant_discovery(eprosima::fastdds::dds::DomainParticipa
     if (field.rfind("pid=", 0) == 0) peer.pid = std::atoi(field.c_str() + 4);
   }
   peers_[prefix] = peer;
+  ++generation_;
   changed_.notify_all();
 }
 
 void Discovery::on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*, WriterDiscoveryInfo&& info) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (info.status == WriterDiscoveryInfo::REMOVED_WRITER)
+  if (info.status == WriterDiscoveryInfo::REMOVED_WRITER) {
     writers_.erase(info.info.guid());
-  else
+    endpoints_.erase(info.info.guid());
+  } else {
     writers_[info.info.guid()] = info.info.topicName().to_string();
+    endpoints_[info.info.guid()] = {info.info.topicName().to_string(), info.info.typeName().to_string(), true};
+  }
+  ++generation_;
   changed_.notify_all();
+}
+
+void Discovery::on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*, ReaderDiscoveryInfo&& info) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (info.status == ReaderDiscoveryInfo::REMOVED_READER)
+    endpoints_.erase(info.info.guid());
+  else
+    endpoints_[info.info.guid()] = {info.info.topicName().to_string(), info.info.typeName().to_string(), false};
+  ++generation_;
+  changed_.notify_all();
+}
+
+std::vector<Endpoint> Discovery::endpoints() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<Endpoint> out;
+  for (const auto& [guid, seen] : endpoints_) {
+    const auto peer = peers_.find(guid.guidPrefix);
+    const Peer p = peer != peers_.end() ? peer->second : Peer{};
+    if (!alive(p) || (p.pid == ::getpid() && p.host == host_name())) continue;
+    out.push_back({seen.topic, seen.type, seen.writer, writer_of(p)});
+  }
+  return out;
+}
+
+bool Discovery::wait_for_change(std::chrono::steady_clock::time_point deadline) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const std::uint64_t seen = generation_;
+  return changed_.wait_until(lock, deadline, [&] { return generation_ != seen; });
 }
 
 std::string Discovery::wait_for_foreign_writer(const std::vector<std::string>& topics,

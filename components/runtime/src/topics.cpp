@@ -17,6 +17,20 @@ const std::vector<TopicInfo>& topic_table() {
   return table;
 }
 
+const char* topic_kind_name(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::Command:
+      return "command";
+    case TopicKind::Observation:
+      return "observation";
+    case TopicKind::State:
+      return "state";
+    case TopicKind::Status:
+      return "status";
+  }
+  return "unknown";
+}
+
 std::string topic_name(const std::string& robot, const std::string& suffix) {
   return "facetrack/" + robot + "/" + suffix;
 }

@@ -9,10 +9,13 @@
 // (derive_shared_facts). config/sim.yaml documents every key.
 #pragma once
 
+#include <arpa/inet.h>
+
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,6 +25,7 @@
 #include "facetrack/quantizer_robust_law/quantizer.h"
 #include "facetrack/runtime/component.h"
 #include "facetrack/runtime/config_schema.h"
+#include "facetrack/runtime/dds.h"
 #include "facetrack/runtime/topics.h"
 #include "facetrack/tracking_controller/controller.h"
 
@@ -51,6 +55,10 @@ struct Deployment {
   // s a process listens to discovery before it starts, to refuse a robot name another deployment
   // on the domain publishes already.
   double discovery_wait = 0.5;
+  double command_deadline = 0.5;  // s, real time: see runtime::DdsSettings
+  double liveliness_lease = 1.0;  // s
+  bool shared_memory = true;      // false: UDP only, so a packet capture sees every sample
+  std::string interfaces;         // space-separated IPv4 addresses for the UDP transports; "": the profile's
   runtime::ClockMode clock = runtime::ClockMode::Realtime;
   double duration = 30.0;  // s of run time
   std::string run_root = "runs";
@@ -92,10 +100,26 @@ inline void declare(config::Fields& f, Deployment& d) {
       if (p.is_relative()) p = std::filesystem::path(g.file_of("profile")).parent_path() / p;
       if (!std::filesystem::is_regular_file(p)) g.fail("profile", "file not found: " + p.string());
       d.profile_file = std::filesystem::absolute(p).lexically_normal().string();
+      if (const std::string bad = runtime::profile_file_error(d.profile_file); !bad.empty()) g.fail("profile", bad);
     }
     g.field("participant_profile", d.profile_name, "", {}, "the participant profile in that file");
     g.field("discovery_wait", d.discovery_wait, "s", config::in_range(0.0, 30.0),
             "listened to discovery before starting: a robot another deployment on the domain publishes is refused");
+    g.field("command_deadline", d.command_deadline, "s", config::in_range(0.01, 60.0),
+            "real time: the longest gap between two commands before both ends report a missed deadline");
+    g.field("liveliness_lease", d.liveliness_lease, "s", config::in_range(0.1, 60.0),
+            "real time: a command writer not heard from for this long is reported lost");
+    g.field("shared_memory", d.shared_memory, "", {},
+            "false: the profile's shared-memory transport is left out (UDP only: a capture sees every sample)");
+    g.field("interfaces", d.interfaces, "", {},
+            "space-separated IPv4 addresses the UDP transports use (\"\": as the profile says)");
+    if (g.reading()) {
+      std::istringstream words(d.interfaces);
+      for (std::string a; words >> a;) {
+        in_addr addr{};
+        if (inet_pton(AF_INET, a.c_str(), &addr) != 1) g.fail("interfaces", "'" + a + "' is not an IPv4 address");
+      }
+    }
   });
   f.option("clock", d.clock, {{"lockstep", runtime::ClockMode::Lockstep}, {"realtime", runtime::ClockMode::Realtime}},
            "lockstep: deterministic, faster than real time | realtime: for hardware");

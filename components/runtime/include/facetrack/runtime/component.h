@@ -99,8 +99,8 @@ class Component {
         std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, ctx_.record, counted ? &samples_out_ : nullptr));
   }
   template <class Msg, std::size_t N = 64>
-  Input<Msg, N>& input() {
-    return own(std::make_unique<Input<Msg, N>>(participant_, wakeup_));
+  Input<Msg, N>& input(ReaderRole role = ReaderRole::Component) {
+    return own(std::make_unique<Input<Msg, N>>(participant_, wakeup_, role));
   }
 
   // The lockstep protocol every pipeline stage follows:
@@ -154,6 +154,7 @@ class Component {
 
  private:
   void thread_main();
+  void check_qos_events();
   template <class P>
   P& own(std::unique_ptr<P> port) {
     P& ref = *port;
@@ -173,6 +174,8 @@ class Component {
   std::chrono::steady_clock::time_point last_progress_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last_resend_ = std::chrono::steady_clock::now();
   std::uint64_t wake_seen_ = 0;
+  std::uint64_t qos_events_seen_[2] = {0, 0};  // by QosEvents::Kind
+  Throttle qos_throttle_[2];
   Wakeup* finished_signal_ = nullptr;
   std::thread thread_;
 };

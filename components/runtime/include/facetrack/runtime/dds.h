@@ -21,6 +21,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -45,6 +46,44 @@ struct DdsSettings {
   // takes seconds to deliver to it through that port again (measured: 2.5 s, against 40 ms
   // over UDP).
   bool shared_memory = true;
+  // Real time, command topics: the longest gap between two samples before both ends report a
+  // missed deadline, and the lease within which a writer's participant must show it is alive.
+  double command_deadline = 0.5;  // s
+  double liveliness_lease = 1.0;  // s
+  // IPv4 addresses the profile's UDPv4 transports are limited to (their interfaceWhiteList);
+  // empty: as the profile says.
+  std::vector<std::string> interfaces;
+};
+
+// What a participant's readers and writers have reported of their QoS contracts, for the
+// component's log and ComponentStatus. Written on DDS threads, read by the component's loop.
+class QosEvents {
+ public:
+  enum Kind { Deadline = 0, Liveliness = 1 };
+  void deadline_missed(const std::string& what) { note(Deadline, what); }
+  void liveliness_lost(const std::string& what) { note(Liveliness, what); }
+  // Readers of this participant whose deadline passed and that have received nothing since. A
+  // writer that goes quiet while its input is quiet is not reported: the reader said why.
+  void input_late(bool late) { late ? ++late_inputs_ : --late_inputs_; }
+  bool any_input_late() const { return late_inputs_.load() > 0; }
+  std::uint64_t count(Kind k) const { return counts_[k].load(); }
+  std::string last(Kind k) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_[k];
+  }
+
+ private:
+  void note(Kind k, const std::string& what) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_[k] = what;
+    }
+    ++counts_[k];
+  }
+  std::atomic<std::uint64_t> counts_[2] = {};
+  std::atomic<int> late_inputs_{0};
+  mutable std::mutex mutex_;
+  std::string last_[2];
 };
 
 // "facetrack.<robot>.<component>": every facetrack participant's name.
@@ -52,9 +91,35 @@ inline std::string participant_name(const std::string& robot, const std::string&
   return "facetrack." + robot + "." + component;
 }
 
+// "0.5 s".
+std::string deadline_text(double seconds);
+
+// What is wrong with a Fast DDS XML profiles file, as "<file>: <why>" (a missing file, or the
+// XML parser's error and line), or "" when it parses. Fast DDS may still refuse what it means.
+std::string profile_file_error(const std::string& file);
+
+// The discovery server a profile's participants are clients of (its first RemoteServer), as
+// `fastdds discovery` takes it: -i id (byte 2 of the prefix, 44.53.<id>.5f.45.50.52.4f.53.49.4d.41),
+// -l address and -p port.
+struct DiscoveryServer {
+  int id = 0;
+  std::string address;
+  int port = 11811;
+};
+// Nothing when the profile names no server. Throws DdsError for a RemoteServer that
+// `fastdds discovery` could not be (another prefix form, no UDPv4 locator).
+std::optional<DiscoveryServer> discovery_server_of(const std::string& profile_file);
+
 class DdsError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// What a reader asks of its writers (dds.cpp).
+enum class ReaderRole {
+  Component,  // the topic's QoS: on a command topic in real time, a deadline and a lease
+  AnyWriter,  // the same without deadline or lease: matches every writer, a stranger's too
+  Observer,   // observer_qos: a tool watching any deployment
 };
 
 class Participant {
@@ -83,10 +148,14 @@ class Participant {
   static void announce_types(eprosima::fastdds::dds::TypeSupport& type);
 
   eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind kind) const;
-  eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind) const;
+  eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind, ReaderRole role = ReaderRole::Component) const;
+  // An observer's reader (the topic tools, record): it matches the writers of any deployment,
+  // lockstep or real time, whatever their deadline, and gets each component's last status.
+  eprosima::fastdds::dds::DataReaderQos observer_qos(TopicKind kind) const;
 
   eprosima::fastdds::dds::DomainParticipant* get() { return participant_; }
   const Discovery& discovery() const { return discovery_; }
+  QosEvents& qos_events() { return qos_events_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
   const DdsSettings& settings() const { return settings_; }
@@ -95,6 +164,7 @@ class Participant {
   DdsSettings settings_;
   bool lockstep_;
   Discovery discovery_;  // the participant's listener: outlives it
+  QosEvents qos_events_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
@@ -108,11 +178,10 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
   using Sample = Msg;
 
-  explicit Writer(Participant& p) : participant_(p) {
-    const std::string name = topic_name(p.settings().robot, Topic<Msg>::spec.suffix);
-    writer_ = p.publisher()->create_datawriter(p.topic<typename Topic<Msg>::PubSubType>(name),
+  explicit Writer(Participant& p) : participant_(p), name_(topic_name(p.settings().robot, Topic<Msg>::spec.suffix)) {
+    writer_ = p.publisher()->create_datawriter(p.topic<typename Topic<Msg>::PubSubType>(name_),
                                                p.writer_qos(Topic<Msg>::spec.kind), this);
-    if (writer_ == nullptr) throw DdsError("cannot create writer for " + name);
+    if (writer_ == nullptr) throw DdsError("cannot create writer for " + name_);
   }
   ~Writer() {
     // A process that ends right after its last write would otherwise take that sample with it:
@@ -130,7 +199,10 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
-  bool write(const Sample& s) { return writer_->write(const_cast<Sample*>(&s)); }
+  bool write(const Sample& s) {
+    late_.store(false, std::memory_order_relaxed);
+    return writer_->write(const_cast<Sample*>(&s));
+  }
 
  private:
   void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
@@ -141,8 +213,17 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
     }
     match_cv_.notify_all();
   }
+  // Fast DDS calls this once per deadline period while nothing is written: one report per spell.
+  void on_offered_deadline_missed(eprosima::fastdds::dds::DataWriter*,
+                                  const eprosima::fastdds::dds::OfferedDeadlineMissedStatus&) override {
+    if (late_.exchange(true) || participant_.qos_events().any_input_late()) return;
+    participant_.qos_events().deadline_missed(name_ + ": offered deadline missed: nothing written for " +
+                                              deadline_text(participant_.settings().command_deadline));
+  }
 
   Participant& participant_;
+  std::string name_;
+  std::atomic<bool> late_{false};  // a deadline missed, and nothing written since
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::mutex match_mutex_;
   std::condition_variable match_cv_;
@@ -156,12 +237,14 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
   using Sample = Msg;
 
-  Reader(Participant& p, std::function<void(const Sample&)> on_sample)
+  // `role`: what it asks of writers; `robot`: another robot's topic than the participant's.
+  Reader(Participant& p, std::function<void(const Sample&)> on_sample, ReaderRole role = ReaderRole::Component,
+         const std::string& robot = "")
       : participant_(p),
         on_sample_(std::move(on_sample)),
-        name_(topic_name(p.settings().robot, Topic<Msg>::spec.suffix)) {
+        name_(topic_name(robot.empty() ? p.settings().robot : robot, Topic<Msg>::spec.suffix)) {
     reader_ = p.subscriber()->create_datareader(p.topic<typename Topic<Msg>::PubSubType>(name_),
-                                                p.reader_qos(Topic<Msg>::spec.kind), this);
+                                                p.reader_qos(Topic<Msg>::spec.kind, role), this);
     if (reader_ == nullptr) throw DdsError("cannot create reader for " + name_);
   }
   int matched_writers() const { return matched_count_.load(); }
@@ -178,6 +261,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   }
   const std::string& topic() const { return name_; }
   ~Reader() {
+    if (late_.exchange(false)) participant_.qos_events().input_late(false);
     reader_->set_listener(nullptr);
     participant_.subscriber()->delete_datareader(reader_);
   }
@@ -197,10 +281,28 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     ++generation_;
   }
 
+  // Once per spell of silence, as for the writer.
+  void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
+                                    const eprosima::fastdds::dds::RequestedDeadlineMissedStatus&) override {
+    if (late_.exchange(true)) return;
+    participant_.qos_events().input_late(true);
+    participant_.qos_events().deadline_missed(name_ + ": requested deadline missed: nothing received for " +
+                                              deadline_text(participant_.settings().command_deadline));
+  }
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& st) override {
+    if (st.not_alive_count_change > 0)
+      participant_.qos_events().liveliness_lost(name_ + ": a writer lost its liveliness (no sign of life for " +
+                                                deadline_text(participant_.settings().liveliness_lease) + "); " +
+                                                std::to_string(st.alive_count) + " alive");
+  }
+
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) on_sample_(sample_);
+      if (!info.valid_data) continue;
+      if (late_.load(std::memory_order_relaxed) && late_.exchange(false)) participant_.qos_events().input_late(false);
+      on_sample_(sample_);
     }
   }
 
@@ -211,6 +313,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   std::set<eprosima::fastrtps::rtps::GUID_t> matched_;
   std::atomic<int> matched_count_{0};
   std::atomic<std::uint64_t> generation_{0};
+  std::atomic<bool> late_{false};  // a deadline missed, and nothing received since
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   Sample sample_{};
 };

@@ -35,8 +35,26 @@ struct PeerWriter {
   std::string describe() const;
 };
 
+// One writer or reader discovery has shown, for the topic tools.
+struct Endpoint {
+  std::string topic;
+  std::string type;
+  bool writer = false;
+  PeerWriter owner;  // its participant, host and pid
+};
+
 class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
+  // Every endpoint outside this process that is alive, in discovery order of topics.
+  std::vector<Endpoint> endpoints() const;
+  // Changes whenever discovery does.
+  std::uint64_t generation() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return generation_;
+  }
+  // Waits until `deadline` for discovery to change; false at the deadline.
+  bool wait_for_change(std::chrono::steady_clock::time_point deadline) const;
+
   // Waits until `deadline` for discovery to show, outside this process and alive, a writer of
   // one of `topics` or a participant named one of `participants` (a facetrack component of the
   // same robot: known from its announcement, before its writers are); returns that topic or
@@ -51,6 +69,8 @@ class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+  void on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override;
 
  private:
   struct Peer {
@@ -67,6 +87,12 @@ class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
   mutable std::condition_variable changed_;
   std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Peer> peers_;
   std::map<eprosima::fastrtps::rtps::GUID_t, std::string> writers_;  // GUID → topic
+  struct Seen {
+    std::string topic, type;
+    bool writer = false;
+  };
+  std::map<eprosima::fastrtps::rtps::GUID_t, Seen> endpoints_;  // writers and readers
+  std::uint64_t generation_ = 0;
 };
 
 }  // namespace facetrack::runtime

@@ -56,7 +56,10 @@ class Output : public Port {
 template <class Msg, std::size_t N = 64>
 class Input : public Port {
  public:
-  Input(Participant& p, Wakeup& wakeup) : queue_(wakeup), reader_(p, [this](const Msg& s) { queue_.push(s); }) {}
+  Input(Participant& p, Wakeup& wakeup, ReaderRole role = ReaderRole::Component)
+      : queue_(wakeup),
+        reader_(
+            p, [this](const Msg& s) { queue_.push(s); }, role) {}
   bool pop(Msg& out) { return queue_.pop(out); }
   bool pop_latest(Msg& out) { return queue_.pop_latest(out); }
   // The writers matched now (the DDS subscription-matched status), dead processes' included.

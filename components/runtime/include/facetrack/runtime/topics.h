@@ -15,10 +15,18 @@
 
 namespace facetrack::runtime {
 
-// Which QoS a topic uses. Pipeline topics are reliable; in lockstep they are also transient-local
-// so a participant that starts late still gets the first sample (the run cannot deadlock on
-// discovery order). In real time they are volatile: a late driver must never act on an old command.
-enum class TopicKind { Pipeline, Status };
+// Which QoS a topic uses (dds.cpp, docs/topics.md). In real time:
+// - Command: reliable, keep-last 1, volatile, with a deadline and a liveliness lease: a late
+//   driver never acts on an old command, and a silent writer is noticed;
+// - Observation: best effort, keep-last 1: a lost frame is replaced by the next one;
+// - State: reliable, keep-last 8, volatile;
+// - Status: reliable, transient-local, keep-last 1: a late observer still sees every component.
+// In lockstep every topic but Status is reliable, transient-local and keeps 32, so a participant
+// that starts late still gets the first sample and a run cannot deadlock on discovery order.
+enum class TopicKind { Command, Observation, State, Status };
+
+// "command", "observation", "state" or "status".
+const char* topic_kind_name(TopicKind kind);
 
 // Every component publishes its ComponentStatus.
 inline constexpr const char* kEveryComponent = "every component";
@@ -42,7 +50,7 @@ struct Topic;
 
 template <>
 struct Topic<msg::FaceObservation> : TopicOf<msg::FaceObservationPubSubType> {
-  static constexpr TopicSpec spec{"face_observation", TopicKind::Pipeline, "camera_face_detector"};
+  static constexpr TopicSpec spec{"face_observation", TopicKind::Observation, "camera_face_detector"};
   template <class V>
   static void fields(const msg::FaceObservation& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq()), v("detected", s.detected());
@@ -55,7 +63,7 @@ struct Topic<msg::FaceObservation> : TopicOf<msg::FaceObservationPubSubType> {
 
 template <>
 struct Topic<msg::TrackingCommand> : TopicOf<msg::TrackingCommandPubSubType> {
-  static constexpr TopicSpec spec{"tracking_command", TopicKind::Pipeline, "tracking_controller"};
+  static constexpr TopicSpec spec{"tracking_command", TopicKind::Command, "tracking_controller"};
   template <class V>
   static void fields(const msg::TrackingCommand& s, V&& v) {
     static const char* const b_names[9] = {"b11", "b12", "b13", "b21", "b22", "b23", "b31", "b32", "b33"};
@@ -73,7 +81,7 @@ struct Topic<msg::TrackingCommand> : TopicOf<msg::TrackingCommandPubSubType> {
 
 template <>
 struct Topic<msg::WheelCommand> : TopicOf<msg::WheelCommandPubSubType> {
-  static constexpr TopicSpec spec{"wheel_command", TopicKind::Pipeline, "quantizer_robust_law"};
+  static constexpr TopicSpec spec{"wheel_command", TopicKind::Command, "quantizer_robust_law"};
   template <class V>
   static void fields(const msg::WheelCommand& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq());
@@ -87,7 +95,7 @@ struct Topic<msg::WheelCommand> : TopicOf<msg::WheelCommandPubSubType> {
 
 template <>
 struct Topic<msg::RobotState> : TopicOf<msg::RobotStatePubSubType> {
-  static constexpr TopicSpec spec{"robot_state", TopicKind::Pipeline, "base_tilt_driver"};
+  static constexpr TopicSpec spec{"robot_state", TopicKind::State, "base_tilt_driver"};
   template <class V>
   static void fields(const msg::RobotState& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq()), v("z", s.z()), v("x", s.x()), v("theta", s.theta());
@@ -99,7 +107,7 @@ struct Topic<msg::RobotState> : TopicOf<msg::RobotStatePubSubType> {
 
 template <>
 struct Topic<msg::PersonState> : TopicOf<msg::PersonStatePubSubType> {
-  static constexpr TopicSpec spec{"person_state", TopicKind::Pipeline,
+  static constexpr TopicSpec spec{"person_state", TopicKind::State,
                                   "camera_face_detector"};  // sim and render sources only
   template <class V>
   static void fields(const msg::PersonState& s, V&& v) {

@@ -1,0 +1,214 @@
+// The topic tools (facetrack topics, echo, hz, status) against a deployment, and every refusal
+// they make.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "spawn.h"
+#include "test_support.h"
+
+namespace ft = facetrack::test;
+
+namespace {
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// A JSON line of echo as a CSV row: its values, in order, joined by commas (the fields are the
+// CSV columns, printed as the recorder prints them).
+std::string values_of(const std::string& json) {
+  std::string row;
+  std::size_t at = 0;
+  while ((at = json.find("\":", at)) != std::string::npos) {
+    at += 2;
+    std::size_t end = at;
+    if (json[at] == '"') end = json.find('"', at + 1) + 1;
+    else
+      while (end < json.size() && json[end] != ',' && json[end] != '}') ++end;
+    row += (row.empty() ? "" : ",") + json.substr(at, end - at);
+    at = end;
+  }
+  return row;
+}
+
+}  // namespace
+
+struct BadToolInput {
+  std::string name;
+  std::vector<std::string> args;
+  std::string error;  // the whole line on stderr
+};
+
+class ToolRefuses : public ::testing::TestWithParam<BadToolInput> {};
+
+// Each is refused before the tool joins any domain: one line, exit 2.
+TEST_P(ToolRefuses, WithOneLineAndExitTwo) {
+  const auto& p = GetParam();
+  const ft::ProcessResult r = ft::run_facetrack(p.args, 30);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, p.error + "\n");
+}
+
+static std::string bad_xml() {
+  return ft::write_file(ft::fresh_dir("xml"), "broken.xml", "<dds>\n  <profiles>\n  </profile>\n</dds>\n");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Tools, ToolRefuses,
+    ::testing::Values(
+        BadToolInput{"echo_unknown_topic",
+                     {"echo", "wheel_commands"},
+                     "facetrack: echo: unknown topic 'wheel_commands' (topics: face_observation, tracking_command, "
+                     "wheel_command, robot_state, person_state, component_status)"},
+        BadToolInput{"hz_unknown_topic",
+                     {"hz", "facetrack/r1/nope"},
+                     "facetrack: hz: unknown topic 'facetrack/r1/nope' (topics: face_observation, tracking_command, "
+                     "wheel_command, robot_state, person_state, component_status)"},
+        BadToolInput{"echo_topic_of_another_robot",
+                     {"echo", "facetrack/r1/wheel_command", "--robot", "r2"},
+                     "facetrack: echo: topic facetrack/r1/wheel_command is not robot r2's (--robot)"},
+        BadToolInput{"domain_above_232",
+                     {"topics", "--domain", "233"},
+                     "facetrack: --domain: must be an integer from 0 to 232, got '233'"},
+        BadToolInput{"domain_not_a_number",
+                     {"status", "--domain", "one"},
+                     "facetrack: --domain: must be an integer from 0 to 232, got 'one'"},
+        BadToolInput{"profile_missing",
+                     {"topics", "--profile", "/nonexistent/profiles.xml"},
+                     "facetrack: --profile /nonexistent/profiles.xml: no such file"},
+        BadToolInput{"bad_robot_name", {"status", "--robot", "a-b"},
+                     "facetrack: --robot: must be 1 to 32 letters, digits or '_', got 'a-b'"},
+        BadToolInput{"negative_timeout",
+                     {"echo", "robot_state", "--timeout", "-1"},
+                     "facetrack: --timeout: must be a number of seconds from 0 to 3600, got '-1'"},
+        BadToolInput{"zero_count",
+                     {"echo", "robot_state", "--count", "0"},
+                     "facetrack: --count: must be a whole number above 0, got '0'"},
+        BadToolInput{"echo_without_topic", {"echo"}, "facetrack: missing TOPIC (see facetrack echo --help)"}),
+    [](const ::testing::TestParamInfo<BadToolInput>& p) { return p.param.name; });
+
+// The XML parser's own words and line.
+TEST(ToolRefuses, AProfileThatIsNotXmlNamingTheFileAndTheLine) {
+  const std::string file = bad_xml();
+  const ft::ProcessResult r = ft::run_facetrack({"topics", "--profile", file}, 30);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output.rfind("facetrack: --profile " + file + ":2: invalid XML: XML_ERROR_MISMATCHED_ELEMENT (", 0), 0u)
+      << r.output;
+  EXPECT_NE(r.output.find("profile"), std::string::npos) << r.output;
+  EXPECT_EQ(lines_of(r.output).size(), 1u) << r.output;
+}
+
+// The same check guards a deployment's dds.profile, at load.
+TEST(ToolRefuses, ADeploymentWhoseProfileIsNotXmlAtLoad) {
+  const std::string file = bad_xml();
+  const ft::ProcessResult r = ft::run_facetrack({"run", ft::config_path("sim.yaml"), "--set", "dds.profile=" + file});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output.rfind("facetrack: --set dds.profile: " + file + ":2: invalid XML: ", 0), 0u) << r.output;
+}
+
+// An empty domain: each tool says what it looked for, where and how long, and exits 1.
+TEST(ToolsFindNothing, OnAnEmptyDomainWithinTheTimeout) {
+  const std::string d = std::to_string(ft::test_domain());
+  struct Case {
+    std::vector<std::string> args;
+    std::string error;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"echo", "wheel_command"}, "facetrack: echo: no writer of facetrack/*/wheel_command on domain " + d +
+                                           " within 0.5 s"},
+           {{"hz", "face_observation", "--robot", "r7"},
+            "facetrack: hz: no writer of facetrack/r7/face_observation on domain " + d + " within 0.5 s"},
+           {{"status"}, "facetrack: status: no component publishes facetrack/*/component_status on domain " + d +
+                            " within 0.5 s"},
+           {{"topics"}, "facetrack: topics: no topics on domain " + d + " within 0.5 s"},
+       }) {
+    std::vector<std::string> args = c.args;
+    for (const char* a : {"--domain", d.c_str(), "--timeout", "0.5"}) args.emplace_back(a);
+    const ft::ProcessResult r = ft::run_facetrack(args, 30);
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_EQ(r.output, c.error + "\n");
+  }
+}
+
+// Against a launched real-time run, one process per component: topics names every writer and
+// reader, status shows every component RUNNING, echo prints samples that are rows of the run's
+// own log, and hz measures the camera's 30 fps.
+TEST(Tools, WatchALaunchedRealTimeRun) {
+  const std::string d = std::to_string(ft::test_domain());
+  const std::string run = ft::fresh_dir("run");
+  ft::Spawned launch({"launch", ft::config_path("sim.yaml"), "--run-dir", run, "--force", "--set", "domain=" + d,
+                      "--set", "clock=realtime", "--set", "duration=25", "--set", "launch.status_period=1"});
+  // Every process is up (the supervisor's first status line names the last of them).
+  ASSERT_TRUE(launch.read_until("launch: status: tracking_controller up")) << launch.output();
+  const std::vector<std::string> on{"--domain", d, "--timeout", "10"};
+  auto tool = [&](std::vector<std::string> args) {
+    args.insert(args.end(), on.begin(), on.end());
+    return ft::run_facetrack(args, 60);
+  };
+
+  const ft::ProcessResult status = tool({"status", "--robot", "sim_robot"});
+  ASSERT_EQ(status.exit_code, 0) << status.output;
+  const auto rows = lines_of(status.output);
+  ASSERT_EQ(rows.size(), 5u) << status.output;
+  EXPECT_EQ(rows[0].rfind("ROBOT ", 0), 0u) << status.output;
+  for (const char* c : {"base_tilt_driver", "camera_face_detector", "quantizer_robust_law", "tracking_controller"}) {
+    bool found = false;
+    for (const auto& row : rows)
+      found = found || (row.find(std::string(" ") + c + " ") != std::string::npos &&
+                        (row.find(" RUNNING ") != std::string::npos || row.find(" STARTING ") != std::string::npos));
+    EXPECT_TRUE(found) << c << "\n" << status.output;
+  }
+
+  const ft::ProcessResult topics = tool({"topics", "--robot", "sim_robot", "--timeout", "2"});
+  ASSERT_EQ(topics.exit_code, 0) << topics.output;
+  for (const auto& [topic, writer, reader] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"face_observation", "camera_face_detector", "tracking_controller"},
+           {"tracking_command", "tracking_controller", "quantizer_robust_law"},
+           {"wheel_command", "quantizer_robust_law", "base_tilt_driver"},
+           {"robot_state", "base_tilt_driver", "tracking_controller"}}) {
+    const std::string head = "facetrack/sim_robot/" + topic + "  facetrack::msg::";
+    const auto at = topics.output.find(head);
+    ASSERT_NE(at, std::string::npos) << topic << "\n" << topics.output;
+    const std::string block = topics.output.substr(at, topics.output.find("\nfacetrack/", at + 1) - at);
+    EXPECT_NE(block.find("  writer  facetrack.sim_robot." + writer + " on "), std::string::npos) << block;
+    EXPECT_NE(block.find("  reader  facetrack.sim_robot." + reader + " on "), std::string::npos) << block;
+  }
+
+  const ft::ProcessResult json = tool({"echo", "wheel_command", "--json", "--count", "5"});
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  const auto samples = lines_of(json.output);
+  ASSERT_EQ(samples.size(), 5u) << json.output;
+  for (const auto& s : samples) EXPECT_EQ(s.rfind("{\"stamp_ns\":", 0), 0u) << s;
+
+  const ft::ProcessResult yaml = tool({"echo", "facetrack/sim_robot/robot_state", "--count", "2"});
+  ASSERT_EQ(yaml.exit_code, 0) << yaml.output;
+  EXPECT_EQ(yaml.output.rfind("---\nstamp_ns: ", 0), 0u) << yaml.output;
+  EXPECT_NE(yaml.output.find("\nlast_command_seq: "), std::string::npos) << yaml.output;
+
+  const ft::ProcessResult hz = tool({"hz", "face_observation", "--duration", "3"});
+  ASSERT_EQ(hz.exit_code, 0) << hz.output;
+  const auto hz_lines = lines_of(hz.output);
+  ASSERT_FALSE(hz_lines.empty());
+  double rate = 0;
+  const std::string& last = hz_lines.back();
+  ASSERT_EQ(std::sscanf(last.c_str() + last.find(" samples, ") + 10, "%lf Hz", &rate), 1) << hz.output;
+  EXPECT_GT(rate, 20.0) << hz.output;  // the camera's 30 fps, loosely: the machine is shared
+  EXPECT_LT(rate, 40.0) << hz.output;
+
+  ::kill(launch.pid(), SIGINT);
+  EXPECT_EQ(launch.finish(), 0) << launch.output();
+  // What echo printed was published: each JSON sample is a row of the run's own log.
+  std::set<std::string> logged;
+  std::ifstream csv(run + "/wheel_command.csv");
+  for (std::string line; std::getline(csv, line);) logged.insert(line);
+  for (const auto& s : samples) EXPECT_EQ(logged.count(values_of(s)), 1u) << values_of(s);
+}
