@@ -107,3 +107,19 @@ facetrack_test(tools_test integration
 
 facetrack_test(docs_test unit
   SOURCES integration/docs_test.cpp)
+
+# Three hosts in network namespaces (tests/netns/three_hosts.sh; needs root for ip netns). Each
+# variant has a domain of its own, and its traffic never leaves its namespaces.
+set(netns_domain 229)
+foreach(variant "Robot;robot;0" "DiscoveryServer;discovery-server;0" "RobotWithTenPercentLoss;robot;10")
+  list(GET variant 0 name)
+  list(GET variant 1 kind)
+  list(GET variant 2 loss)
+  set(work "${CMAKE_CURRENT_BINARY_DIR}/netns/${name}")
+  file(MAKE_DIRECTORY "${work}")
+  add_test(NAME MultiHost.ThreeHostsConverge${name}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/netns/three_hosts.sh" "$<TARGET_FILE:facetrack>"
+            "${PROJECT_SOURCE_DIR}" "${work}" ${netns_domain} ${kind} ${loss})
+  set_tests_properties(MultiHost.ThreeHostsConverge${name} PROPERTIES LABELS slow RUN_SERIAL TRUE TIMEOUT 120)
+  math(EXPR netns_domain "${netns_domain} + 1")
+endforeach()

@@ -21,7 +21,8 @@ TEST(Readme, NamesEverySubcommand) {
     const std::string name = line.substr(2, line.find(' ', 2) - 2);
     if (name == "help") continue;
     ++named;
-    EXPECT_NE(readme.find("facetrack " + name), std::string::npos) << "README.md never shows `facetrack " << name << "`";
+    EXPECT_NE(readme.find("facetrack " + name), std::string::npos)
+        << "README.md never shows `facetrack " << name << "`";
   }
   EXPECT_GE(named, 10);
 }

@@ -39,6 +39,17 @@ std::map<std::string, std::vector<std::string>> by_topic(const std::string& outp
   return rows;
 }
 
+// Runs a shell command; its standard output.
+std::string output_of(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buf[4096];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
+  pclose(pipe);
+  return out;
+}
+
 std::string cyclone_loopback_uri() { return "CYCLONEDDS_URI=file://" + ft::config_path("cyclonedds_loopback.xml"); }
 
 }  // namespace
@@ -97,4 +108,45 @@ TEST(Cyclone, DecodesEveryTopicOfALaunchedRealTimeRunAsFacetrackLoggedIt) {
   }
   EXPECT_EQ(names, (std::set<std::string>{"base_tilt_driver", "camera_face_detector", "quantizer_robust_law",
                                           "tracking_controller"}));
+}
+
+// Wireshark's tshark on lo, with the deployment on UDP only (dds.shared_memory: false; SHM and
+// Fast DDS's data sharing never reach the wire): it names the topic of every DATA submessage from
+// the discovery traffic, and the samples it counts per topic are the samples facetrack logged.
+// RTPS is a heuristic dissector in Wireshark, so other dissectors that claim a port first (Quake
+// II's 27910, say) must be put after it: udp.try_heuristic_first.
+TEST(Tshark, CountsTheSamplesOfEveryTopicOnLoopback) {
+  const int domain = ft::test_domain();
+  const int base = 7400 + 250 * domain;
+  const std::string pcap = ft::fresh_dir("capture") + "/facetrack.pcapng";
+  ft::Spawned capture(
+      "/usr/bin/tshark",
+      {"-i", "lo", "-f", "udp portrange " + std::to_string(base) + "-" + std::to_string(base + 249), "-w", pcap});
+  ASSERT_TRUE(capture.read_until("Capturing on")) << capture.output();
+  const std::string run = ft::run_config("launch", ft::config_path("sim.yaml"), "udp",
+                                         {"clock=realtime", "duration=5", "dds.shared_memory=false"});
+  ::kill(capture.pid(), SIGINT);
+  ASSERT_EQ(capture.finish(), 0) << capture.output();
+
+  for (const char* topic : {"face_observation", "tracking_command", "wheel_command", "robot_state"}) {
+    SCOPED_TRACE(topic);
+    const std::string filter = "rtps.sm.id == 0x15 && rtps.param.topicName == \"facetrack/sim_robot/" +
+                               std::string(topic) + "\" && !(rtps.sm.wrEntityId.entityKind == 0xc2)";
+    const std::string fields =
+        output_of("tshark -r " + pcap + " -o udp.try_heuristic_first:TRUE -Y '" + filter +
+                  "' -T fields -E occurrence=a -e rtps.guidPrefix.src -e rtps.sm.seqNumber 2>/dev/null");
+    std::set<std::string> samples;  // (writer's participant, sequence number): resends count once
+    std::istringstream in(fields);
+    for (std::string line; std::getline(in, line);) {
+      const auto tab = line.find('\t');
+      if (tab == std::string::npos) continue;
+      std::istringstream seqs(line.substr(tab + 1));
+      for (std::string seq; std::getline(seqs, seq, ',');) samples.insert(line.substr(0, tab) + "/" + seq);
+    }
+    const std::size_t logged = csv_rows(run + "/" + topic + ".csv").size();
+    ASSERT_GT(logged, 100u);
+    // What a writer sends before its first reader matches never reaches the wire.
+    EXPECT_LE(samples.size(), logged);
+    EXPECT_GE(samples.size() * 100, logged * 95) << samples.size() << " on the wire, " << logged << " logged";
+  }
 }

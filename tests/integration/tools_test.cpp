@@ -31,7 +31,8 @@ std::string values_of(const std::string& json) {
   while ((at = json.find("\":", at)) != std::string::npos) {
     at += 2;
     std::size_t end = at;
-    if (json[at] == '"') end = json.find('"', at + 1) + 1;
+    if (json[at] == '"')
+      end = json.find('"', at + 1) + 1;
     else
       while (end < json.size() && json[end] != ',' && json[end] != '}') ++end;
     row += (row.empty() ? "" : ",") + json.substr(at, end - at);
@@ -85,7 +86,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadToolInput{"profile_missing",
                      {"topics", "--profile", "/nonexistent/profiles.xml"},
                      "facetrack: --profile /nonexistent/profiles.xml: no such file"},
-        BadToolInput{"bad_robot_name", {"status", "--robot", "a-b"},
+        BadToolInput{"bad_robot_name",
+                     {"status", "--robot", "a-b"},
                      "facetrack: --robot: must be 1 to 32 letters, digits or '_', got 'a-b'"},
         BadToolInput{"negative_timeout",
                      {"echo", "robot_state", "--timeout", "-1"},
@@ -123,12 +125,12 @@ TEST(ToolsFindNothing, OnAnEmptyDomainWithinTheTimeout) {
     std::string error;
   };
   for (const Case& c : std::vector<Case>{
-           {{"echo", "wheel_command"}, "facetrack: echo: no writer of facetrack/*/wheel_command on domain " + d +
-                                           " within 0.5 s"},
+           {{"echo", "wheel_command"},
+            "facetrack: echo: no writer of facetrack/*/wheel_command on domain " + d + " within 0.5 s"},
            {{"hz", "face_observation", "--robot", "r7"},
             "facetrack: hz: no writer of facetrack/r7/face_observation on domain " + d + " within 0.5 s"},
-           {{"status"}, "facetrack: status: no component publishes facetrack/*/component_status on domain " + d +
-                            " within 0.5 s"},
+           {{"status"},
+            "facetrack: status: no component publishes facetrack/*/component_status on domain " + d + " within 0.5 s"},
            {{"topics"}, "facetrack: topics: no topics on domain " + d + " within 0.5 s"},
        }) {
     std::vector<std::string> args = c.args;

@@ -16,6 +16,8 @@ const std::vector<Command>& commands() {
       {"echo", "print a topic's samples as YAML or JSON lines", echo_main},
       {"hz", "measure a topic's rate and the gaps between its samples", hz_main},
       {"status", "show each component's last ComponentStatus as a table", status_main},
+      {"record", "record every topic of CONFIG's robot into an MCAP file", record_main},
+      {"replay", "publish an MCAP file that record wrote", replay_main},
   };
   return table;
 }

@@ -156,7 +156,8 @@ struct Child {
 
 class Supervisor {
  public:
-  Supervisor(const Deployment& d, const std::string& run_dir, const std::string& self_exe)
+  Supervisor(const Deployment& d, const std::string& run_dir, const std::string& self_exe,
+             const std::vector<std::string>& names)
       : d_(d), run_dir_(run_dir), self_(self_exe), t0_(Clock::now()) {
     // One deadline for every process, however often it restarts: `duration` means the same
     // composed and distributed.
@@ -169,7 +170,7 @@ class Supervisor {
       children_.back().command = {"fastdds", "discovery",     "-i", std::to_string(server->id),
                                   "-l",      server->address, "-p", std::to_string(server->port)};
     }
-    for (auto& g : parse_groups(d.launch.groups, component_names())) {
+    for (auto& g : parse_groups(d.launch.groups, names)) {
       std::string name;
       for (const auto& n : g) name += (name.empty() ? "" : "+") + n;
       children_.emplace_back(g, name, d.launch);
@@ -196,7 +197,7 @@ class Supervisor {
       if (components_finished())
         for (auto& c : children_)
           if (!c.command.empty() && c.running && !c.stop_sent) {
-            kill(c.pid, SIGTERM);
+            signal(c, SIGTERM);
             c.stop_sent = true;
             c.restart_at.reset();
             if (!stopping_) kill_at_ = now + period(d_.launch.stop_timeout);
@@ -229,7 +230,7 @@ class Supervisor {
         for (auto& c : children_) {
           if (!c.running || c.killed) continue;
           say(c.name + " did not stop within " + config::exact_number(d_.launch.stop_timeout) + " s: SIGKILL");
-          kill(c.pid, SIGKILL);
+          signal(c, SIGKILL);
           c.killed = true;
         }
       }
@@ -242,6 +243,9 @@ class Supervisor {
   static Clock::duration period(double s) {
     return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
   }
+
+  // A component gets the signal; the discovery server's whole process group does.
+  static void signal(const Child& c, int sig) { ::kill(c.command.empty() ? c.pid : -c.pid, sig); }
 
   void say(const std::string& line) { std::cout << "launch: " << line << "\n" << std::flush; }
 
@@ -309,6 +313,7 @@ class Supervisor {
     args.push_back("--set");
     args.push_back("start_time=" + config::exact_number(start_time_));
     if (!c.command.empty()) args = c.command;
+    const bool is_server = !c.command.empty();
     std::vector<char*> argv;  // built before fork: the child only calls async-signal-safe functions
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -319,6 +324,9 @@ class Supervisor {
       // A child never outlives its launcher, even one killed with SIGKILL (and one that died
       // before the prctl).
       prctl(PR_SET_PDEATHSIG, SIGTERM);
+      // The discovery server forks a process of its own that outlives a signal to the first:
+      // it gets a process group, and signals go to the whole group (signal()).
+      if (is_server) setpgid(0, 0);
       if (::getppid() != parent) _exit(1);
       sigset_t none;
       sigemptyset(&none);
@@ -330,6 +338,7 @@ class Supervisor {
     }
     close(fds[1]);
     c.pid = pid;
+    if (is_server) setpgid(pid, pid);  // as the child does: whichever runs first
     c.out = fds[0];
     c.running = true;
     c.killed = false;
@@ -390,7 +399,7 @@ class Supervisor {
     kill_at_ = Clock::now() + period(d_.launch.stop_timeout);
     for (auto& c : children_) {
       c.restart_at.reset();
-      if (c.running) kill(c.pid, SIGTERM);
+      if (c.running) signal(c, SIGTERM);
     }
   }
 
@@ -505,8 +514,9 @@ class Supervisor {
 
 }  // namespace
 
-int launch(const Deployment& d, const std::string& run_dir, const std::string& self_exe) {
-  return Supervisor(d, run_dir, self_exe).run();
+int launch(const Deployment& d, const std::string& run_dir, const std::string& self_exe,
+           const std::vector<std::string>& only) {
+  return Supervisor(d, run_dir, self_exe, only.empty() ? component_names() : only).run();
 }
 
 }  // namespace facetrack::app

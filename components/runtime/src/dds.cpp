@@ -121,9 +121,14 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
     throw DdsError(settings.profile_file + ": no participant profile named '" + settings.profile_name + "'");
   qos.name(participant_name(settings.robot, component));
   if (!settings.interfaces.empty()) {
+    // Loopback too: it never leaves the host, and Fast DDS 2.9's discovery-server clients on one
+    // host reach each other and a local server only through it (measured: with the whitelist
+    // 10.77.0.2 alone, nothing on that host discovered anything).
+    std::vector<std::string> allowed = settings.interfaces;
+    if (std::find(allowed.begin(), allowed.end(), "127.0.0.1") == allowed.end()) allowed.push_back("127.0.0.1");
     for (auto& t : qos.transport().user_transports)
       if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t))
-        udp->interfaceWhiteList = settings.interfaces;
+        udp->interfaceWhiteList = allowed;
   }
   if (!settings.shared_memory) {
     auto& transports = qos.transport().user_transports;
@@ -180,6 +185,11 @@ eprosima::fastrtps::Duration_t duration_of(double seconds) {
 // Writers and readers of a topic kind get the same QoS, so they always match (docs/topics.md).
 template <class Qos>
 Qos topic_qos(Qos q, TopicKind kind, bool lockstep, const DdsSettings& dds, bool writer) {
+  // Fast DDS 2.9 also delivers between processes of one host by data sharing (its own shared
+  // memory, whatever the transports) for plain types with keep-last history. UDP only must mean
+  // UDP only: a capture then sees every sample, and a restarted process never waits on a segment
+  // its predecessor left.
+  if (!dds.shared_memory) q.data_sharing().off();
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.durability().kind = VOLATILE_DURABILITY_QOS;
@@ -241,6 +251,7 @@ DataReaderQos Participant::observer_qos(TopicKind kind) const {
   // Requests the least each QoS allows: no deadline, no lease, volatile, best effort where a
   // writer may be best effort. A status reader is transient-local to get each component's last.
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  if (!settings_.shared_memory) q.data_sharing().off();
   q.reliability().kind = kind == TopicKind::Observation ? BEST_EFFORT_RELIABILITY_QOS : RELIABLE_RELIABILITY_QOS;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.history().depth = 64;

@@ -39,16 +39,18 @@ const char* kRunUsage =
     "  -h, --help          show this text\n";
 
 const char* kLaunchUsage =
-    "usage: facetrack launch CONFIG [--run-dir DIR] [--set KEY=VALUE]...\n"
+    "usage: facetrack launch CONFIG [--only NAME[,NAME...]] [--run-dir DIR] [--set KEY=VALUE]...\n"
     "\n"
     "Starts one process per component, or per group of `launch.groups` ('facetrack run CONFIG\n"
     "--only NAME'), prefixes each output line with the process's name, and supervises them: in\n"
     "real time a crashed process is restarted with backoff (launch.max_restarts within\n"
     "launch.restart_window), a status line per process comes every launch.status_period, and on\n"
     "SIGINT, SIGTERM or SIGHUP every process is stopped (SIGKILL after launch.stop_timeout). Exits\n"
-    "non-zero when a process fails for good.\n"
+    "non-zero when a process fails for good. When the profile names a discovery server at an\n"
+    "address of this host, launch runs it too (docs/deployment.md).\n"
     "\n"
     "options:\n"
+    "  --only NAME[,NAME]  this host's components only (the others run elsewhere)\n"
     "  --run-dir DIR       write the run folder here instead of a new folder under run_root\n"
     "  --force             overwrite what an earlier run left in --run-dir\n"
     "  --view              show the camera's frames with the overlay (needs a display)\n"
@@ -90,7 +92,8 @@ bool parse(const char* command, const std::vector<std::string>& args, RunArgs& a
       .flag("--force", a.force)
       .repeated("--record-video", a.overrides, "components.camera_face_detector.record_video=")
       .repeated("--set", a.overrides);
-  if (run) o.value("--only", a.only).flag("--append", a.append);
+  o.value("--only", a.only);
+  if (run) o.flag("--append", a.append);
   if (!o.parse()) return false;
   if (a.view) a.overrides.push_back("components.camera_face_detector.view=true");
   if (a.only) {
@@ -126,13 +129,14 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
   try {
     const bool top = a.names.empty();
     const std::string run_dir = make_run_dir(d, a.run_dir);
-    if (top) std::cout << "run folder: " << run_dir << "\n" << std::flush;
+    if (top || mode == "launch") std::cout << "run folder: " << run_dir << "\n" << std::flush;
     const auto start = std::chrono::steady_clock::now();
     const std::int64_t start_ns = runtime::system_now_ns();
     int code = 0;
     bool last = top;
     if (mode == "launch") {
-      code = launch(d, run_dir, self_exe());
+      // A launch of some components (one host's) leaves the summary to its last child.
+      code = launch(d, run_dir, self_exe(), a.names);
     } else {
       Presence presence(run_dir, a.names.empty() ? component_names() : a.names);
       code = run_components(d, run_dir, a.names, a.append);

@@ -9,9 +9,9 @@
 #include <chrono>
 #include <cinttypes>
 #include <cmath>
-#include <cstdlib>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -58,7 +58,10 @@ struct Common {
 };
 
 Options& declare(Options& o, Common& c) {
-  return o.value("--domain", c.domain).value("--profile", c.profile).value("--robot", c.robot).value("--timeout", c.timeout);
+  return o.value("--domain", c.domain)
+      .value("--profile", c.profile)
+      .value("--robot", c.robot)
+      .value("--timeout", c.timeout);
 }
 
 double seconds_of(const std::string& option, const std::string& text, double low, double high) {
@@ -90,7 +93,8 @@ Watch open_watch(const std::string& command, const Common& c) {
     if (used != c.domain.size()) domain = -1;
   } catch (...) {
   }
-  if (domain < 0 || domain > 232) throw UsageError{"--domain: must be an integer from 0 to 232, got '" + c.domain + "'"};
+  if (domain < 0 || domain > 232)
+    throw UsageError{"--domain: must be an integer from 0 to 232, got '" + c.domain + "'"};
   if (!c.robot.empty() && !runtime::valid_robot_name(c.robot))
     throw UsageError{"--robot: must be 1 to 32 letters, digits or '_', got '" + c.robot + "'"};
   w.timeout = seconds_of("--timeout", c.timeout, 0.0, 3600.0);
@@ -135,7 +139,8 @@ const runtime::TopicInfo& find_topic(const std::string& command, const std::stri
 
 // The robots whose `suffix` topic has a writer; waits up to the timeout for the first one.
 std::vector<std::string> robots_publishing(Watch& w, const std::string& suffix) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(w.timeout));
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(w.timeout));
   while (true) {
     std::set<std::string> robots;
     for (const auto& e : w.participant->discovery().endpoints()) {
@@ -342,7 +347,8 @@ int echo(const std::vector<std::string>& args) {
           if (ended) cv.notify_all();
         },
         runtime::ReaderRole::Observer, robot);
-    wait_until(mutex, cv, [&] { return ended; }, Clock::time_point::max());
+    wait_until(
+        mutex, cv, [&] { return ended; }, Clock::time_point::max());
     std::lock_guard<std::mutex> lock(mutex);
     ended = true;
   });
@@ -389,7 +395,8 @@ int hz(const std::vector<std::string>& args) {
     // The first sample, within the timeout.
     const auto first_by =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(w.timeout));
-    wait_until(mutex, cv, [&] { return !arrivals.empty(); }, first_by);
+    wait_until(
+        mutex, cv, [&] { return !arrivals.empty(); }, first_by);
     {
       std::lock_guard<std::mutex> lock(mutex);
       if (arrivals.empty() && !interrupted.load()) {
@@ -405,11 +412,13 @@ int hz(const std::vector<std::string>& args) {
     std::size_t reported = 0;
     for (Clock::time_point next = start + std::chrono::seconds(1); !interrupted.load() && Clock::now() < end;
          next += std::chrono::seconds(1)) {
-      wait_until(mutex, cv, [] { return false; }, std::min(next, end));
+      wait_until(
+          mutex, cv, [] { return false; }, std::min(next, end));
       std::lock_guard<std::mutex> lock(mutex);
       const std::size_t n = arrivals.size() - reported;
       reported = arrivals.size();
-      if (Clock::now() >= next) std::printf("%s: %zu samples in the last second\n", name.c_str(), n), std::fflush(stdout);
+      if (Clock::now() >= next)
+        std::printf("%s: %zu samples in the last second\n", name.c_str(), n), std::fflush(stdout);
     }
   });
   std::vector<double> gaps;
@@ -419,19 +428,24 @@ int hz(const std::vector<std::string>& args) {
   const double span =
       arrivals.size() > 1 ? std::chrono::duration<double>(arrivals.back() - arrivals.front()).count() : 0.0;
   const double rate = span > 0 ? static_cast<double>(arrivals.size() - 1) / span : 0.0;
-  std::printf("%s: %zu samples, %.2f Hz; gaps: min %.2f ms, median %.2f ms, p99 %.2f ms, max %.2f ms\n",
-              name.c_str(), arrivals.size(), rate, gaps.empty() ? 0.0 : percentile(gaps, 0.0), percentile(gaps, 0.5),
+  std::printf("%s: %zu samples, %.2f Hz; gaps: min %.2f ms, median %.2f ms, p99 %.2f ms, max %.2f ms\n", name.c_str(),
+              arrivals.size(), rate, gaps.empty() ? 0.0 : percentile(gaps, 0.0), percentile(gaps, 0.5),
               percentile(gaps, 0.99), percentile(gaps, 1.0));
   return 0;
 }
 
 const char* state_name(msg::ComponentState s) {
   switch (s) {
-    case msg::COMPONENT_STARTING: return "STARTING";
-    case msg::COMPONENT_RUNNING: return "RUNNING";
-    case msg::COMPONENT_DONE: return "DONE";
-    case msg::COMPONENT_FAULT: return "FAULT";
-    case msg::COMPONENT_DEGRADED: return "DEGRADED";
+    case msg::COMPONENT_STARTING:
+      return "STARTING";
+    case msg::COMPONENT_RUNNING:
+      return "RUNNING";
+    case msg::COMPONENT_DONE:
+      return "DONE";
+    case msg::COMPONENT_FAULT:
+      return "FAULT";
+    case msg::COMPONENT_DEGRADED:
+      return "DEGRADED";
   }
   return "UNKNOWN";
 }
@@ -481,14 +495,15 @@ int status(const std::vector<std::string>& args) {
       [&] {
         const std::uint64_t now = w.participant->discovery().generation();
         if (now != generation) generation = now, quiet_since = Clock::now();
-        return !last.empty() && last.size() >= writers() && Clock::now() - quiet_since >= std::chrono::milliseconds(500);
+        return !last.empty() && last.size() >= writers() &&
+               Clock::now() - quiet_since >= std::chrono::milliseconds(500);
       },
       deadline);
   readers.clear();
   std::lock_guard<std::mutex> lock(mutex);
   if (last.empty()) throw NothingFound{"status: component_status has writers but none sent its status in time"};
-  std::printf("%-12s %-22s %-9s %10s %10s %8s %8s %8s %7s  %s\n", "ROBOT", "COMPONENT", "STATE", "IN", "OUT",
-              "DROPPED", "WARNINGS", "DEV_ERR", "AGE_S", "LAST_ERROR");
+  std::printf("%-12s %-22s %-9s %10s %10s %8s %8s %8s %7s  %s\n", "ROBOT", "COMPONENT", "STATE", "IN", "OUT", "DROPPED",
+              "WARNINGS", "DEV_ERR", "AGE_S", "LAST_ERROR");
   const std::int64_t now = runtime::system_now_ns();
   for (const auto& [key, s] : last)
     std::printf("%-12s %-22s %-9s %10" PRIu64 " %10" PRIu64 " %8" PRIu64 " %8" PRIu64 " %8" PRIu64 " %7.1f  %s\n",

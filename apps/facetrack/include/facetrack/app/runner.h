@@ -49,7 +49,9 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::v
 // The supervisor (supervisor.h): starts `self_exe run CONFIG --only GROUP` per group, restarts
 // crashed ones in real time, and stops them all on SIGINT, SIGTERM or SIGHUP. 1 when a process
 // failed for good.
-int launch(const Deployment& d, const std::string& run_dir, const std::string& self_exe);
+// `only`: this host's components (launch --only); empty: all of them.
+int launch(const Deployment& d, const std::string& run_dir, const std::string& self_exe,
+           const std::vector<std::string>& only = {});
 
 // Who of a deployment's processes is still running in a run folder: each process holds a lock
 // on <run_dir>/.<component>.lock for its components while it lives (the kernel drops it however

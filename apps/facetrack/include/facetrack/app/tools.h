@@ -25,5 +25,8 @@ int topics_main(const std::vector<std::string>& args);
 int echo_main(const std::vector<std::string>& args);
 int hz_main(const std::vector<std::string>& args);
 int status_main(const std::vector<std::string>& args);
+// facetrack record and replay (src/commands/record.cpp): MCAP files (mcap.h).
+int record_main(const std::vector<std::string>& args);
+int replay_main(const std::vector<std::string>& args);
 
 }  // namespace facetrack::app

@@ -178,7 +178,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
   using Sample = Msg;
 
-  explicit Writer(Participant& p) : participant_(p), name_(topic_name(p.settings().robot, Topic<Msg>::spec.suffix)) {
+  // `robot`: another robot's topic than the participant's (replay).
+  explicit Writer(Participant& p, const std::string& robot = "")
+      : participant_(p), name_(topic_name(robot.empty() ? p.settings().robot : robot, Topic<Msg>::spec.suffix)) {
     writer_ = p.publisher()->create_datawriter(p.topic<typename Topic<Msg>::PubSubType>(name_),
                                                p.writer_qos(Topic<Msg>::spec.kind), this);
     if (writer_ == nullptr) throw DdsError("cannot create writer for " + name_);
@@ -199,6 +201,12 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
+  // Blocks until every matched reliable reader has acknowledged what was written, or the timeout.
+  bool wait_acknowledged(std::chrono::milliseconds timeout) {
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<std::int32_t>(timeout.count() / 1000),
+               static_cast<std::uint32_t>((timeout.count() % 1000) * 1000000))) == ReturnCode_t::RETCODE_OK;
+  }
   bool write(const Sample& s) {
     late_.store(false, std::memory_order_relaxed);
     return writer_->write(const_cast<Sample*>(&s));
@@ -260,6 +268,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     return live;
   }
   const std::string& topic() const { return name_; }
+  // When the writer wrote the sample being delivered (ns, its clock): valid inside on_sample.
+  std::int64_t source_timestamp_ns() const { return source_ns_; }
   ~Reader() {
     if (late_.exchange(false)) participant_.qos_events().input_late(false);
     reader_->set_listener(nullptr);
@@ -302,6 +312,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       if (late_.load(std::memory_order_relaxed) && late_.exchange(false)) participant_.qos_events().input_late(false);
+      source_ns_ = info.source_timestamp.to_ns();
       on_sample_(sample_);
     }
   }
@@ -316,6 +327,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   std::atomic<bool> late_{false};  // a deadline missed, and nothing received since
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   Sample sample_{};
+  std::int64_t source_ns_ = 0;
 };
 
 }  // namespace facetrack::runtime

@@ -1,0 +1,375 @@
+// facetrack record and facetrack replay: every topic of a robot to an MCAP file (mcap.h), and back
+// onto a domain. The schemas are the IDL text (omgidl), the messages the CDR bytes as on the wire,
+// so Foxglove's libraries open the file as it is.
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "facetrack/app/cli.h"
+#include "facetrack/app/deployment.h"
+#include "facetrack/app/mcap.h"
+#include "facetrack/app/tools.h"
+#include "facetrack/runtime/component.h"
+#include "facetrack/runtime/dds.h"
+#include "facetrack/runtime/topics.h"
+
+extern const char* const kFacetrackIdl;
+
+namespace facetrack::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+std::atomic<bool> stop_requested{false};
+void on_stop(int) { stop_requested.store(true); }
+
+void catch_stops() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+// A sample's CDR bytes, encapsulation header included: what its writer put on the wire.
+template <class Msg>
+std::string serialized(const Msg& s) {
+  typename runtime::Topic<Msg>::PubSubType type;
+  SerializedPayload_t payload(type.getSerializedSizeProvider(const_cast<Msg*>(&s))());
+  if (!type.serialize(const_cast<Msg*>(&s), &payload)) return {};
+  return std::string(reinterpret_cast<const char*>(payload.data), payload.length);
+}
+
+// The sample those bytes hold, or false when they are not exactly one such sample (they must
+// serialise back to the same bytes: trailing or missing bytes are refused too).
+template <class Msg>
+bool deserialized(const std::string& bytes, Msg& out) {
+  typename runtime::Topic<Msg>::PubSubType type;
+  SerializedPayload_t payload(static_cast<std::uint32_t>(bytes.size()));
+  std::copy(bytes.begin(), bytes.end(), payload.data);
+  payload.length = static_cast<std::uint32_t>(bytes.size());
+  try {
+    if (!type.deserialize(&payload, &out)) return false;
+  } catch (...) {
+    return false;  // Fast CDR throws NotEnoughMemoryException on a short buffer
+  }
+  return serialized(out) == bytes;
+}
+
+const char* kRecordUsage =
+    "usage: facetrack record CONFIG -o FILE [--duration S] [--set KEY=VALUE]...\n"
+    "\n"
+    "Records every topic of CONFIG's robot, on its domain and profile, into an MCAP file: one\n"
+    "channel per topic, the omgidl schema (idl/facetrack.idl) per type, and each sample's CDR\n"
+    "bytes as on the wire with its receive (log) and source (publish) times. Stops at SIGINT or\n"
+    "SIGTERM, or after --duration, and finishes the file cleanly. Start it before a lockstep run:\n"
+    "it reads as the components do, so it gets every sample.\n"
+    "\n"
+    "options:\n"
+    "  -o FILE             the MCAP file to write\n"
+    "  --duration S        stop after S seconds\n"
+    "  --set KEY=VALUE     override a config value (VALUE is YAML)\n"
+    "  -h, --help          show this text\n";
+
+int record(const std::vector<std::string>& args) {
+  std::string config, out, duration_text;
+  std::vector<std::string> overrides;
+  if (!Options("record", kRecordUsage, args)
+           .positional("CONFIG", config)
+           .value("-o", out)
+           .value("--duration", duration_text)
+           .repeated("--set", overrides)
+           .parse())
+    return 0;
+  if (out.empty()) throw UsageError{"record: -o FILE is required (see facetrack record --help)"};
+  double duration = 0.0;
+  if (!duration_text.empty()) {
+    char* end = nullptr;
+    duration = std::strtod(duration_text.c_str(), &end);
+    if (end == duration_text.c_str() || *end != '\0' || !(duration > 0) || !std::isfinite(duration))
+      throw UsageError{"--duration: must be a number of seconds above 0, got '" + duration_text + "'"};
+  }
+  Deployment d;
+  try {
+    d = load_deployment(config, overrides);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 2;
+  }
+  catch_stops();
+  std::unique_ptr<mcap::Writer> file;
+  try {
+    file = std::make_unique<mcap::Writer>(out, "facetrack record");
+  } catch (const mcap::Error& e) {
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 2;
+  }
+  const runtime::RunContext ctx = d.context("");
+  runtime::Participant participant(ctx.dds, "record", ctx.lockstep());
+  // Lockstep topics are transient-local: reading as the components do gets every sample, even
+  // those written before this reader matched. Real-time ones are read with the least any
+  // writer offers.
+  const auto role = ctx.lockstep() ? runtime::ReaderRole::Component : runtime::ReaderRole::Observer;
+
+  std::mutex mutex;
+  std::map<std::string, std::uint64_t> counts;
+  std::uint32_t sequence = 0;
+  std::string failure;
+  std::vector<std::shared_ptr<void>> readers;
+  std::uint16_t id = 0;
+  runtime::for_each_topic([&](const auto& sample) {
+    using Msg = std::decay_t<decltype(sample)>;
+    using T = runtime::Topic<Msg>;
+    ++id;
+    typename T::PubSubType type;
+    const std::string topic = runtime::topic_name(d.robot, T::spec.suffix);
+    file->schema({id, type.getName(), "omgidl", kFacetrackIdl});
+    file->channel({id, id, topic, "cdr", {{"qos_kind", runtime::topic_kind_name(T::spec.kind)}}});
+    auto reader = std::make_shared<std::unique_ptr<runtime::Reader<Msg>>>();
+    const std::uint16_t channel = id;
+    *reader = std::make_unique<runtime::Reader<Msg>>(
+        participant,
+        [&, reader, channel, topic](const Msg& s) {
+          mcap::Message m;
+          m.channel_id = channel;
+          m.log_time = static_cast<std::uint64_t>(runtime::system_now_ns());
+          m.publish_time = static_cast<std::uint64_t>((*reader)->source_timestamp_ns());
+          m.data = serialized(s);
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!failure.empty() || !file) return;
+          m.sequence = sequence++;
+          try {
+            file->message(m);
+            ++counts[topic];
+          } catch (const mcap::Error& e) {
+            failure = e.what();
+          }
+        },
+        role);
+    readers.push_back(reader);
+  });
+  std::cout << "record: " << out << ": recording " << runtime::topic_table().size() << " topics of robot " << d.robot
+            << " on domain " << d.domain << "\n"
+            << std::flush;
+  const auto until = duration > 0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                       std::chrono::duration<double>(duration))
+                                  : Clock::time_point::max();
+  // A signal has no event to wait on here: the flag is looked at ten times a second.
+  while (!stop_requested.load() && Clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!failure.empty()) break;
+  }
+  readers.clear();
+  std::lock_guard<std::mutex> lock(mutex);
+  try {
+    file->finish();
+  } catch (const mcap::Error& e) {
+    if (failure.empty()) failure = e.what();
+  }
+  file.reset();
+  if (!failure.empty()) {
+    std::cerr << "facetrack: " << failure << "\n";
+    return 1;
+  }
+  std::uint64_t total = 0;
+  for (const auto& [t, n] : counts) total += n;
+  std::cout << "record: " << total << " messages on " << counts.size() << " topics in " << out << "\n";
+  return 0;
+}
+
+const char* kReplayUsage =
+    "usage: facetrack replay FILE [--domain N] [--profile FILE] [--robot NAME] [--topics A,B]\n"
+    "                             [--rate X | --fast] [--lockstep]\n"
+    "\n"
+    "Publishes an MCAP file that facetrack record wrote, at the recorded pace (--rate 2: twice as\n"
+    "fast; --fast: as fast as the readers take it), on the recorded robot's topics or --robot's,\n"
+    "only --topics' if given (suffixes, e.g. face_observation,robot_state). The whole file is\n"
+    "checked first: a file that is not MCAP, truncated, from another tool, or with a message that\n"
+    "does not decode as its topic's type is refused at its first bad record, and nothing is\n"
+    "published. --lockstep publishes with a lockstep deployment's QoS (transient-local, reliable),\n"
+    "for a lockstep run that reads the replay.\n"
+    "\n"
+    "options:\n"
+    "  --domain N          the DDS domain id, 0..232 (default 0)\n"
+    "  --profile FILE      the Fast DDS XML profiles file (default: config/fastdds_loopback.xml)\n"
+    "  --robot NAME        publish as this robot (default: the recorded one)\n"
+    "  --topics A,B        only these topics\n"
+    "  --rate X            X times the recorded pace (default 1)\n"
+    "  --fast              no pacing: each sample once the last is acknowledged\n"
+    "  --lockstep          a lockstep deployment's QoS\n"
+    "  -h, --help          show this text\n";
+
+// One message ready to publish.
+struct Prepared {
+  std::uint64_t log_time;
+  std::function<void()> publish;  // writes, and with --fast waits for the acknowledgements
+};
+
+int replay(const std::vector<std::string>& args) {
+  std::string path, domain_text = "0", profile, robot_arg, topics_arg, rate_text = "1";
+  bool fast = false, lockstep = false;
+  if (!Options("replay", kReplayUsage, args)
+           .positional("FILE", path)
+           .value("--domain", domain_text)
+           .value("--profile", profile)
+           .value("--robot", robot_arg)
+           .value("--topics", topics_arg)
+           .value("--rate", rate_text)
+           .flag("--fast", fast)
+           .flag("--lockstep", lockstep)
+           .parse())
+    return 0;
+  char* end = nullptr;
+  const double rate = std::strtod(rate_text.c_str(), &end);
+  if (end == rate_text.c_str() || *end != '\0' || !(rate > 0) || !std::isfinite(rate))
+    throw UsageError{"--rate: must be a number above 0, got '" + rate_text + "'"};
+  std::set<std::string> only;
+  {
+    std::istringstream list(topics_arg);
+    for (std::string t; std::getline(list, t, ',');) {
+      bool known = false;
+      for (const auto& row : runtime::topic_table()) known = known || row.suffix == t;
+      if (!known) throw UsageError{"--topics: unknown topic '" + t + "'"};
+      only.insert(t);
+    }
+  }
+  mcap::Contents contents;
+  try {
+    contents = mcap::read(path);
+  } catch (const mcap::Error& e) {
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 2;
+  }
+  // Each channel: a facetrack topic, its omgidl schema and CDR; one robot in the file.
+  std::map<std::uint16_t, std::string> suffix_of;
+  std::string recorded_robot;
+  for (const auto& ch : contents.channels) {
+    const std::string where = path + ": channel " + std::to_string(ch.id) + " (" + ch.topic + "): ";
+    const auto slash = ch.topic.find('/', 10);
+    if (ch.topic.rfind("facetrack/", 0) != 0 || slash == std::string::npos) {
+      std::cerr << "facetrack: " << where << "not a facetrack topic (facetrack/<robot>/<topic>)\n";
+      return 2;
+    }
+    const std::string suffix = ch.topic.substr(slash + 1);
+    const runtime::TopicInfo* info = nullptr;
+    for (const auto& row : runtime::topic_table())
+      if (row.suffix == suffix) info = &row;
+    const mcap::Schema* schema = contents.schema(ch.schema_id);
+    if (info == nullptr || ch.message_encoding != "cdr" || schema == nullptr || schema->encoding != "omgidl" ||
+        schema->name != info->type) {
+      std::cerr << "facetrack: " << where << "not a topic facetrack record writes (a facetrack topic, cdr, and the "
+                << "omgidl schema of its type)\n";
+      return 2;
+    }
+    recorded_robot = ch.topic.substr(10, slash - 10);
+    suffix_of[ch.id] = suffix;
+  }
+  const std::string robot = robot_arg.empty() ? recorded_robot : robot_arg;
+  if (!runtime::valid_robot_name(robot))
+    throw UsageError{"--robot: must be 1 to 32 letters, digits or '_', got '" + robot + "'"};
+
+  int domain = -1;
+  try {
+    std::size_t used = 0;
+    domain = std::stoi(domain_text, &used);
+    if (used != domain_text.size()) domain = -1;
+  } catch (...) {
+  }
+  if (domain < 0 || domain > 232) throw UsageError{"--domain: must be an integer from 0 to 232, got '" + domain_text + "'"};
+  runtime::DdsSettings dds;
+  dds.domain = domain;
+  dds.profile_file = profile.empty() ? default_profile_file() : profile;
+  dds.robot = robot;
+  if (const std::string bad = runtime::profile_file_error(dds.profile_file); !bad.empty())
+    throw UsageError{"--profile " + bad};
+  // Every message decodes before anything joins the domain: a bad file publishes nothing.
+  struct Route {
+    std::function<bool(const std::string&, Prepared&)> prepare;
+    std::function<void(runtime::Participant&)> open;  // its writer, once the file is good
+    std::function<void()> close, wait_for_readers;
+  };
+  std::map<std::string, Route> routes;
+  runtime::for_each_topic([&](const auto& sample) {
+    using Msg = std::decay_t<decltype(sample)>;
+    const std::string suffix = runtime::Topic<Msg>::spec.suffix;
+    if (!only.empty() && !only.count(suffix)) return;
+    auto slot = std::make_shared<std::unique_ptr<runtime::Writer<Msg>>>();
+    Route r;
+    r.prepare = [slot, fast](const std::string& bytes, Prepared& p) {
+      auto msg = std::make_shared<Msg>();
+      if (!deserialized(bytes, *msg)) return false;
+      p.publish = [slot, msg, fast] {
+        (*slot)->write(*msg);
+        if (fast) (*slot)->wait_acknowledged(std::chrono::milliseconds(1000));
+      };
+      return true;
+    };
+    r.open = [slot](runtime::Participant& participant) { *slot = std::make_unique<runtime::Writer<Msg>>(participant); };
+    r.close = [slot] { slot->reset(); };
+    r.wait_for_readers = [slot] { (*slot)->wait_for_readers(1, std::chrono::seconds(5)); };
+    routes[suffix] = std::move(r);
+  });
+  std::vector<Prepared> queue;
+  std::set<std::string> used;
+  for (std::size_t i = 0; i < contents.messages.size(); ++i) {
+    const auto& m = contents.messages[i];
+    const std::string& suffix = suffix_of[m.channel_id];
+    if (!routes.count(suffix)) continue;
+    Prepared p{m.log_time, {}};
+    if (!routes[suffix].prepare(m.data, p)) {
+      std::cerr << "facetrack: " << path << ": message " << i + 1 << " (sequence " << m.sequence << ", on " << suffix
+                << "): its " << m.data.size() << " bytes are not one CDR-encoded "
+                << contents.schema(contents.channel(m.channel_id)->schema_id)->name << "; nothing was published\n";
+      return 2;
+    }
+    used.insert(suffix);
+    queue.push_back(std::move(p));
+  }
+  catch_stops();
+  runtime::Participant participant(dds, "replay", lockstep);
+  for (const auto& s : used) routes[s].open(participant);
+  for (const auto& s : used) routes[s].wait_for_readers();
+  std::cout << "replay: " << queue.size() << " messages on " << used.size() << " topics as robot " << robot
+            << " on domain " << domain << "\n"
+            << std::flush;
+  const auto t0 = Clock::now();
+  const std::uint64_t first = queue.empty() ? 0 : queue.front().log_time;
+  std::size_t sent = 0;
+  for (const auto& p : queue) {
+    if (stop_requested.load()) break;
+    if (!fast) {
+      const double at = static_cast<double>(p.log_time - first) * 1e-9 / rate;
+      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(at)));
+    }
+    p.publish();
+    ++sent;
+  }
+  for (const auto& s : used) routes[s].close();  // each waits for its readers to acknowledge what is in flight
+  std::cout << "replay: published " << sent << " messages\n";
+  return 0;
+}
+
+}  // namespace
+
+int record_main(const std::vector<std::string>& args) { return record(args); }
+int replay_main(const std::vector<std::string>& args) { return replay(args); }
+
+}  // namespace facetrack::app
