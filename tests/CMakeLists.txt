@@ -35,7 +35,7 @@ facetrack_test(unit_tests unit
   SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
           unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
           unit/runtime_test.cpp unit/protocols_test.cpp unit/deployment_test.cpp unit/convert_test.cpp
-          unit/supervisor_test.cpp
+          unit/supervisor_test.cpp unit/mcap_test.cpp
   LIBS facetrack_app facetrack_dds_test_support)
 
 # Its own binary: the fakes it registers must not show in other tests' registries.
@@ -123,3 +123,9 @@ foreach(variant "Robot;robot;0" "DiscoveryServer;discovery-server;0" "RobotWithT
   set_tests_properties(MultiHost.ThreeHostsConverge${name} PROPERTIES LABELS slow RUN_SERIAL TRUE TIMEOUT 120)
   math(EXPR netns_domain "${netns_domain} + 1")
 endforeach()
+
+# SERIAL: a recorder must discover every participant of a lockstep run that lasts 2 s of wall
+# time; with another launched run on the same 2 cores, one participant was seen discovered late.
+facetrack_test(record_test slow SERIAL
+  SOURCES integration/record_test.cpp
+  LIBS facetrack_app)

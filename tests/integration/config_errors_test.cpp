@@ -251,9 +251,13 @@ INSTANTIATE_TEST_SUITE_P(
                "--only: unknown component 'camera' (base_tilt_driver, quantizer_robust_law, "
                "tracking_controller, camera_face_detector)"},
         BadCli{"only_without_value", {"run", "CONFIG", "--only"}, "--only needs a value"},
-        BadCli{"only_on_launch",
-               {"launch", "CONFIG", "--only", "tracking_controller"},
-               "unknown option '--only' (see facetrack launch --help)"},
+        BadCli{"append_on_launch",
+               {"launch", "CONFIG", "--append"},
+               "unknown option '--append' (see facetrack launch --help)"},
+        BadCli{"launch_only_unknown",
+               {"launch", "CONFIG", "--only", "tracking_controler"},
+               "--only: unknown component 'tracking_controler' (base_tilt_driver, quantizer_robust_law, "
+               "tracking_controller, camera_face_detector)"},
         BadCli{"config_unknown_action", {"config", "list", "CONFIG"}, "config: unknown action 'list' (show)"},
         BadCli{"config_show_without_config", {"config", "show"}, "missing CONFIG (see facetrack config show --help)"},
         BadCli{

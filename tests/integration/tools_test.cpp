@@ -213,4 +213,15 @@ TEST(Tools, WatchALaunchedRealTimeRun) {
   std::ifstream csv(run + "/wheel_command.csv");
   for (std::string line; std::getline(csv, line);) logged.insert(line);
   for (const auto& s : samples) EXPECT_EQ(logged.count(values_of(s)), 1u) << values_of(s);
+
+  // The driver logged when each WheelCommand arrived: after it was captured, and only those
+  // the quantizer sent.
+  const ft::Csv sent = ft::read_csv(run + "/wheel_command.csv");
+  const ft::Csv received = ft::read_csv(run + "/received_wheel_command_by_base_tilt_driver.csv");
+  ASSERT_GT(received.rows, 100u);
+  const std::set<double> seqs(sent["seq"].begin(), sent["seq"].end());
+  for (std::size_t i = 0; i < received.rows; ++i) {
+    EXPECT_EQ(seqs.count(received["seq"][i]), 1u) << received["seq"][i];
+    EXPECT_GE(received["received_ns"][i], received["stamp_ns"][i]);
+  }
 }

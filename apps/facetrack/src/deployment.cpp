@@ -164,8 +164,10 @@ runtime::RunContext Deployment::context(const std::string& run_dir) const {
   ctx.stall_timeout = stall_timeout;
   ctx.start_ns = static_cast<std::int64_t>(std::llround(start_time * 1e9));
   if (clock == runtime::ClockMode::Realtime && record_cap > 0.0) {
-    // Each file keeps itself and one older generation: two shares per file of the folder.
-    const double files = static_cast<double>(runtime::topic_table().size() + registry().size());
+    // Each file keeps itself and one older generation: two shares per file of the folder. The
+    // files: a sample log per topic, at most two receive logs per topic (its readers), and a
+    // status log per component.
+    const double files = static_cast<double>(3 * runtime::topic_table().size() + registry().size());
     ctx.record.max_file_bytes = static_cast<std::uint64_t>(record_cap * 1e6 / (2.0 * files));
   }
   return ctx;

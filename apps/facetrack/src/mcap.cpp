@@ -21,7 +21,8 @@ enum Op : std::uint8_t {
 
 template <class T>
 void put(std::string& out, T v) {
-  for (std::size_t i = 0; i < sizeof(T); ++i) out += static_cast<char>((static_cast<std::uint64_t>(v) >> (8 * i)) & 0xff);
+  for (std::size_t i = 0; i < sizeof(T); ++i)
+    out += static_cast<char>((static_cast<std::uint64_t>(v) >> (8 * i)) & 0xff);
 }
 void put_string(std::string& out, const std::string& s) {
   put<std::uint32_t>(out, static_cast<std::uint32_t>(s.size()));
@@ -167,7 +168,8 @@ Contents read(const std::string& path) {
     const auto op = head.get<std::uint8_t>("opcode");
     const auto length = head.get<std::uint64_t>("length");
     if (length > data.size() - at - 9)
-      throw Error(where + "its length (" + std::to_string(length) + " bytes) runs past the end of the file (truncated)");
+      throw Error(where + "its length (" + std::to_string(length) +
+                  " bytes) runs past the end of the file (truncated)");
     Body b(data, at + 9, static_cast<std::size_t>(length), where);
     if (n == 1 && op != kHeader) b.fail("the first record must be the header");
     switch (op) {

@@ -94,6 +94,8 @@ void load_profiles_once(const std::string& file) {
 
 namespace {
 
+eprosima::fastrtps::Duration_t duration_of(double seconds);
+
 // Each generated PubSubType registers its TypeObjects in Fast DDS's process-wide TypeObjectFactory
 // when first constructed. That factory is not thread-safe, and a participant's discovery thread
 // writes to it whenever it receives another participant's TypeObject. So every type is
@@ -120,6 +122,9 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
   if (factory->get_participant_qos_from_profile(settings.profile_name, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError(settings.profile_file + ": no participant profile named '" + settings.profile_name + "'");
   qos.name(participant_name(settings.robot, component));
+  if (settings.announcement_period > 0)
+    qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
+        duration_of(settings.announcement_period);
   if (!settings.interfaces.empty()) {
     // Loopback too: it never leaves the host, and Fast DDS 2.9's discovery-server clients on one
     // host reach each other and a local server only through it (measured: with the whitelist
@@ -177,7 +182,7 @@ std::string deadline_text(double seconds) {
 
 namespace {
 
-eprosima::fastrtps::Duration_t duration_of(double seconds) {
+eprosima::fastrtps::Duration_t duration_of(double seconds) {  // declared above
   const auto whole = static_cast<std::int32_t>(seconds);
   return eprosima::fastrtps::Duration_t(whole, static_cast<std::uint32_t>((seconds - whole) * 1e9));
 }

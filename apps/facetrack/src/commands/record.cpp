@@ -121,7 +121,8 @@ int record(const std::vector<std::string>& args) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
   }
-  const runtime::RunContext ctx = d.context("");
+  runtime::RunContext ctx = d.context("");
+  ctx.dds.announcement_period = 0.25;
   runtime::Participant participant(ctx.dds, "record", ctx.lockstep());
   // Lockstep topics are transient-local: reading as the components do gets every sample, even
   // those written before this reader matched. Real-time ones are read with the least any
@@ -168,9 +169,9 @@ int record(const std::vector<std::string>& args) {
   std::cout << "record: " << out << ": recording " << runtime::topic_table().size() << " topics of robot " << d.robot
             << " on domain " << d.domain << "\n"
             << std::flush;
-  const auto until = duration > 0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                       std::chrono::duration<double>(duration))
-                                  : Clock::time_point::max();
+  const auto until =
+      duration > 0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(duration))
+                   : Clock::time_point::max();
   // A signal has no event to wait on here: the flag is looked at ten times a second.
   while (!stop_requested.load() && Clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -293,7 +294,8 @@ int replay(const std::vector<std::string>& args) {
     if (used != domain_text.size()) domain = -1;
   } catch (...) {
   }
-  if (domain < 0 || domain > 232) throw UsageError{"--domain: must be an integer from 0 to 232, got '" + domain_text + "'"};
+  if (domain < 0 || domain > 232)
+    throw UsageError{"--domain: must be an integer from 0 to 232, got '" + domain_text + "'"};
   runtime::DdsSettings dds;
   dds.domain = domain;
   dds.profile_file = profile.empty() ? default_profile_file() : profile;
@@ -357,7 +359,8 @@ int replay(const std::vector<std::string>& args) {
     if (stop_requested.load()) break;
     if (!fast) {
       const double at = static_cast<double>(p.log_time - first) * 1e-9 / rate;
-      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(at)));
+      std::this_thread::sleep_until(t0 +
+                                    std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(at)));
     }
     p.publish();
     ++sent;

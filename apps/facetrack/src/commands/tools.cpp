@@ -103,6 +103,7 @@ Watch open_watch(const std::string& command, const Common& c) {
   const std::string bad = runtime::profile_file_error(w.dds.profile_file);
   if (!bad.empty()) throw UsageError{"--profile " + bad};
   w.dds.robot = c.robot.empty() ? "observer" : c.robot;
+  w.dds.announcement_period = 0.25;
   w.robot = c.robot;
   try {
     w.participant = std::make_unique<runtime::Participant>(w.dds, command, false);

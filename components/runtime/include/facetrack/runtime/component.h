@@ -100,7 +100,8 @@ class Component {
   }
   template <class Msg, std::size_t N = 64>
   Input<Msg, N>& input(ReaderRole role = ReaderRole::Component) {
-    return own(std::make_unique<Input<Msg, N>>(participant_, wakeup_, role));
+    return own(std::make_unique<Input<Msg, N>>(participant_, wakeup_, role, ctx_.lockstep() ? "" : ctx_.run_dir, name_,
+                                               ctx_.record));
   }
 
   // The lockstep protocol every pipeline stage follows:

@@ -53,6 +53,10 @@ struct DdsSettings {
   // IPv4 addresses the profile's UDPv4 transports are limited to (their interfaceWhiteList);
   // empty: as the profile says.
   std::vector<std::string> interfaces;
+  // s between this participant's discovery announcements; 0: the profile's (Fast DDS: 3 s). A
+  // tool that joins a running deployment announces itself often: a participant that started
+  // after it learns of it only from an announcement, and a lockstep run may be over in 2 s.
+  double announcement_period = 0.0;
 };
 
 // What a participant's readers and writers have reported of their QoS contracts, for the

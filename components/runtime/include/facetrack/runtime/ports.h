@@ -4,11 +4,16 @@
 // Output<Msg>: publish() writes the sample, records it in <run_dir>/<topic>.csv and counts it, in
 //              one call; resend() writes the last sample again (lockstep asks), unrecorded.
 // Input<Msg, N>: the DDS listener pushes each sample into a guarded queue of N and wakes the
-//              loop; the loop pops. The reader is destroyed before its queue.
+//              loop; the loop pops. The reader is destroyed before its queue. In real time it
+//              also logs when each sample arrived, to
+//              <run_dir>/received_<topic>_by_<component>.csv (seq, stamp_ns, received_ns on the
+//              system clock): with the writer's CSV, the latency of every hop.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <string>
 
@@ -56,10 +61,19 @@ class Output : public Port {
 template <class Msg, std::size_t N = 64>
 class Input : public Port {
  public:
-  Input(Participant& p, Wakeup& wakeup, ReaderRole role = ReaderRole::Component)
+  // `receive_log_dir` empty: no receive log (lockstep, or no run folder).
+  Input(Participant& p, Wakeup& wakeup, ReaderRole role = ReaderRole::Component,
+        const std::string& receive_log_dir = "", const std::string& component = "", const RecordOptions& record = {})
       : queue_(wakeup),
+        received_(receive_log_dir, std::string("received_") + Topic<Msg>::spec.suffix + "_by_" + component,
+                  "seq,stamp_ns,received_ns\n", record),
         reader_(
-            p, [this](const Msg& s) { queue_.push(s); }, role) {}
+            p,
+            [this](const Msg& s) {
+              log_arrival(s);
+              queue_.push(s);
+            },
+            role) {}
   bool pop(Msg& out) { return queue_.pop(out); }
   bool pop_latest(Msg& out) { return queue_.pop_latest(out); }
   // The writers matched now (the DDS subscription-matched status), dead processes' included.
@@ -70,7 +84,21 @@ class Input : public Port {
   const std::string& topic() const { return reader_.topic(); }
 
  private:
+  // On the listener thread, the only one that writes the log; the row's buffer is reserved.
+  void log_arrival(const Msg& s) {
+    if (!received_.open()) return;
+    const auto now =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
+    char text[80];
+    std::snprintf(text, sizeof text, "%u,%lld,%lld\n", static_cast<unsigned>(s.seq()),
+                  static_cast<long long>(s.stamp_ns()), static_cast<long long>(now));
+    received_.row() += text;
+    received_.end_row();
+  }
+
   GuardedQueue<Msg, N> queue_;  // declared first: it outlives the reader that pushes into it
+  CsvFile received_;
   Reader<Msg> reader_;
 };
 

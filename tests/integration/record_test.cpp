@@ -1,0 +1,200 @@
+// facetrack record and replay: a launched lockstep run recorded into MCAP, read back by the
+// libraries Foxglove uses as facetrack logged it, and replayed into a fresh controller and
+// quantizer that then command exactly what was recorded. Damaged files are refused whole.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "facetrack/app/mcap.h"
+#include "spawn.h"
+#include "test_support.h"
+
+namespace ft = facetrack::test;
+namespace mcap = facetrack::app::mcap;
+
+namespace {
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A field as text that compares equal exactly when the values do: integers as written (64-bit
+// ones come as JSON strings), other numbers by their double, text without its quotes.
+std::string canonical(std::string field) {
+  if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
+  const bool integer = !field.empty() && field.find_first_not_of("-0123456789") == std::string::npos;
+  if (integer) return field;
+  char* end = nullptr;
+  const double v = std::strtod(field.c_str(), &end);
+  if (!field.empty() && end == field.c_str() + field.size()) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    return text;
+  }
+  return field;
+}
+
+std::string canonical_csv_row(const std::string& row) {
+  std::string out;
+  std::istringstream in(row);
+  for (std::string f; std::getline(in, f, ',');) out += canonical(f) + "|";
+  return out;
+}
+
+// A JSON array of numbers and strings (what read.mjs prints), the same way.
+std::string canonical_json_row(const std::string& json) {
+  std::string out;
+  for (std::size_t i = 1; i < json.size() && json[i] != ']';) {
+    std::string field;
+    if (json[i] == '"') {
+      const std::size_t close = json.find('"', i + 1);
+      field = json.substr(i, close - i + 1);
+      i = close + 1;
+    } else {
+      const std::size_t end = json.find_first_of(",]", i);
+      field = json.substr(i, end - i);
+      i = end;
+    }
+    out += canonical(field) + "|";
+    if (i < json.size() && json[i] == ',') ++i;
+  }
+  return out;
+}
+
+std::vector<std::string> csv_rows(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> rows;
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) rows.push_back(line);
+  return rows;
+}
+
+// Records a launched lockstep run of `duration` s on this test's domain; the run folder.
+std::string record_a_run(const std::string& file, const std::string& duration) {
+  ft::Spawned recorder({"record", ft::config_path("sim.yaml"), "-o", file, "--set", ft::domain_setting()});
+  EXPECT_TRUE(recorder.read_until("recording 6 topics")) << recorder.output();
+  const std::string run = ft::run_config("launch", ft::config_path("sim.yaml"), "run", {"duration=" + duration});
+  ::kill(recorder.pid(), SIGINT);
+  EXPECT_EQ(recorder.finish(), 0) << recorder.output();
+  EXPECT_NE(recorder.output().find(" messages on 6 topics in " + file), std::string::npos) << recorder.output();
+  return run;
+}
+
+}  // namespace
+
+// Foxglove's libraries (@mcap/core, @foxglove/omgidl-parser and -serialization, installed from
+// tests/outside/mcap_reader's lockfile) decode every message of every topic from the file's own
+// schema, and each is a row of the run's CSV log; on the pipeline topics, every row is there.
+TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
+  const std::string dir = ft::fresh_dir("record");
+  const std::string file = dir + "/run.mcap";
+  const std::string run = record_a_run(file, "5");
+
+  const std::string reader = dir + "/reader";
+  const std::string src = ft::source_dir() + "/tests/outside/mcap_reader";
+  const std::string install = "mkdir -p " + reader + " && cp " + src + "/package.json " + src + "/package-lock.json " +
+                              src + "/read.mjs " + reader + " && cd " + reader +
+                              " && npm ci --no-audit --no-fund --loglevel=error >npm.log 2>&1";
+  ASSERT_EQ(std::system(install.c_str()), 0) << ft::read_file(reader + "/npm.log");
+  const std::string decoded = dir + "/decoded.txt";
+  ASSERT_EQ(std::system(("node " + reader + "/read.mjs " + file + " >" + decoded + " 2>" + dir + "/node.err").c_str()), 0)
+      << ft::read_file(dir + "/node.err");
+
+  std::map<std::string, std::vector<std::string>> got;  // topic suffix -> canonical rows
+  std::istringstream in(ft::read_file(decoded));
+  for (std::string line; std::getline(in, line);) {
+    const auto tab = line.find('\t');
+    ASSERT_NE(tab, std::string::npos) << line;
+    got[line.substr(line.rfind('/', tab) + 1, tab - line.rfind('/', tab) - 1)].push_back(
+        canonical_json_row(line.substr(tab + 1)));
+  }
+  for (const char* topic : {"face_observation", "tracking_command", "wheel_command", "robot_state", "person_state"}) {
+    SCOPED_TRACE(topic);
+    std::multiset<std::string> logged, decoded_rows(got[topic].begin(), got[topic].end());
+    for (const auto& row : csv_rows(run + "/" + topic + ".csv")) logged.insert(canonical_csv_row(row));
+    ASSERT_GE(logged.size(), 150u);
+    // Lockstep re-sends a sample it is asked for again, unlogged: the same row twice.
+    const std::set<std::string> distinct(decoded_rows.begin(), decoded_rows.end());
+    EXPECT_EQ(distinct, std::set<std::string>(logged.begin(), logged.end()));
+  }
+  std::set<std::string> statuses;
+  for (const char* c : {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver"})
+    for (const auto& row : csv_rows(run + "/component_status_" + c + ".csv")) statuses.insert(canonical_csv_row(row));
+  ASSERT_FALSE(got["component_status"].empty());
+  for (const auto& row : got["component_status"]) EXPECT_EQ(statuses.count(row), 1u) << row;
+}
+
+// The camera's observations and the driver's states, replayed into a fresh controller and
+// quantizer (lockstep, on another domain), give the recorded commands bit for bit.
+TEST(Replay, ObservationsIntoAFreshControllerGiveTheRecordedCommandsBitForBit) {
+  const std::string dir = ft::fresh_dir("replay");
+  const std::string file = dir + "/run.mcap";
+  const std::string run = record_a_run(file, "5");
+
+  const std::string fresh = ft::fresh_dir("fresh");
+  const std::string other = "domain=" + std::to_string(ft::test_domain(1));
+  ft::Spawned stages({"run", ft::config_path("sim.yaml"), "--only", "tracking_controller,quantizer_robust_law",
+                      "--run-dir", fresh, "--force", "--set", other, "--set", "duration=5"});
+  const ft::ProcessResult replay =
+      ft::run_facetrack({"replay", file, "--domain", std::to_string(ft::test_domain(1)), "--topics",
+                         "face_observation,robot_state", "--lockstep"});
+  ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  EXPECT_NE(replay.output.find("replay: published "), std::string::npos) << replay.output;
+  ASSERT_EQ(stages.finish(), 0) << stages.output();
+  for (const char* topic : {"tracking_command", "wheel_command"}) {
+    const std::string recorded = bytes_of(run + "/" + topic + ".csv");
+    ASSERT_GT(recorded.size(), 1000u);
+    EXPECT_EQ(bytes_of(fresh + "/" + topic + ".csv"), recorded) << topic;
+  }
+}
+
+// Each damaged or foreign file: one line naming the file and the first bad record, exit 2, and
+// nothing published (the file is checked whole before replay joins the domain).
+TEST(ReplayRefuses, ADamagedOrForeignFileWithOneLineAndNothingPublished) {
+  const std::string dir = ft::fresh_dir("bad");
+  auto refused = [&](const std::string& path) {
+    const ft::ProcessResult r = ft::run_facetrack({"replay", path, "--domain", std::to_string(ft::test_domain())});
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    return r.output;
+  };
+  const std::string text = ft::write_file(dir, "text.mcap", "not a recording\n");
+  EXPECT_EQ(refused(text), "facetrack: " + text + ": not an MCAP file (it does not start with the MCAP magic bytes)\n");
+
+  const std::string foreign = dir + "/foreign.mcap";
+  {
+    mcap::Writer w(foreign, "another tool");
+    w.schema({1, "sensor_msgs/msg/Image", "ros2msg", "uint32 height"});
+    w.channel({1, 1, "/camera/image_raw", "cdr", {}});
+    w.message({1, 0, 1, 1, std::string(8, '\0')});
+  }
+  EXPECT_EQ(refused(foreign), "facetrack: " + foreign +
+                                  ": channel 1 (/camera/image_raw): not a facetrack topic (facetrack/<robot>/<topic>)\n");
+
+  const std::string garbage = dir + "/garbage.mcap";
+  {
+    mcap::Writer w(garbage, "test");
+    w.schema({1, "facetrack::msg::WheelCommand", "omgidl", "module facetrack {};"});
+    w.channel({1, 1, "facetrack/r1/wheel_command", "cdr", {}});
+    w.message({1, 41, 1, 1, std::string("\0\x01\0\0garbage", 11)});
+  }
+  EXPECT_EQ(refused(garbage), "facetrack: " + garbage +
+                                  ": message 1 (sequence 41, on wheel_command): its 11 bytes are not one CDR-encoded "
+                                  "facetrack::msg::WheelCommand; nothing was published\n");
+
+  std::string cut = bytes_of(garbage);
+  cut.resize(cut.size() - 30);
+  const std::string truncated = ft::write_file(dir, "truncated.mcap", cut);
+  EXPECT_NE(refused(truncated).find("(truncated)"), std::string::npos);
+}
