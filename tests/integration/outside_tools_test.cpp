@@ -17,16 +17,6 @@ namespace ft = facetrack::test;
 
 namespace {
 
-// The rows of a run folder's CSV file, without its header.
-std::vector<std::string> csv_rows(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::string> rows;
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) rows.push_back(line);
-  return rows;
-}
-
 // "topic,row" lines of the Cyclone subscriber, grouped by topic.
 std::map<std::string, std::vector<std::string>> by_topic(const std::string& output) {
   std::map<std::string, std::vector<std::string>> rows;
@@ -72,7 +62,7 @@ TEST(Cyclone, DecodesEveryTopicOfALaunchedRealTimeRunAsFacetrackLoggedIt) {
 
   for (const char* topic : {"face_observation", "tracking_command", "wheel_command", "robot_state", "person_state"}) {
     SCOPED_TRACE(topic);
-    const std::vector<std::string> logged = csv_rows(run + "/" + topic + ".csv");
+    const std::vector<std::string> logged = ft::csv_lines(run + "/" + topic + ".csv");
     ASSERT_GT(logged.size(), 100u);
     const auto it = got.find(topic);
     ASSERT_NE(it, got.end()) << sub.output();
@@ -98,7 +88,7 @@ TEST(Cyclone, DecodesEveryTopicOfALaunchedRealTimeRunAsFacetrackLoggedIt) {
 
   std::set<std::string> logged_status;
   for (const char* c : {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver"})
-    for (const auto& row : csv_rows(run + "/component_status_" + c + ".csv")) logged_status.insert(row);
+    for (const auto& row : ft::csv_lines(run + "/component_status_" + c + ".csv")) logged_status.insert(row);
   const auto status = got.find("component_status");
   ASSERT_NE(status, got.end()) << sub.output();
   std::set<std::string> names;
@@ -143,7 +133,7 @@ TEST(Tshark, CountsTheSamplesOfEveryTopicOnLoopback) {
       std::istringstream seqs(line.substr(tab + 1));
       for (std::string seq; std::getline(seqs, seq, ',');) samples.insert(line.substr(0, tab) + "/" + seq);
     }
-    const std::size_t logged = csv_rows(run + "/" + topic + ".csv").size();
+    const std::size_t logged = ft::csv_lines(run + "/" + topic + ".csv").size();
     ASSERT_GT(logged, 100u);
     // What a writer sends before its first reader matches never reaches the wire.
     EXPECT_LE(samples.size(), logged);

@@ -71,15 +71,6 @@ std::string canonical_json_row(const std::string& json) {
   return out;
 }
 
-std::vector<std::string> csv_rows(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::string> rows;
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) rows.push_back(line);
-  return rows;
-}
-
 // Records a launched lockstep run of `duration` s on this test's domain; the run folder.
 std::string record_a_run(const std::string& file, const std::string& duration) {
   ft::Spawned recorder({"record", ft::config_path("sim.yaml"), "-o", file, "--set", ft::domain_setting()});
@@ -108,7 +99,8 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
                               " && npm ci --no-audit --no-fund --loglevel=error >npm.log 2>&1";
   ASSERT_EQ(std::system(install.c_str()), 0) << ft::read_file(reader + "/npm.log");
   const std::string decoded = dir + "/decoded.txt";
-  ASSERT_EQ(std::system(("node " + reader + "/read.mjs " + file + " >" + decoded + " 2>" + dir + "/node.err").c_str()), 0)
+  ASSERT_EQ(std::system(("node " + reader + "/read.mjs " + file + " >" + decoded + " 2>" + dir + "/node.err").c_str()),
+            0)
       << ft::read_file(dir + "/node.err");
 
   std::map<std::string, std::vector<std::string>> got;  // topic suffix -> canonical rows
@@ -122,7 +114,7 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
   for (const char* topic : {"face_observation", "tracking_command", "wheel_command", "robot_state", "person_state"}) {
     SCOPED_TRACE(topic);
     std::multiset<std::string> logged, decoded_rows(got[topic].begin(), got[topic].end());
-    for (const auto& row : csv_rows(run + "/" + topic + ".csv")) logged.insert(canonical_csv_row(row));
+    for (const auto& row : ft::csv_lines(run + "/" + topic + ".csv")) logged.insert(canonical_csv_row(row));
     ASSERT_GE(logged.size(), 150u);
     // Lockstep re-sends a sample it is asked for again, unlogged: the same row twice.
     const std::set<std::string> distinct(decoded_rows.begin(), decoded_rows.end());
@@ -130,7 +122,8 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
   }
   std::set<std::string> statuses;
   for (const char* c : {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver"})
-    for (const auto& row : csv_rows(run + "/component_status_" + c + ".csv")) statuses.insert(canonical_csv_row(row));
+    for (const auto& row : ft::csv_lines(run + "/component_status_" + c + ".csv"))
+      statuses.insert(canonical_csv_row(row));
   ASSERT_FALSE(got["component_status"].empty());
   for (const auto& row : got["component_status"]) EXPECT_EQ(statuses.count(row), 1u) << row;
 }
@@ -146,9 +139,8 @@ TEST(Replay, ObservationsIntoAFreshControllerGiveTheRecordedCommandsBitForBit) {
   const std::string other = "domain=" + std::to_string(ft::test_domain(1));
   ft::Spawned stages({"run", ft::config_path("sim.yaml"), "--only", "tracking_controller,quantizer_robust_law",
                       "--run-dir", fresh, "--force", "--set", other, "--set", "duration=5"});
-  const ft::ProcessResult replay =
-      ft::run_facetrack({"replay", file, "--domain", std::to_string(ft::test_domain(1)), "--topics",
-                         "face_observation,robot_state", "--lockstep"});
+  const ft::ProcessResult replay = ft::run_facetrack({"replay", file, "--domain", std::to_string(ft::test_domain(1)),
+                                                      "--topics", "face_observation,robot_state", "--lockstep"});
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   EXPECT_NE(replay.output.find("replay: published "), std::string::npos) << replay.output;
   ASSERT_EQ(stages.finish(), 0) << stages.output();
@@ -179,8 +171,9 @@ TEST(ReplayRefuses, ADamagedOrForeignFileWithOneLineAndNothingPublished) {
     w.channel({1, 1, "/camera/image_raw", "cdr", {}});
     w.message({1, 0, 1, 1, std::string(8, '\0')});
   }
-  EXPECT_EQ(refused(foreign), "facetrack: " + foreign +
-                                  ": channel 1 (/camera/image_raw): not a facetrack topic (facetrack/<robot>/<topic>)\n");
+  EXPECT_EQ(
+      refused(foreign),
+      "facetrack: " + foreign + ": channel 1 (/camera/image_raw): not a facetrack topic (facetrack/<robot>/<topic>)\n");
 
   const std::string garbage = dir + "/garbage.mcap";
   {

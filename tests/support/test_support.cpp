@@ -145,6 +145,15 @@ Csv read_csv(const std::string& path) {
   return csv;
 }
 
+std::vector<std::string> csv_lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> rows;
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) rows.push_back(line);
+  return rows;
+}
+
 int test_domain(int slot) {
   static std::mutex mutex;
   static std::map<int, int> held;  // slot -> domain

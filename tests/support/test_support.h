@@ -43,6 +43,8 @@ struct Csv {
   const std::vector<double>& operator[](const std::string& name) const;
 };
 Csv read_csv(const std::string& path);
+// A CSV file's rows as text, without its header line.
+std::vector<std::string> csv_lines(const std::string& path);
 
 // A DDS domain id no other running test process holds: the first free one of 1..232, held (an
 // exclusive lock under /tmp/facetrack-test-domains) until this process exits. `slot` asks for

@@ -20,7 +20,8 @@ std::string written(const std::string& name, int messages) {
   w.schema({1, "facetrack::msg::WheelCommand", "omgidl", "module facetrack { };"});
   w.channel({1, 1, "facetrack/r1/wheel_command", "cdr", {{"qos_kind", "command"}}});
   for (int i = 0; i < messages; ++i)
-    w.message({1, static_cast<std::uint32_t>(i), 1000u + static_cast<std::uint64_t>(i), 900u, std::string(40, static_cast<char>('a' + i))});
+    w.message({1, static_cast<std::uint32_t>(i), 1000u + static_cast<std::uint64_t>(i), 900u,
+               std::string(40, static_cast<char>('a' + i))});
   w.finish();
   return path;
 }
@@ -30,11 +31,11 @@ std::string bytes_of(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void write_bytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
-std::string refusal(const std::string& path) { return ft::error_of([&] { mcap::read(path); }); }
+std::string refusal(const std::string& path) {
+  return ft::error_of([&] { mcap::read(path); });
+}
 
 }  // namespace
 

@@ -470,6 +470,11 @@ class Supervisor {
       stop_all();
       return;
     }
+    restart_or_stop(c);
+  }
+
+  // A crash: a restart after the policy's backoff, or, past its budget, the end of the deployment.
+  void restart_or_stop(Child& c) {
     const double now = seconds(Clock::now() - t0_);
     if (const auto delay = c.policy.on_crash(now)) {
       say(c.name + " " + c.last_error + "; restart " + std::to_string(c.policy.restarts()) + " in " +
@@ -488,17 +493,7 @@ class Supervisor {
   void on_server_exit(Child& c, int status) {
     if (c.stop_sent || stopping_) return;
     c.last_error = exit_text(status);
-    const double now = seconds(Clock::now() - t0_);
-    if (const auto delay = c.policy.on_crash(now)) {
-      say(c.name + " " + c.last_error + "; restart " + std::to_string(c.policy.restarts()) + " in " +
-          config::exact_number(*delay) + " s");
-      c.restart_at = Clock::now() + period(*delay);
-      return;
-    }
-    say(c.name + " " + c.last_error + ", more than " + std::to_string(d_.launch.max_restarts) + " crashes in " +
-        config::exact_number(d_.launch.restart_window) + " s; stopping the others");
-    code_ = 1;
-    stop_all();
+    restart_or_stop(c);
   }
 
   const Deployment& d_;

@@ -16,8 +16,6 @@ namespace facetrack::runtime {
 
 using namespace eprosima::fastdds::dds;
 
-namespace {}  // namespace
-
 std::string profile_file_error(const std::string& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) return file + ": no such file";

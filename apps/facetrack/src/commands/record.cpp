@@ -38,16 +38,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using eprosima::fastrtps::rtps::SerializedPayload_t;
 
-std::atomic<bool> stop_requested{false};
-void on_stop(int) { stop_requested.store(true); }
-
-void catch_stops() {
-  struct sigaction sa {};
-  sa.sa_handler = on_stop;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
 // A sample's CDR bytes, encapsulation header included: what its writer put on the wire.
 template <class Msg>
 std::string serialized(const Msg& s) {
@@ -113,7 +103,7 @@ int record(const std::vector<std::string>& args) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
   }
-  catch_stops();
+  catch_interrupts();
   std::unique_ptr<mcap::Writer> file;
   try {
     file = std::make_unique<mcap::Writer>(out, "facetrack record");
@@ -173,7 +163,7 @@ int record(const std::vector<std::string>& args) {
       duration > 0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(duration))
                    : Clock::time_point::max();
   // A signal has no event to wait on here: the flag is looked at ten times a second.
-  while (!stop_requested.load() && Clock::now() < until) {
+  while (!interrupt_requested() && Clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::lock_guard<std::mutex> lock(mutex);
     if (!failure.empty()) break;
@@ -300,6 +290,7 @@ int replay(const std::vector<std::string>& args) {
   dds.domain = domain;
   dds.profile_file = profile.empty() ? default_profile_file() : profile;
   dds.robot = robot;
+  dds.announcement_period = 0.25;  // readers that start after the replay learn of it quickly
   if (const std::string bad = runtime::profile_file_error(dds.profile_file); !bad.empty())
     throw UsageError{"--profile " + bad};
   // Every message decodes before anything joins the domain: a bad file publishes nothing.
@@ -326,7 +317,7 @@ int replay(const std::vector<std::string>& args) {
     };
     r.open = [slot](runtime::Participant& participant) { *slot = std::make_unique<runtime::Writer<Msg>>(participant); };
     r.close = [slot] { slot->reset(); };
-    r.wait_for_readers = [slot] { (*slot)->wait_for_readers(1, std::chrono::seconds(5)); };
+    r.wait_for_readers = [slot] { (*slot)->wait_for_readers(1, std::chrono::seconds(20)); };
     routes[suffix] = std::move(r);
   });
   std::vector<Prepared> queue;
@@ -345,9 +336,11 @@ int replay(const std::vector<std::string>& args) {
     used.insert(suffix);
     queue.push_back(std::move(p));
   }
-  catch_stops();
+  catch_interrupts();
   runtime::Participant participant(dds, "replay", lockstep);
   for (const auto& s : used) routes[s].open(participant);
+  // Every topic has a reader before the first sample goes: a lockstep reader that matched late
+  // would get only a writer's last 32.
   for (const auto& s : used) routes[s].wait_for_readers();
   std::cout << "replay: " << queue.size() << " messages on " << used.size() << " topics as robot " << robot
             << " on domain " << domain << "\n"
@@ -356,7 +349,7 @@ int replay(const std::vector<std::string>& args) {
   const std::uint64_t first = queue.empty() ? 0 : queue.front().log_time;
   std::size_t sent = 0;
   for (const auto& p : queue) {
-    if (stop_requested.load()) break;
+    if (interrupt_requested()) break;
     if (!fast) {
       const double at = static_cast<double>(p.log_time - first) * 1e-9 / rate;
       std::this_thread::sleep_until(t0 +

@@ -44,14 +44,6 @@ const char* kCommonOptions =
 std::atomic<bool> interrupted{false};
 void on_interrupt(int) { interrupted.store(true); }
 
-// SIGINT and SIGTERM end a tool cleanly: what it has is printed.
-void catch_interrupts() {
-  struct sigaction sa {};
-  sa.sa_handler = on_interrupt;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
 // The options every tool shares, as given.
 struct Common {
   std::string domain = "0", profile, robot, timeout = "5";
@@ -172,6 +164,18 @@ std::string pick_robot(const std::string& command, Watch& w, const std::string& 
                      ": " + list + " (pick one with --robot)"};
   }
   return robots.front();
+}
+
+// TOPIC's table row; `w` joins the domain and `robot` is the one robot that publishes it.
+const runtime::TopicInfo& watch_topic(const std::string& command, Common c, const std::string& topic, Watch& w,
+                                      std::string& robot) {
+  robot = c.robot;
+  const auto& info = find_topic(command, topic, robot);
+  c.robot = robot;
+  catch_interrupts();
+  w = open_watch(command, c);
+  robot = pick_robot(command, w, info.suffix);
+  return info;
 }
 
 // One sample as YAML (a document per sample) or a JSON line; enums and booleans as numbers, as
@@ -319,12 +323,9 @@ int echo(const std::vector<std::string>& args) {
   declare(o, c).positional("TOPIC", topic).flag("--json", json).value("--count", count_text);
   if (!o.parse()) return 0;
   const std::uint64_t limit = count_text.empty() ? 0 : count_of(count_text);
-  std::string robot = c.robot;
-  const auto& info = find_topic("echo", topic, robot);
-  c.robot = robot;
-  catch_interrupts();
-  Watch w = open_watch("echo", c);
-  robot = pick_robot("echo", w, info.suffix);
+  std::string robot;
+  Watch w;
+  const auto& info = watch_topic("echo", c, topic, w, robot);
 
   std::mutex mutex;
   std::condition_variable cv;
@@ -371,12 +372,9 @@ int hz(const std::vector<std::string>& args) {
   declare(o, c).positional("TOPIC", topic).value("--duration", duration_text);
   if (!o.parse()) return 0;
   const double duration = duration_text.empty() ? 0.0 : seconds_of("--duration", duration_text, 0.1, 86400.0);
-  std::string robot = c.robot;
-  const auto& info = find_topic("hz", topic, robot);
-  c.robot = robot;
-  catch_interrupts();
-  Watch w = open_watch("hz", c);
-  robot = pick_robot("hz", w, info.suffix);
+  std::string robot;
+  Watch w;
+  const auto& info = watch_topic("hz", c, topic, w, robot);
   const std::string name = runtime::topic_name(robot, info.suffix);
 
   std::mutex mutex;
@@ -566,6 +564,15 @@ int guarded(int (*tool)(const std::vector<std::string>&), const std::vector<std:
 }
 
 }  // namespace
+
+void catch_interrupts() {
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool interrupt_requested() { return interrupted.load(); }
 
 std::string default_profile_file() {
   const char* env = std::getenv("FACETRACK_PROFILE");

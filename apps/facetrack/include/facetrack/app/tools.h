@@ -17,6 +17,11 @@ class NothingFound : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// SIGINT and SIGTERM end a tool cleanly (what it has is printed or saved): after
+// catch_interrupts(), interrupt_requested() says whether one came.
+void catch_interrupts();
+bool interrupt_requested();
+
 // The profiles file a tool uses without --profile: $FACETRACK_PROFILE, else the repository's
 // config/fastdds_loopback.xml.
 std::string default_profile_file();
