@@ -28,6 +28,19 @@ std::string bytes_of(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
+// Where two logs part: the line number, and that line of each (a whole log is too long to print).
+std::string first_difference(const std::string& got, const std::string& want) {
+  std::istringstream a(got), b(want);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool more_a = static_cast<bool>(std::getline(a, la)), more_b = static_cast<bool>(std::getline(b, lb));
+    if (!more_a && !more_b) return "equal";
+    if (!more_a || !more_b || la != lb)
+      return "line " + std::to_string(line) + ": got '" + (more_a ? la : "<end>") + "', recorded '" +
+             (more_b ? lb : "<end>") + "'";
+  }
+}
+
 // A field as text that compares equal exactly when the values do: integers as written (64-bit
 // ones come as JSON strings), other numbers by their double, text without its quotes.
 std::string canonical(std::string field) {
@@ -116,14 +129,14 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
     std::multiset<std::string> logged, decoded_rows(got[topic].begin(), got[topic].end());
     for (const auto& row : ft::csv_lines(run + "/" + topic + ".csv")) logged.insert(canonical_csv_row(row));
     ASSERT_GE(logged.size(), 150u);
-    // Every decoded message is a logged row (lockstep re-sends a sample it is asked for again,
-    // unlogged: the same row twice). The recorder gets each writer from the moment it is
-    // discovered, with its last 32 before that; on a busy machine that can be a second into a
-    // 2-second run (docs/deployment.md), so it must have at least half of them.
+    // Every logged row, and nothing else (lockstep re-sends a sample it is asked for again,
+    // unlogged: the same row twice). A lockstep writer keeps the run's every sample for a reader
+    // that matches late, so the recorder gets the run from its first frame, however late it is
+    // discovered.
     const std::set<std::string> distinct(decoded_rows.begin(), decoded_rows.end());
     const std::set<std::string> all(logged.begin(), logged.end());
     for (const auto& row : distinct) EXPECT_EQ(all.count(row), 1u) << row;
-    EXPECT_GE(distinct.size() * 2, all.size());
+    EXPECT_EQ(distinct.size(), all.size());
   }
   std::set<std::string> statuses;
   for (const char* c : {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver"})
@@ -135,13 +148,9 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
 
 // The camera's observations and the driver's states, replayed into a fresh controller and
 // quantizer (lockstep, on another domain), give the recorded commands bit for bit.
-// DISABLED: it passes about two runs in three. In the others the fresh lockstep controller
-// misses a block of frames or stalls: replay paces by the recorder's receive times, which a
-// late-matched writer's history makes a burst, and the controller's 64-deep input queue then
-// overflows. Lockstep replay needs pacing by the answers (the next frame once the last is
-// commanded); until then this is the deployment issue's open item (run it with
-// --gtest_also_run_disabled_tests).
-TEST(Replay, DISABLED_ObservationsIntoAFreshControllerGiveTheRecordedCommandsBitForBit) {
+// A lockstep replay goes frame by frame and sends the next frame once the fresh controller has
+// answered the last, so the fresh stages see what the recorded ones saw, in the same order.
+TEST(Replay, ObservationsIntoAFreshControllerGiveTheRecordedCommandsBitForBit) {
   const std::string dir = ft::fresh_dir("replay");
   const std::string file = dir + "/run.mcap";
   const std::string run = record_a_run(file, "5");
@@ -158,7 +167,8 @@ TEST(Replay, DISABLED_ObservationsIntoAFreshControllerGiveTheRecordedCommandsBit
   for (const char* topic : {"tracking_command", "wheel_command"}) {
     const std::string recorded = bytes_of(run + "/" + topic + ".csv");
     ASSERT_GT(recorded.size(), 1000u);
-    EXPECT_EQ(bytes_of(fresh + "/" + topic + ".csv"), recorded) << topic;
+    const std::string got = bytes_of(fresh + "/" + topic + ".csv");
+    EXPECT_TRUE(got == recorded) << topic << ": " << first_difference(got, recorded);
   }
 }
 

@@ -95,7 +95,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadToolInput{"zero_count",
                      {"echo", "robot_state", "--count", "0"},
                      "facetrack: --count: must be a whole number above 0, got '0'"},
-        BadToolInput{"echo_without_topic", {"echo"}, "facetrack: missing TOPIC (see facetrack echo --help)"}),
+        BadToolInput{"echo_without_topic", {"echo"}, "facetrack: missing TOPIC (see facetrack echo --help)"},
+        BadToolInput{"replay_rate_zero",
+                     {"replay", "run.mcap", "--rate", "0"},
+                     "facetrack: --rate: must be a number above 0, got '0'"},
+        BadToolInput{"replay_unknown_topic",
+                     {"replay", "run.mcap", "--topics", "face_observation,faces"},
+                     "facetrack: --topics: unknown topic 'faces'"},
+        BadToolInput{"replay_answers_without_lockstep",
+                     {"replay", "run.mcap", "--answers", "tracking_command"},
+                     "facetrack: --answers: only with --lockstep"},
+        BadToolInput{"replay_answers_not_a_command",
+                     {"replay", "run.mcap", "--lockstep", "--answers", "tracking_command,robot_state"},
+                     "facetrack: --answers: must be tracking_command, wheel_command or both, got 'robot_state'"}),
     [](const ::testing::TestParamInfo<BadToolInput>& p) { return p.param.name; });
 
 // The XML parser's own words and line.

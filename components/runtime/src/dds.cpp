@@ -203,8 +203,16 @@ Qos topic_qos(Qos q, TopicKind kind, bool lockstep, const DdsSettings& dds, bool
     return q;
   }
   if (lockstep) {
-    // Every sample, to a reader that joins late too: the run cannot deadlock on discovery order.
-    q.history().depth = 32;
+    // Every sample, to a reader that joins late too: the run cannot deadlock on discovery order,
+    // and a recorder that matched late still gets the run from its first frame.
+    const auto depth = static_cast<std::int32_t>(
+        std::clamp<std::uint32_t>(dds.lockstep_history, 32, DdsSettings::kMaxLockstepHistory));
+    q.history().depth = depth;
+    // Fast DDS refuses a history deeper than its resource limits (400 per instance by default);
+    // memory is still taken only as samples come.
+    q.resource_limits().max_samples = depth;
+    q.resource_limits().max_samples_per_instance = depth;
+    q.resource_limits().allocated_samples = std::min(depth, 100);
     q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
     return q;
   }

@@ -3,6 +3,7 @@
 // so Foxglove's libraries open the file as it is.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -13,10 +14,12 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -188,15 +191,17 @@ int record(const std::vector<std::string>& args) {
 
 const char* kReplayUsage =
     "usage: facetrack replay FILE [--domain N] [--profile FILE] [--robot NAME] [--topics A,B]\n"
-    "                             [--rate X | --fast] [--lockstep]\n"
+    "                             [--rate X | --fast] [--lockstep [--answers A,B]]\n"
     "\n"
     "Publishes an MCAP file that facetrack record wrote, at the recorded pace (--rate 2: twice as\n"
     "fast; --fast: as fast as the readers take it), on the recorded robot's topics or --robot's,\n"
     "only --topics' if given (suffixes, e.g. face_observation,robot_state). The whole file is\n"
     "checked first: a file that is not MCAP, truncated, from another tool, or with a message that\n"
     "does not decode as its topic's type is refused at its first bad record, and nothing is\n"
-    "published. --lockstep publishes with a lockstep deployment's QoS (transient-local, reliable),\n"
-    "for a lockstep run that reads the replay.\n"
+    "published. --lockstep replays into a lockstep deployment: its QoS (transient-local, reliable),\n"
+    "frame by frame in seq order, each frame once the stages downstream have answered the last one\n"
+    "on each --answers topic (default: tracking_command,wheel_command, less those replayed); no\n"
+    "answer in 10 s: exit 1.\n"
     "\n"
     "options:\n"
     "  --domain N          the DDS domain id, 0..232 (default 0)\n"
@@ -205,17 +210,52 @@ const char* kReplayUsage =
     "  --topics A,B        only these topics\n"
     "  --rate X            X times the recorded pace (default 1)\n"
     "  --fast              no pacing: each sample once the last is acknowledged\n"
-    "  --lockstep          a lockstep deployment's QoS\n"
+    "  --lockstep          into a lockstep deployment, paced by its answers\n"
+    "  --answers A,B       the topics that answer each frame (lockstep; 'none': unpaced)\n"
     "  -h, --help          show this text\n";
 
 // One message ready to publish.
 struct Prepared {
   std::uint64_t log_time;
-  std::function<void()> publish;  // writes, and with --fast waits for the acknowledgements
+  std::function<void()> publish;     // writes, and with --fast waits for the acknowledgements
+  std::optional<std::uint32_t> seq;  // the frame it belongs to; none: a status
+  bool observation = false;          // a face_observation, which a controller answers
+};
+
+template <class Msg, class = void>
+struct HasSeq : std::false_type {};
+template <class Msg>
+struct HasSeq<Msg, std::void_t<decltype(std::declval<const Msg&>().seq())>> : std::true_type {};
+
+// The answers of the stages downstream, for lockstep pacing: per topic, the newest frame answered.
+class Answers {
+ public:
+  explicit Answers(std::size_t topics) : newest_(topics, -1) {}
+  void on(std::size_t topic, std::uint32_t seq) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    newest_[topic] = std::max<std::int64_t>(newest_[topic], seq);
+    changed_.notify_all();
+  }
+  // The first topic that has not answered `seq` within `timeout`; npos: all have (or interrupted).
+  std::size_t wait_for(std::uint32_t seq, std::chrono::steady_clock::duration timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    auto missing = [&] {
+      for (std::size_t i = 0; i < newest_.size(); ++i)
+        if (newest_[i] < static_cast<std::int64_t>(seq)) return i;
+      return std::string::npos;
+    };
+    changed_.wait_for(lock, timeout, [&] { return missing() == std::string::npos || interrupt_requested(); });
+    return interrupt_requested() ? std::string::npos : missing();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<std::int64_t> newest_;
 };
 
 int replay(const std::vector<std::string>& args) {
-  std::string path, domain_text = "0", profile, robot_arg, topics_arg, rate_text = "1";
+  std::string path, domain_text = "0", profile, robot_arg, topics_arg, rate_text = "1", answers_arg;
   bool fast = false, lockstep = false;
   if (!Options("replay", kReplayUsage, args)
            .positional("FILE", path)
@@ -226,6 +266,7 @@ int replay(const std::vector<std::string>& args) {
            .value("--rate", rate_text)
            .flag("--fast", fast)
            .flag("--lockstep", lockstep)
+           .value("--answers", answers_arg)
            .parse())
     return 0;
   char* end = nullptr;
@@ -240,6 +281,18 @@ int replay(const std::vector<std::string>& args) {
       for (const auto& row : runtime::topic_table()) known = known || row.suffix == t;
       if (!known) throw UsageError{"--topics: unknown topic '" + t + "'"};
       only.insert(t);
+    }
+  }
+  const std::string kTracking = runtime::Topic<msg::TrackingCommand>::spec.suffix;
+  const std::string kWheel = runtime::Topic<msg::WheelCommand>::spec.suffix;
+  if (!answers_arg.empty() && !lockstep) throw UsageError{"--answers: only with --lockstep"};
+  std::vector<std::string> answer_topics;
+  if (!answers_arg.empty() && answers_arg != "none") {
+    std::istringstream list(answers_arg);
+    for (std::string t; std::getline(list, t, ',');) {
+      if (t != kTracking && t != kWheel)
+        throw UsageError{"--answers: must be tracking_command, wheel_command or both, got '" + t + "'"};
+      answer_topics.push_back(t);
     }
   }
   mcap::Contents contents;
@@ -306,9 +359,11 @@ int replay(const std::vector<std::string>& args) {
     if (!only.empty() && !only.count(suffix)) return;
     auto slot = std::make_shared<std::unique_ptr<runtime::Writer<Msg>>>();
     Route r;
-    r.prepare = [slot, fast](const std::string& bytes, Prepared& p) {
+    r.prepare = [slot, fast, suffix](const std::string& bytes, Prepared& p) {
       auto msg = std::make_shared<Msg>();
       if (!deserialized(bytes, *msg)) return false;
+      if constexpr (HasSeq<Msg>::value) p.seq = msg->seq();
+      p.observation = suffix == runtime::Topic<msg::FaceObservation>::spec.suffix;
       p.publish = [slot, msg, fast] {
         (*slot)->write(*msg);
         if (fast) (*slot)->wait_acknowledged(std::chrono::milliseconds(1000));
@@ -326,7 +381,7 @@ int replay(const std::vector<std::string>& args) {
     const auto& m = contents.messages[i];
     const std::string& suffix = suffix_of[m.channel_id];
     if (!routes.count(suffix)) continue;
-    Prepared p{m.log_time, {}};
+    Prepared p{m.log_time, {}, {}, false};
     if (!routes[suffix].prepare(m.data, p)) {
       std::cerr << "facetrack: " << path << ": message " << i + 1 << " (sequence " << m.sequence << ", on " << suffix
                 << "): its " << m.data.size() << " bytes are not one CDR-encoded "
@@ -336,11 +391,52 @@ int replay(const std::vector<std::string>& args) {
     used.insert(suffix);
     queue.push_back(std::move(p));
   }
+  // Lockstep: frame by frame, in seq order (file order within a frame; a status goes with the
+  // message before it), whatever order the recorder received them in.
+  if (lockstep && answers_arg.empty())
+    for (const auto& t : {kTracking, kWheel})
+      if (!used.count(t)) answer_topics.push_back(t);
+  for (const auto& t : answer_topics)
+    if (used.count(t)) throw UsageError{"--answers: " + t + " is replayed, so it cannot answer"};
+  const bool paced_by_answers =
+      lockstep && !answer_topics.empty() && used.count(runtime::Topic<msg::FaceObservation>::spec.suffix);
+  if (lockstep) {
+    std::uint32_t frame = 0;
+    for (auto& p : queue) {
+      if (p.seq) frame = *p.seq;
+      p.seq = frame;
+    }
+    std::stable_sort(queue.begin(), queue.end(), [](const Prepared& a, const Prepared& b) { return *a.seq < *b.seq; });
+  }
   catch_interrupts();
+  dds.lockstep_history = static_cast<std::uint32_t>(std::min<std::size_t>(queue.size(), UINT32_MAX));
   runtime::Participant participant(dds, "replay", lockstep);
   for (const auto& s : used) routes[s].open(participant);
-  // Every topic has a reader before the first sample goes: a lockstep reader that matched late
-  // would get only a writer's last 32.
+  Answers answers(answer_topics.size());
+  std::unique_ptr<runtime::Reader<msg::TrackingCommand>> tracking_answers;
+  std::unique_ptr<runtime::Reader<msg::WheelCommand>> wheel_answers;
+  for (std::size_t i = 0; paced_by_answers && i < answer_topics.size(); ++i) {
+    if (answer_topics[i] == kTracking)
+      tracking_answers = std::make_unique<runtime::Reader<msg::TrackingCommand>>(
+          participant, [&answers, i](const msg::TrackingCommand& c) { answers.on(i, c.seq()); });
+    else
+      wheel_answers = std::make_unique<runtime::Reader<msg::WheelCommand>>(
+          participant, [&answers, i](const msg::WheelCommand& c) { answers.on(i, c.seq()); });
+  }
+  constexpr auto kAnswerTimeout = std::chrono::seconds(10);
+  std::optional<std::uint32_t> asked;  // the last frame whose observation went out, unanswered
+  auto answered = [&]() {
+    if (!asked) return true;
+    const std::size_t missing = answers.wait_for(*asked, kAnswerTimeout);
+    if (missing == std::string::npos) return true;
+    std::cerr << "facetrack: replay: no " << answer_topics[missing] << " answered face_observation seq " << *asked
+              << " within " << std::chrono::duration_cast<std::chrono::seconds>(kAnswerTimeout).count()
+              << " s (is a lockstep deployment reading robot " << robot << " on domain " << domain
+              << "? --answers names the topics that answer); stopping\n";
+    return false;
+  };
+  // Every topic has a reader before the first sample goes: real-time readers get nothing that was
+  // written before they matched.
   for (const auto& s : used) routes[s].wait_for_readers();
   std::cout << "replay: " << queue.size() << " messages on " << used.size() << " topics as robot " << robot
             << " on domain " << domain << "\n"
@@ -348,9 +444,17 @@ int replay(const std::vector<std::string>& args) {
   const auto t0 = Clock::now();
   const std::uint64_t first = queue.empty() ? 0 : queue.front().log_time;
   std::size_t sent = 0;
+  bool stalled = false;
   for (const auto& p : queue) {
     if (interrupt_requested()) break;
-    if (!fast) {
+    if (paced_by_answers) {
+      if (asked && *p.seq != *asked) {  // a new frame: once the last one is answered
+        stalled = !answered();
+        if (stalled) break;
+        asked.reset();
+      }
+      if (p.observation) asked = *p.seq;
+    } else if (!fast) {
       const double at = static_cast<double>(p.log_time - first) * 1e-9 / rate;
       std::this_thread::sleep_until(t0 +
                                     std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(at)));
@@ -358,9 +462,10 @@ int replay(const std::vector<std::string>& args) {
     p.publish();
     ++sent;
   }
+  if (!stalled && paced_by_answers) stalled = !answered();  // the last frame's answer too
   for (const auto& s : used) routes[s].close();  // each waits for its readers to acknowledge what is in flight
   std::cout << "replay: published " << sent << " messages\n";
-  return 0;
+  return stalled ? 1 : 0;
 }
 
 }  // namespace

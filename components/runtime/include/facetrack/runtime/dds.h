@@ -57,6 +57,11 @@ struct DdsSettings {
   // tool that joins a running deployment announces itself often: a participant that started
   // after it learns of it only from an announcement, and a lockstep run may be over in 2 s.
   double announcement_period = 0.0;
+  // Lockstep: samples each writer keeps for a reader that matches late (a recorder, a stage that
+  // started after its writer). A run's frames, so a late reader still gets every one; at most
+  // kMaxLockstepHistory.
+  std::uint32_t lockstep_history = 32;
+  static constexpr std::uint32_t kMaxLockstepHistory = 20000;
 };
 
 // What a participant's readers and writers have reported of their QoS contracts, for the
