@@ -6,3 +6,8 @@ target_link_libraries(facetrack_bench PRIVATE facetrack_warnings)
 add_executable(facetrack_bench_detectors bench_detectors.cpp)
 target_link_libraries(facetrack_bench_detectors PRIVATE facetrack::camera_core)
 target_link_libraries(facetrack_bench_detectors PRIVATE facetrack_warnings)
+
+# bench/cpu's 640x480 test video, made from a fetched clip.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+add_executable(facetrack_bench_video make_video.cpp)
+target_link_libraries(facetrack_bench_video PRIVATE ${OpenCV_LIBS} facetrack_warnings)

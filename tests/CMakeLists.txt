@@ -124,6 +124,18 @@ foreach(variant "Robot;robot;0" "DiscoveryServer;discovery-server;0" "RobotWithT
   math(EXPR netns_domain "${netns_domain} + 1")
 endforeach()
 
+# The docker image (tests/docker/image_test.sh): built with buildah from a debootstrapped base
+# and run here with no engine; the first build takes minutes (later ones reuse .cache/buildah).
+add_test(NAME Docker.ImageBuildsAndRunsTheComposedSimulationAsANonRootUser
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/docker/image_test.sh" "${PROJECT_SOURCE_DIR}"
+          "${CMAKE_CURRENT_BINARY_DIR}/docker-image" 226 image)
+set_tests_properties(Docker.ImageBuildsAndRunsTheComposedSimulationAsANonRootUser PROPERTIES
+  LABELS slow RUN_SERIAL TRUE TIMEOUT 1500)
+add_test(NAME Docker.ComposeFileIsValidWithOneImageAndARunFolderPerUp
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/docker/image_test.sh" "${PROJECT_SOURCE_DIR}"
+          "${CMAKE_CURRENT_BINARY_DIR}/docker-compose" 227 compose)
+set_tests_properties(Docker.ComposeFileIsValidWithOneImageAndARunFolderPerUp PROPERTIES LABELS unit)
+
 # SERIAL: a recorder must discover every participant of a lockstep run that lasts 2 s of wall
 # time; with another launched run on the same 2 cores, one participant was seen discovered late.
 facetrack_test(record_test slow SERIAL
