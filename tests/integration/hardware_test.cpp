@@ -61,8 +61,16 @@ TEST(Create2Backend, DrivesAndFollowsItsOdometry) {
   em::Create2Emulator robot;
   bd::Create2Base base(config_for(robot));
   base.configure();
+  const auto before = std::chrono::system_clock::now();
   base.write(0, 0.1, 0.1);
   ASSERT_TRUE(robot.wait_for_drive(100, 100, std::chrono::seconds(5)));
+  // Its log (facetrack emulate --log) has the Drive Direct, stamped on the system clock.
+  const std::string log = robot.log_csv();
+  EXPECT_EQ(log.rfind("received_ns,right_mm_s,left_mm_s\n", 0), 0u) << log;
+  const std::string last = log.substr(log.rfind('\n', log.size() - 2) + 1);
+  EXPECT_EQ(last.substr(last.find(',')), ",100,100\n") << log;
+  const long long at = std::stoll(last.substr(0, last.find(',')));
+  EXPECT_GE(at, std::chrono::duration_cast<std::chrono::nanoseconds>(before.time_since_epoch()).count());
   bd::BaseReading r;
   ASSERT_TRUE(read_until(base, r, [](const bd::BaseReading& s) { return s.pose.z >= 0.03; }));
   EXPECT_NEAR(r.v_left, 0.1, 0.04) << "measured from the encoders";

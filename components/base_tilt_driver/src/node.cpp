@@ -128,6 +128,31 @@ bool BaseTiltDriverNode::check_writers(std::chrono::steady_clock::time_point now
   return second_writer_;
 }
 
+bool BaseTiltDriverNode::take_command(std::chrono::steady_clock::time_point now, std::int64_t& reconnected_ns) {
+  const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.command_timeout * 1e9);
+  msg::WheelCommand cmd;
+  if (check_writers(now)) {
+    // Nothing moves while two command it, and afterwards only on a command captured later.
+    if (commands_.pop_latest(cmd)) ++samples_dropped_;
+    reconnected_ns = now_ns_;
+    return false;
+  }
+  if (!commands_.pop_latest(cmd)) return false;
+  ++samples_in_;
+  const std::int64_t age = now_ns_ - cmd.stamp_ns();
+  if (age > timeout_ns || age < -timeout_ns || cmd.stamp_ns() < reconnected_ns) {
+    ++samples_dropped_;
+    warn_throttled(stale_throttle_,
+                   "ignored WheelCommand seq {}: {:.3f} s old (command_timeout {:.3f} s), or from before the last "
+                   "reconnection",
+                   cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
+    return false;
+  }
+  account(cmd, core_.command(now_ns_, to_core(cmd)));
+  last_command_seq_ = cmd.seq();
+  return true;
+}
+
 void BaseTiltDriverNode::run_realtime() {
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.rate));
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.command_timeout * 1e9);
@@ -143,6 +168,10 @@ void BaseTiltDriverNode::run_realtime() {
   HardwareState hw;
   while (!stopping()) {
     const auto now_tp = std::chrono::steady_clock::now();
+    now_ns_ = runtime::system_now_ns();
+    // A command goes to the device the moment it arrives, not at the next tick: the tick (the
+    // RobotState rate) would add up to a period of latency (measured: 10.5 ms p50 at 50 Hz).
+    if (!faulted && take_command(now_tp, reconnected_ns)) watchdog_at = now_tp + timeout + std::chrono::milliseconds(1);
     const auto wake = std::min(next, watchdog_at);
     if (now_tp < wake) {
       wait_for_input(wake - now_tp);
@@ -150,7 +179,6 @@ void BaseTiltDriverNode::run_realtime() {
     }
     if (now_tp >= next) next += period;
     if (now_tp >= watchdog_at) watchdog_at = std::chrono::steady_clock::time_point::max();
-    now_ns_ = runtime::system_now_ns();
     if (faulted) {
       msg::WheelCommand ignored;
       commands_.pop_latest(ignored);  // nothing moves while the hardware is faulted
@@ -168,26 +196,6 @@ void BaseTiltDriverNode::run_realtime() {
       }
       publish_state(seq++, now_ns_, hw);
       continue;
-    }
-    msg::WheelCommand cmd;
-    if (check_writers(now_tp)) {
-      // Nothing moves while two command it, and afterwards only on a command captured later.
-      if (commands_.pop_latest(cmd)) ++samples_dropped_;
-      reconnected_ns = now_ns_;
-    } else if (commands_.pop_latest(cmd)) {
-      ++samples_in_;
-      const std::int64_t age = now_ns_ - cmd.stamp_ns();
-      if (age > timeout_ns || age < -timeout_ns || cmd.stamp_ns() < reconnected_ns) {
-        ++samples_dropped_;
-        warn_throttled(stale_throttle_,
-                       "ignored WheelCommand seq {}: {:.3f} s old (command_timeout {:.3f} s), or from "
-                       "before the last reconnection",
-                       cmd.seq(), static_cast<double>(age) * 1e-9, config_.command_timeout);
-      } else {
-        watchdog_at = now_tp + timeout + std::chrono::milliseconds(1);
-        account(cmd, core_.command(now_ns_, to_core(cmd)));
-        last_command_seq_ = cmd.seq();
-      }
     }
     const DriverStatus before = core_.status();
     const DriverStatus status = core_.update(now_ns_, hw);

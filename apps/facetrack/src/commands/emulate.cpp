@@ -1,5 +1,6 @@
 // facetrack emulate: a Create 2 base or a Dynamixel servo on a pseudo-terminal.
 #include <csignal>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -11,7 +12,7 @@ namespace facetrack::app {
 
 namespace {
 const char* kUsage =
-    "usage: facetrack emulate DEVICE [--link PATH]\n"
+    "usage: facetrack emulate DEVICE [--link PATH] [--log FILE]\n"
     "\n"
     "Plays DEVICE, an iRobot Create 2 base (create2) or a Dynamixel X-series servo (dynamixel),\n"
     "on a pseudo-terminal, so its backend can run without hardware. Prints the port, then serves it\n"
@@ -20,12 +21,15 @@ const char* kUsage =
     "options:\n"
     "  --link PATH         a symlink to the port (default /tmp/facetrack-create2 or\n"
     "                      /tmp/facetrack-dynamixel)\n"
+    "  --log FILE          on stopping, write what the device received to FILE as CSV (create2:\n"
+    "                      each Drive Direct's arrival time on the system clock, and its speeds)\n"
     "  -h, --help          show this text\n";
 }  // namespace
 
 int emulate_main(const std::vector<std::string>& args) {
-  std::string device, link;
-  if (!Options("emulate", kUsage, args).positional("DEVICE", device).value("--link", link).parse()) return 0;
+  std::string device, link, log;
+  if (!Options("emulate", kUsage, args).positional("DEVICE", device).value("--link", link).value("--log", log).parse())
+    return 0;
   const auto& registry = emulators::EmulatorRegistry::instance();
   bool known = false;
   std::string names;
@@ -48,6 +52,14 @@ int emulate_main(const std::vector<std::string>& args) {
     std::cout << "emulating " << device << " on " << link << " (SIGINT to stop)\n" << std::flush;
     int sig = 0;
     sigwait(&set, &sig);
+    if (!log.empty()) {
+      std::ofstream out(log);
+      out << emulator->log_csv();
+      if (!out.flush()) {
+        std::cerr << "facetrack: emulate " << device << ": --log " << log << ": cannot write\n";
+        return 1;
+      }
+    }
   } catch (const std::exception& e) {
     std::cerr << "facetrack: emulate " << device << ": " << e.what() << "\n";
     return 1;

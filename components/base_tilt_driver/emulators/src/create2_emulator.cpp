@@ -45,6 +45,14 @@ std::vector<Create2Emulator::Drive> Create2Emulator::drives() const {
   return drives_;
 }
 
+std::string Create2Emulator::log_csv() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string out = "received_ns,right_mm_s,left_mm_s\n";
+  for (const auto& d : drives_)
+    out += std::to_string(d.system_ns) + "," + std::to_string(d.right_mm_s) + "," + std::to_string(d.left_mm_s) + "\n";
+  return out;
+}
+
 void Create2Emulator::inject_garbage(std::size_t n) {
   std::lock_guard<std::mutex> lock(mutex_);
   std::mt19937 rng(static_cast<unsigned>(n));
@@ -129,7 +137,11 @@ void Create2Emulator::on_byte(std::uint8_t b) {
     case c2::kDriveDirect: {
       const int r = static_cast<std::int16_t>((cmd_[1] << 8) | cmd_[2]);
       const int l = static_cast<std::int16_t>((cmd_[3] << 8) | cmd_[4]);
-      drives_.push_back({std::chrono::steady_clock::now(), r, l});
+      drives_.push_back(
+          {std::chrono::steady_clock::now(),
+           std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+               .count(),
+           r, l});
       if (mode_ >= 2) {
         right_ = r;
         left_ = l;

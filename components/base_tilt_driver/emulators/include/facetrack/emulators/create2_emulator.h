@@ -26,6 +26,7 @@ class Create2Emulator : public Emulator {
  public:
   struct Drive {
     std::chrono::steady_clock::time_point at;
+    std::int64_t system_ns;  // the same moment on the system clock, which DDS stamps use
     int right_mm_s, left_mm_s;
   };
 
@@ -38,6 +39,8 @@ class Create2Emulator : public Emulator {
   std::string port() const override;
   int oi_mode() const;                // 0 Off, 1 Passive, 2 Safe, 3 Full
   std::vector<Drive> drives() const;  // every Drive Direct received
+  // "received_ns,right_mm_s,left_mm_s", a row per Drive Direct (for bench/latency's serial hop).
+  std::string log_csv() const override;
   bool streaming() const;
   // Waits until the newest Drive Direct received is (right, left), or the timeout.
   bool wait_for_drive(int right_mm_s, int left_mm_s, std::chrono::milliseconds timeout) const;

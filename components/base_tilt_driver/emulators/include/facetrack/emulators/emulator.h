@@ -15,6 +15,8 @@ class Emulator {
  public:
   virtual ~Emulator() = default;
   virtual std::string port() const = 0;
+  // What the device received, as CSV with a header (facetrack emulate --log); "": nothing logged.
+  virtual std::string log_csv() const { return ""; }
 };
 
 class EmulatorRegistry {
