@@ -25,8 +25,9 @@ int main(int argc, char** argv) {
     for (long n = 0; n < frames;) {
       if (!in.read(frame) || frame.empty()) {
         if (n == 0) throw std::runtime_error(std::string(argv[1]) + ": no frame");
-        in.set(cv::CAP_PROP_POS_FRAMES, 0);  // loop
-        continue;
+        // Loop: from the start again (reopened: not every backend seeks).
+        in.open(argv[1]);
+        if (!in.read(frame) || frame.empty()) throw std::runtime_error(std::string(argv[1]) + ": cannot loop");
       }
       cv::resize(frame, resized, size);
       out.write(resized);

@@ -18,7 +18,8 @@ COPY . .
 RUN rm -rf build && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DFACETRACK_BUILD_TESTS=OFF -DFACETRACK_BUILD_BENCH=OFF \
  && cmake --build build --target facetrack \
- && { docker/runtime-packages build/apps/facetrack/facetrack; echo fastdds-tools; echo opencv-data; } > /runtime-packages
+ && docker/runtime-packages build/apps/facetrack/facetrack > /runtime-packages \
+ && printf 'fastdds-tools\nopencv-data\n' >> /runtime-packages
 
 FROM ${BASE} AS runtime
 COPY --from=build /runtime-packages /tmp/runtime-packages

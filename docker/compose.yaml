@@ -1,7 +1,8 @@
 # The multi-process deployment: one service per component, all from one image built once, one
 # config. Host networking keeps the loopback profile working, and Fast DDS's shared memory between
-# containers needs the host's IPC namespace. From the repository root:
-#   FACETRACK_RUN=compose-$(date +%Y%m%d-%H%M%S) FACETRACK_UID=$(id -u) \
+# containers needs the host's IPC namespace. From the repository root (runs/ first, yours: an
+# engine makes a missing one owned by root):
+#   mkdir -p runs && FACETRACK_RUN=compose-$(date +%Y%m%d-%H%M%S) FACETRACK_UID=$(id -u) \
 #     docker compose -f docker/compose.yaml up --build
 # Each up writes runs/$FACETRACK_RUN; the last component to stop writes its summary.json.
 # FACETRACK_DOMAIN (default 0) and FACETRACK_ROBOT (default sim_robot) choose the robot;

@@ -134,7 +134,7 @@ set_tests_properties(Docker.ImageBuildsAndRunsTheComposedSimulationAsANonRootUse
 add_test(NAME Docker.ComposeFileIsValidWithOneImageAndARunFolderPerUp
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/docker/image_test.sh" "${PROJECT_SOURCE_DIR}"
           "${CMAKE_CURRENT_BINARY_DIR}/docker-compose" 227 compose)
-set_tests_properties(Docker.ComposeFileIsValidWithOneImageAndARunFolderPerUp PROPERTIES LABELS unit)
+set_tests_properties(Docker.ComposeFileIsValidWithOneImageAndARunFolderPerUp PROPERTIES LABELS integration)
 
 # SERIAL: a recorder must discover every participant of a lockstep run that lasts 2 s of wall
 # time; with another launched run on the same 2 cores, one participant was seen discovered late.

@@ -74,6 +74,55 @@ TEST(EmulatedHardware, StaticPersonIsReachedThroughBothDevices) {
   EXPECT_EQ(devices.tilt.reg32(dx::kGoalVelocity), 0);
 }
 
+// A WheelCommand goes to the base when it arrives, not at the driver's next tick: with ticks a
+// second apart (rate 1 Hz), each of five commands reaches the emulated Create 2 within 100 ms of
+// being written, and the watchdog still zeroes the base command_timeout (0.3 s) after the last.
+TEST(EmulatedHardware, ACommandReachesTheBaseOnArrivalNotAtTheNextTick) {
+  Devices devices(ft::fresh_dir("dev"));
+  const int domain = ft::test_domain();
+  // The servo's bus watchdog (100 ms) would trip between 1 Hz ticks: the tilt is the sim one.
+  const std::vector<std::string> args{"run",       emulated(),
+                                      "--only",    "base_tilt_driver",
+                                      "--run-dir", ft::fresh_dir("run"),
+                                      "--set",     "domain=" + std::to_string(domain),
+                                      "--set",     "duration=60",
+                                      "--set",     "components.base_tilt_driver.rate=1",
+                                      "--set",     "components.base_tilt_driver.tilt=sim",
+                                      "--set",     "components.base_tilt_driver.create2.port=" + devices.base.port()};
+  ft::Spawned driver(args);
+  rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
+  ctx.dds.robot = "emulated";
+  rt::Participant test(ctx.dds, "quantizer_stand_in", false);
+  rt::Writer<msg::WheelCommand> writer(test);
+  ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::seconds(20))) << driver.output();
+  std::chrono::steady_clock::time_point last;
+  // The first sample after matching can wait for the reliable protocol's first heartbeat: it is
+  // not timed.
+  for (int i = -1; i < 5; ++i) {
+    const int mm_s = 50 + 10 * i;  // steps the accel limit allows (4 m/s^2) in a few ms
+    msg::WheelCommand c;
+    c.stamp_ns(rt::system_now_ns());
+    c.seq(static_cast<std::uint32_t>(i + 1));
+    c.v_left(mm_s * 1e-3);
+    c.v_right(mm_s * 1e-3);
+    last = std::chrono::steady_clock::now();
+    writer.write(c);
+    ASSERT_TRUE(devices.base.wait_for_drive(mm_s, mm_s, std::chrono::seconds(3)))
+        << "command " << i << "; the base got: " << devices.base.log_csv();
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - last).count();
+    if (i < 0) continue;
+    EXPECT_LT(ms, 100.0) << "command " << i << " reached the base after " << ms << " ms (ticks are 1 s apart)";
+    RecordProperty("command_" + std::to_string(i) + "_ms", std::to_string(ms));
+  }
+  const auto zero = devices.first_drive_after(last, true);
+  ASSERT_TRUE(zero.has_value()) << "the watchdog sent no zero";
+  const double after = std::chrono::duration<double>(zero->at - last).count();
+  EXPECT_GT(after, 0.25) << "zeroed before command_timeout";
+  EXPECT_LT(after, 0.4) << "zeroed " << after << " s after the last command (command_timeout 0.3 s)";
+  kill(driver.pid(), SIGTERM);
+  EXPECT_EQ(driver.finish(), 0) << driver.output();
+}
+
 // The controller dies (SIGKILL): measured from the bytes the devices receive, the base gets a zero
 // Drive Direct and the tilt a zero Goal Velocity within command_timeout + 50 ms.
 TEST(EmulatedHardware, DriverStopsTheRobotWhenTheControllerIsKilled) {

@@ -107,7 +107,17 @@ INSTANTIATE_TEST_SUITE_P(
                      "facetrack: --answers: only with --lockstep"},
         BadToolInput{"replay_answers_not_a_command",
                      {"replay", "run.mcap", "--lockstep", "--answers", "tracking_command,robot_state"},
-                     "facetrack: --answers: must be tracking_command, wheel_command or both, got 'robot_state'"}),
+                     "facetrack: --answers: must be tracking_command, wheel_command or both, got 'robot_state'"},
+        BadToolInput{"replay_answers_twice",
+                     {"replay", "run.mcap", "--lockstep", "--answers", "wheel_command,wheel_command"},
+                     "facetrack: --answers: wheel_command is named twice"},
+        BadToolInput{
+            "emulate_log_unwritable",
+            {"emulate", "create2", "--link", "/tmp/facetrack-tools-test-create2", "--log", "/nonexistent/create2.csv"},
+            "facetrack: emulate create2: --log /nonexistent/create2.csv: cannot write"},
+        BadToolInput{"emulate_log_of_a_device_that_logs_nothing",
+                     {"emulate", "dynamixel", "--link", "/tmp/facetrack-tools-test-dynamixel", "--log", "x.csv"},
+                     "facetrack: emulate dynamixel: --log: this device logs nothing (create2 does)"}),
     [](const ::testing::TestParamInfo<BadToolInput>& p) { return p.param.name; });
 
 // The XML parser's own words and line.

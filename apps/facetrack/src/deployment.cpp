@@ -1,5 +1,6 @@
 #include "facetrack/app/deployment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -162,7 +163,8 @@ runtime::RunContext Deployment::context(const std::string& run_dir) const {
   ctx.period_ns = static_cast<std::int64_t>(std::llround(1e9 / camera_component.rate));
   ctx.frames = static_cast<std::uint32_t>(std::llround(duration * camera_component.rate));
   // Room for the lockstep re-sends too (Component::resend_due).
-  ctx.dds.lockstep_history = ctx.frames + 64;
+  ctx.dds.lockstep_history = static_cast<std::uint32_t>(
+      std::min<std::uint64_t>(std::uint64_t{ctx.frames} + 64, runtime::DdsSettings::kMaxLockstepHistory));
   // A lockstep run can be over in 2 s: a participant that missed another's first announcements
   // (a recorder's, on a busy machine) hears the next within half a second, not the profile's 3 s.
   if (clock == runtime::ClockMode::Lockstep) ctx.dds.announcement_period = 0.5;

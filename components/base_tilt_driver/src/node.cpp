@@ -128,17 +128,15 @@ bool BaseTiltDriverNode::check_writers(std::chrono::steady_clock::time_point now
   return second_writer_;
 }
 
-bool BaseTiltDriverNode::take_command(std::chrono::steady_clock::time_point now, std::int64_t& reconnected_ns) {
+bool BaseTiltDriverNode::take_command(std::chrono::steady_clock::time_point now, const msg::WheelCommand& cmd,
+                                      std::int64_t& reconnected_ns) {
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.command_timeout * 1e9);
-  msg::WheelCommand cmd;
   if (check_writers(now)) {
     // Nothing moves while two command it, and afterwards only on a command captured later.
-    if (commands_.pop_latest(cmd)) ++samples_dropped_;
+    ++samples_dropped_;
     reconnected_ns = now_ns_;
     return false;
   }
-  if (!commands_.pop_latest(cmd)) return false;
-  ++samples_in_;
   const std::int64_t age = now_ns_ - cmd.stamp_ns();
   if (age > timeout_ns || age < -timeout_ns || cmd.stamp_ns() < reconnected_ns) {
     ++samples_dropped_;
@@ -165,20 +163,51 @@ void BaseTiltDriverNode::run_realtime() {
   // The watchdog fires on time, not on the next tick: the loop also wakes at its deadline.
   const auto timeout = std::chrono::nanoseconds(timeout_ns);
   auto watchdog_at = std::chrono::steady_clock::time_point::max();
+  // A command goes to the devices the moment it arrives, not at the next tick: the tick (the
+  // RobotState rate) would add up to a period of latency (measured: 10.5 ms p50 at 50 Hz). But
+  // never more often than every kMinCommandGap, whatever a writer sends: a flood of commands must
+  // not flood the serial links too. Within the gap the newest waits, and the loop wakes for it.
+  constexpr auto kMinCommandGap = std::chrono::milliseconds(5);
+  auto last_applied = next - kMinCommandGap;  // (time_point::min() would overflow the subtraction)
+  msg::WheelCommand pending;
+  bool have_pending = false;
   HardwareState hw;
+  auto enter_fault = [&](std::chrono::steady_clock::time_point now) {
+    faulted = true;
+    have_pending = false;
+    last_attempt = now;
+    const std::string why = core_.safety_event().empty() ? "device gone" : core_.safety_event();
+    set_device_fault(core_.describe() + ": " + why + "; speeds zeroed, reconnecting");
+  };
   while (!stopping()) {
     const auto now_tp = std::chrono::steady_clock::now();
     now_ns_ = runtime::system_now_ns();
-    // A command goes to the device the moment it arrives, not at the next tick: the tick (the
-    // RobotState rate) would add up to a period of latency (measured: 10.5 ms p50 at 50 Hz).
-    if (!faulted && take_command(now_tp, reconnected_ns)) watchdog_at = now_tp + timeout + std::chrono::milliseconds(1);
-    const auto wake = std::min(next, watchdog_at);
+    if (!faulted) {
+      msg::WheelCommand newer;
+      if (commands_.pop_latest(newer)) {
+        ++samples_in_;
+        if (have_pending) ++samples_dropped_;  // superseded within the gap, never applied
+        pending = newer;
+        have_pending = true;
+      }
+      if (have_pending && now_tp - last_applied >= kMinCommandGap) {
+        have_pending = false;
+        last_applied = now_tp;
+        if (take_command(now_tp, pending, reconnected_ns))
+          watchdog_at = now_tp + timeout + std::chrono::milliseconds(1);
+        if (core_.status() == DriverStatus::Fault) enter_fault(now_tp);  // the write failed: at once
+      }
+    }
+    auto wake = std::min(next, watchdog_at);
+    if (have_pending) wake = std::min(wake, last_applied + kMinCommandGap);
     if (now_tp < wake) {
       wait_for_input(wake - now_tp);
       continue;
     }
-    if (now_tp >= next) next += period;
-    if (now_tp >= watchdog_at) watchdog_at = std::chrono::steady_clock::time_point::max();
+    const bool tick = now_tp >= next, watchdog = now_tp >= watchdog_at;
+    if (!tick && !watchdog) continue;  // woken for a command that waited out the gap
+    if (tick) next += period;
+    if (watchdog) watchdog_at = std::chrono::steady_clock::time_point::max();
     if (faulted) {
       msg::WheelCommand ignored;
       commands_.pop_latest(ignored);  // nothing moves while the hardware is faulted
@@ -197,16 +226,12 @@ void BaseTiltDriverNode::run_realtime() {
       publish_state(seq++, now_ns_, hw);
       continue;
     }
+    check_writers(now_tp);  // a second writer stops the robot even while no command comes
     const DriverStatus before = core_.status();
     const DriverStatus status = core_.update(now_ns_, hw);
     if (status == DriverStatus::WatchdogStop && before != DriverStatus::WatchdogStop)
       log_->warn("watchdog: no WheelCommand for {:.3f} s, speeds set to zero", config_.command_timeout);
-    if (status == DriverStatus::Fault) {
-      faulted = true;
-      last_attempt = now_tp;
-      const std::string why = core_.safety_event().empty() ? "device gone" : core_.safety_event();
-      set_device_fault(core_.describe() + ": " + why + "; speeds zeroed, reconnecting");
-    }
+    if (status == DriverStatus::Fault) enter_fault(now_tp);
     device_errors_.store(core_.device_errors());
     publish_state(seq++, now_ns_, hw);
   }

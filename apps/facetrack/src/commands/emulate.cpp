@@ -42,6 +42,19 @@ int emulate_main(const std::vector<std::string>& args) {
     return 2;
   }
   if (link.empty()) link = "/tmp/facetrack-" + device;
+  // The log file is opened now, so a bad path is refused before anything is emulated.
+  std::ofstream log_file;
+  if (!log.empty()) {
+    if (device != "create2") {
+      std::cerr << "facetrack: emulate " << device << ": --log: this device logs nothing (create2 does)\n";
+      return 2;
+    }
+    log_file.open(log);
+    if (!log_file) {
+      std::cerr << "facetrack: emulate " << device << ": --log " << log << ": cannot write\n";
+      return 2;
+    }
+  }
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
@@ -53,9 +66,8 @@ int emulate_main(const std::vector<std::string>& args) {
     int sig = 0;
     sigwait(&set, &sig);
     if (!log.empty()) {
-      std::ofstream out(log);
-      out << emulator->log_csv();
-      if (!out.flush()) {
+      log_file << emulator->log_csv();
+      if (!log_file.flush()) {
         std::cerr << "facetrack: emulate " << device << ": --log " << log << ": cannot write\n";
         return 1;
       }

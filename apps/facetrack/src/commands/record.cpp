@@ -211,7 +211,8 @@ const char* kReplayUsage =
     "  --rate X            X times the recorded pace (default 1)\n"
     "  --fast              no pacing: each sample once the last is acknowledged\n"
     "  --lockstep          into a lockstep deployment, paced by its answers\n"
-    "  --answers A,B       the topics that answer each frame (lockstep; 'none': unpaced)\n"
+    "  --answers A,B       the topics that answer each frame (lockstep; 'none': each sample once\n"
+    "                      the readers have acknowledged the last)\n"
     "  -h, --help          show this text\n";
 
 // One message ready to publish.
@@ -244,7 +245,11 @@ class Answers {
         if (newest_[i] < static_cast<std::int64_t>(seq)) return i;
       return std::string::npos;
     };
-    changed_.wait_for(lock, timeout, [&] { return missing() == std::string::npos || interrupt_requested(); });
+    // In slices: a signal sets a flag and notifies nobody.
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (missing() != std::string::npos && !interrupt_requested() && std::chrono::steady_clock::now() < until)
+      changed_.wait_for(lock, std::min<std::chrono::steady_clock::duration>(std::chrono::milliseconds(100),
+                                                                            until - std::chrono::steady_clock::now()));
     return interrupt_requested() ? std::string::npos : missing();
   }
 
@@ -292,6 +297,8 @@ int replay(const std::vector<std::string>& args) {
     for (std::string t; std::getline(list, t, ',');) {
       if (t != kTracking && t != kWheel)
         throw UsageError{"--answers: must be tracking_command, wheel_command or both, got '" + t + "'"};
+      if (std::find(answer_topics.begin(), answer_topics.end(), t) != answer_topics.end())
+        throw UsageError{"--answers: " + t + " is named twice"};
       answer_topics.push_back(t);
     }
   }
@@ -359,12 +366,13 @@ int replay(const std::vector<std::string>& args) {
     if (!only.empty() && !only.count(suffix)) return;
     auto slot = std::make_shared<std::unique_ptr<runtime::Writer<Msg>>>();
     Route r;
-    r.prepare = [slot, fast, suffix](const std::string& bytes, Prepared& p) {
+    // `fast` by reference: lockstep decides it once the file's topics are known.
+    r.prepare = [slot, &fast, suffix](const std::string& bytes, Prepared& p) {
       auto msg = std::make_shared<Msg>();
       if (!deserialized(bytes, *msg)) return false;
       if constexpr (HasSeq<Msg>::value) p.seq = msg->seq();
       p.observation = suffix == runtime::Topic<msg::FaceObservation>::spec.suffix;
-      p.publish = [slot, msg, fast] {
+      p.publish = [slot, msg, &fast] {
         (*slot)->write(*msg);
         if (fast) (*slot)->wait_acknowledged(std::chrono::milliseconds(1000));
       };
@@ -398,8 +406,13 @@ int replay(const std::vector<std::string>& args) {
       if (!used.count(t)) answer_topics.push_back(t);
   for (const auto& t : answer_topics)
     if (used.count(t)) throw UsageError{"--answers: " + t + " is replayed, so it cannot answer"};
-  const bool paced_by_answers =
-      lockstep && !answer_topics.empty() && used.count(runtime::Topic<msg::FaceObservation>::spec.suffix);
+  const bool observations = used.count(runtime::Topic<msg::FaceObservation>::spec.suffix) > 0;
+  if (!answer_topics.empty() && !answers_arg.empty() && !observations)
+    throw UsageError{"--answers: nothing to answer: no face_observation is replayed"};
+  const bool paced_by_answers = lockstep && !answer_topics.empty() && observations;
+  // Lockstep without answers: frames in seq order, each sample once the readers have it (the
+  // recorded times are out of order once sorted by frame).
+  if (lockstep && !paced_by_answers) fast = true;
   if (lockstep) {
     std::uint32_t frame = 0;
     for (auto& p : queue) {
@@ -450,7 +463,7 @@ int replay(const std::vector<std::string>& args) {
     if (paced_by_answers) {
       if (asked && *p.seq != *asked) {  // a new frame: once the last one is answered
         stalled = !answered();
-        if (stalled) break;
+        if (stalled || interrupt_requested()) break;
         asked.reset();
       }
       if (p.observation) asked = *p.seq;

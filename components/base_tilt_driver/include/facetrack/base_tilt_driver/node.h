@@ -33,9 +33,10 @@ class BaseTiltDriverNode : public runtime::Component {
   // Real time: true while more than one live participant writes WheelCommand for this robot;
   // the robot is then stopped and the component DEGRADED, naming them.
   bool check_writers(std::chrono::steady_clock::time_point now);
-  // Real time: applies the newest WheelCommand, if one came and it is fresh and alone; true when
-  // one was applied (the watchdog restarts). A stale one is counted, refused and reported.
-  bool take_command(std::chrono::steady_clock::time_point now, std::int64_t& reconnected_ns);
+  // Real time: applies `cmd` when it is fresh and its writer alone; true when it was applied (the
+  // watchdog restarts). A stale one, or one beside a second writer, is counted and refused.
+  bool take_command(std::chrono::steady_clock::time_point now, const msg::WheelCommand& cmd,
+                    std::int64_t& reconnected_ns);
 
   DriverConfig config_;
   std::unique_ptr<BaseBackend> base_;
