@@ -197,7 +197,7 @@ class Supervisor {
       if (components_finished())
         for (auto& c : children_)
           if (!c.command.empty() && c.running && !c.stop_sent) {
-            signal(c, SIGTERM);
+            signal_child(c, SIGTERM);
             c.stop_sent = true;
             c.restart_at.reset();
             if (!stopping_) kill_at_ = now + period(d_.launch.stop_timeout);
@@ -230,7 +230,7 @@ class Supervisor {
         for (auto& c : children_) {
           if (!c.running || c.killed) continue;
           say(c.name + " did not stop within " + config::exact_number(d_.launch.stop_timeout) + " s: SIGKILL");
-          signal(c, SIGKILL);
+          signal_child(c, SIGKILL);
           c.killed = true;
         }
       }
@@ -245,7 +245,7 @@ class Supervisor {
   }
 
   // A component gets the signal; the discovery server's whole process group does.
-  static void signal(const Child& c, int sig) { ::kill(c.command.empty() ? c.pid : -c.pid, sig); }
+  static void signal_child(const Child& c, int sig) { ::kill(c.command.empty() ? c.pid : -c.pid, sig); }
 
   void say(const std::string& line) { std::cout << "launch: " << line << "\n" << std::flush; }
 
@@ -325,7 +325,7 @@ class Supervisor {
       // before the prctl).
       prctl(PR_SET_PDEATHSIG, SIGTERM);
       // The discovery server forks a process of its own that outlives a signal to the first:
-      // it gets a process group, and signals go to the whole group (signal()).
+      // it gets a process group, and signals go to the whole group (signal_child()).
       if (is_server) setpgid(0, 0);
       if (::getppid() != parent) _exit(1);
       sigset_t none;
@@ -399,7 +399,7 @@ class Supervisor {
     kill_at_ = Clock::now() + period(d_.launch.stop_timeout);
     for (auto& c : children_) {
       c.restart_at.reset();
-      if (c.running) signal(c, SIGTERM);
+      if (c.running) signal_child(c, SIGTERM);
     }
   }
 

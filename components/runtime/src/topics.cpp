@@ -41,6 +41,22 @@ const char* controller_mode_name(int mode) {
   return mode >= 0 && mode < static_cast<int>(sizeof(names) / sizeof(names[0])) ? names[mode] : "UNKNOWN";
 }
 
+const char* component_state_name(int state) {
+  switch (static_cast<msg::ComponentState>(state)) {
+    case msg::COMPONENT_STARTING:
+      return "STARTING";
+    case msg::COMPONENT_RUNNING:
+      return "RUNNING";
+    case msg::COMPONENT_DONE:
+      return "DONE";
+    case msg::COMPONENT_FAULT:
+      return "FAULT";
+    case msg::COMPONENT_DEGRADED:
+      return "DEGRADED";
+  }
+  return "UNKNOWN";
+}
+
 bool valid_robot_name(const std::string& robot) {
   if (robot.empty() || robot.size() > 32) return false;
   for (char c : robot) {

@@ -136,15 +136,14 @@ int record(const std::vector<std::string>& args) {
     const std::string topic = runtime::topic_name(d.robot, T::spec.suffix);
     file->schema({id, type.getName(), "omgidl", kFacetrackIdl});
     file->channel({id, id, topic, "cdr", {{"qos_kind", runtime::topic_kind_name(T::spec.kind)}}});
-    auto reader = std::make_shared<std::unique_ptr<runtime::Reader<Msg>>>();
     const std::uint16_t channel = id;
-    *reader = std::make_unique<runtime::Reader<Msg>>(
+    auto reader = std::make_shared<runtime::Reader<Msg>>(
         participant,
-        [&, reader, channel, topic](const Msg& s) {
+        typename runtime::Reader<Msg>::TimedCallback([&, channel, topic](const Msg& s, std::int64_t source_ns) {
           mcap::Message m;
           m.channel_id = channel;
           m.log_time = static_cast<std::uint64_t>(runtime::system_now_ns());
-          m.publish_time = static_cast<std::uint64_t>((*reader)->source_timestamp_ns());
+          m.publish_time = static_cast<std::uint64_t>(source_ns);
           m.data = serialized(s);
           std::lock_guard<std::mutex> lock(mutex);
           if (!failure.empty() || !file) return;
@@ -155,7 +154,7 @@ int record(const std::vector<std::string>& args) {
           } catch (const mcap::Error& e) {
             failure = e.what();
           }
-        },
+        }),
         role);
     readers.push_back(reader);
   });

@@ -433,22 +433,6 @@ int hz(const std::vector<std::string>& args) {
   return 0;
 }
 
-const char* state_name(msg::ComponentState s) {
-  switch (s) {
-    case msg::COMPONENT_STARTING:
-      return "STARTING";
-    case msg::COMPONENT_RUNNING:
-      return "RUNNING";
-    case msg::COMPONENT_DONE:
-      return "DONE";
-    case msg::COMPONENT_FAULT:
-      return "FAULT";
-    case msg::COMPONENT_DEGRADED:
-      return "DEGRADED";
-  }
-  return "UNKNOWN";
-}
-
 int status(const std::vector<std::string>& args) {
   Common c;
   const std::string text = usage(kStatusUsage);
@@ -506,8 +490,9 @@ int status(const std::vector<std::string>& args) {
   const std::int64_t now = runtime::system_now_ns();
   for (const auto& [key, s] : last)
     std::printf("%-12s %-22s %-9s %10" PRIu64 " %10" PRIu64 " %8" PRIu64 " %8" PRIu64 " %8" PRIu64 " %7.1f  %s\n",
-                key.first.c_str(), key.second.c_str(), state_name(s.state()), s.samples_in(), s.samples_out(),
-                s.samples_dropped(), s.warnings(), s.device_errors(), static_cast<double>(now - s.stamp_ns()) * 1e-9,
+                key.first.c_str(), key.second.c_str(), runtime::component_state_name(s.state()), s.samples_in(),
+                s.samples_out(), s.samples_dropped(), s.warnings(), s.device_errors(),
+                static_cast<double>(now - s.stamp_ns()) * 1e-9,
                 s.last_error().size() == 0 ? "-" : s.last_error().c_str());
   return 0;
 }

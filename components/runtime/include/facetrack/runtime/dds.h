@@ -254,8 +254,14 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
   using Sample = Msg;
 
+  using Callback = std::function<void(const Sample&)>;
+  // Also given when the writer wrote the sample (its source timestamp: ns, on the writer's clock).
+  using TimedCallback = std::function<void(const Sample&, std::int64_t source_ns)>;
+
   // `role`: what it asks of writers; `robot`: another robot's topic than the participant's.
-  Reader(Participant& p, std::function<void(const Sample&)> on_sample, ReaderRole role = ReaderRole::Component,
+  Reader(Participant& p, Callback on_sample, ReaderRole role = ReaderRole::Component, const std::string& robot = "")
+      : Reader(p, TimedCallback([f = std::move(on_sample)](const Sample& s, std::int64_t) { f(s); }), role, robot) {}
+  Reader(Participant& p, TimedCallback on_sample, ReaderRole role = ReaderRole::Component,
          const std::string& robot = "")
       : participant_(p),
         on_sample_(std::move(on_sample)),
@@ -277,8 +283,6 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     return live;
   }
   const std::string& topic() const { return name_; }
-  // When the writer wrote the sample being delivered (ns, its clock): valid inside on_sample.
-  std::int64_t source_timestamp_ns() const { return source_ns_; }
   ~Reader() {
     if (late_.exchange(false)) participant_.qos_events().input_late(false);
     reader_->set_listener(nullptr);
@@ -321,13 +325,12 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       if (late_.load(std::memory_order_relaxed) && late_.exchange(false)) participant_.qos_events().input_late(false);
-      source_ns_ = info.source_timestamp.to_ns();
-      on_sample_(sample_);
+      on_sample_(sample_, info.source_timestamp.to_ns());
     }
   }
 
   Participant& participant_;
-  std::function<void(const Sample&)> on_sample_;
+  TimedCallback on_sample_;
   std::string name_;
   mutable std::mutex matched_mutex_;
   std::set<eprosima::fastrtps::rtps::GUID_t> matched_;
@@ -336,7 +339,6 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   std::atomic<bool> late_{false};  // a deadline missed, and nothing received since
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   Sample sample_{};
-  std::int64_t source_ns_ = 0;
 };
 
 }  // namespace facetrack::runtime

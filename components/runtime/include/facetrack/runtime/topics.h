@@ -154,6 +154,8 @@ std::string topic_name(const std::string& robot, const std::string& suffix);
 
 // The name of a facetrack::msg::ControllerMode value, for logs and overlays.
 const char* controller_mode_name(int mode);
+// The name of a facetrack::msg::ComponentState value (RUNNING, DEGRADED, ...), for tools.
+const char* component_state_name(int state);
 
 // Robot names go into topic names: letters, digits and '_' only, 1 to 32 characters.
 bool valid_robot_name(const std::string& robot);
