@@ -67,6 +67,11 @@ INSTANTIATE_TEST_SUITE_P(
                   "    si_threshhold:",
                   " components.tracking_controller.si_threshhold: unknown key"},
         BadConfig{"missing_robot", {{"robot:", ""}}, "", " robot: required key is missing"},
+        BadConfig{"driver_slower_than_the_servos_watchdog",
+                  {{"    tilt: sim", "    tilt: dynamixel"}, {"    rate: 50.0", "    rate: 10.0"}},
+                  "    rate: 10.0",
+                  " components.base_tilt_driver.rate: must be at least 20 Hz with the dynamixel device: it stops "
+                  "by itself unless written every 100 ms"},
         BadConfig{"missing_component",
                   {{"  quantizer_robust_law:", "  quantizer_unused:"}},
                   "",

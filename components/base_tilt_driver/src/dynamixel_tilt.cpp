@@ -89,7 +89,9 @@ void DynamixelTilt::deactivate() {
   }
 }
 
-DeviceLimits limits_of(const DynamixelConfig&) { return {DynamixelTilt::kMaxRate, DynamixelTilt::step()}; }
+DeviceLimits limits_of(const DynamixelConfig& c) {
+  return {DynamixelTilt::kMaxRate, DynamixelTilt::step(), c.watchdog_ms * 1e-3};
+}
 
 DynamixelConfig in_context(DynamixelConfig c, const BackendContext& ctx) {
   c.tilt_min = ctx.tilt_min;

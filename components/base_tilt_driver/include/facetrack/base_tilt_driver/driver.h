@@ -14,6 +14,7 @@
 // stop at the range.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -86,6 +87,17 @@ inline void declare(config::Fields& f, DriverConfig& c) {
       if (auto b = c.bases.find(name); b != c.bases.end()) b->second->declare(g);
       if (auto t = c.tilts.find(name); t != c.tilts.end()) t->second->declare(g);
     });
+  }
+  // Between two RobotState ticks the driver may not write at all (no command): a device with a
+  // watchdog of its own would stop, and the driver fault, at every tick. Two ticks per watchdog.
+  if (f.reading()) {
+    for (const auto& [kind, limits] : {std::pair<std::string, DeviceLimits>{c.base, c.base_limits()},
+                                       std::pair<std::string, DeviceLimits>{c.tilt, c.tilt_limits()}}) {
+      if (limits.heard_within > 0.0 && 1.0 / c.rate > limits.heard_within / 2.0)
+        f.fail("rate", "must be at least " + std::to_string(static_cast<int>(std::ceil(2.0 / limits.heard_within))) +
+                           " Hz with the " + kind + " device: it stops by itself unless written every " +
+                           std::to_string(static_cast<int>(std::lround(limits.heard_within * 1e3))) + " ms");
+    }
   }
 }
 

@@ -39,6 +39,9 @@ struct HardwareState {
 struct DeviceLimits {
   double max = 0.0;   // m/s per wheel, or rad/s of tilt
   double step = 0.0;  // the device's command step (m/s or rad/s); 0: any value
+  // s: the device stops by itself unless it hears from the driver this often (its own
+  // watchdog, e.g. a Dynamixel's Bus Watchdog); 0: it waits for ever.
+  double heard_within = 0.0;
 };
 
 struct BaseReading {
