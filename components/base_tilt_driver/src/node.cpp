@@ -226,7 +226,9 @@ void BaseTiltDriverNode::run_realtime() {
       publish_state(seq++, now_ns_, hw);
       continue;
     }
-    check_writers(now_tp);  // a second writer stops the robot even while no command comes
+    // A second writer stops the robot even while no command comes; afterwards only a command
+    // captured later moves it.
+    if (check_writers(now_tp)) reconnected_ns = now_ns_;
     const DriverStatus before = core_.status();
     const DriverStatus status = core_.update(now_ns_, hw);
     if (status == DriverStatus::WatchdogStop && before != DriverStatus::WatchdogStop)
