@@ -296,14 +296,26 @@ TEST(Camera, OddFramesAreSkippedAndCounted) {
   cf::FramePipeline pipeline(blazeface(), cf::CameraModel{});  // 320 x 240
   EXPECT_FALSE(pipeline.process(cv::Mat(), 0.0).detected);
   EXPECT_FALSE(pipeline.process(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), 0.1).detected);   // wrong size
-  EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)), 0.2).detected);   // grey
   EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_16UC3, cv::Scalar(0)), 0.3).detected);  // 16 bit
-  EXPECT_EQ(pipeline.skipped(), 4u);
+  EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_8UC2, cv::Scalar(0)), 0.3).detected);   // 2 channels
+  EXPECT_FALSE(pipeline.process(cv::Mat(0, 320, CV_8UC1), 0.3).detected);                    // empty grey
+  EXPECT_EQ(pipeline.skipped(), 5u);
   cv::Mat astronaut = cv::imread(data("astronaut.png"));
   cv::resize(astronaut, astronaut, cv::Size(320, 240));
   const cf::FaceMeasurement m = pipeline.process(astronaut, 0.4);
   EXPECT_TRUE(m.detected) << "a usable frame after odd ones is processed";
-  EXPECT_EQ(pipeline.skipped(), 4u);
+  EXPECT_EQ(pipeline.skipped(), 5u);
+  // A camera that delivers grey or BGRA frames: converted, and the face is still found.
+  cv::Mat grey, bgra;
+  cv::cvtColor(astronaut, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(astronaut, bgra, cv::COLOR_BGR2BGRA);
+  for (const cv::Mat* f : {&grey, &bgra}) {
+    cf::FramePipeline fresh(blazeface(), cf::CameraModel{});
+    const cf::FaceMeasurement c = fresh.process(*f, 0.5);
+    EXPECT_TRUE(c.detected) << f->channels() << " channels";
+    EXPECT_EQ(fresh.skipped(), 0u);
+    EXPECT_NEAR(c.x_i.x(), m.x_i.x(), 10.0) << f->channels() << " channels";
+  }
   // X_i with the paper's signs: the astronaut's face is left of centre and above it.
   EXPECT_LT(m.x_i.x(), 0.0);
   EXPECT_GT(m.x_i.y(), 0.0);
@@ -361,6 +373,10 @@ TEST(Detector, BadFilesAreOneLineNamingThePath) {
   EXPECT_EQ(error_of([&] { cf::FileSource(dir + "/absent.png"); }), dir + "/absent.png: no such file");
   const std::string junk_png = ft::write_file(dir, "junk.png", "this is not a png");
   EXPECT_EQ(error_of([&] { cf::FileSource(junk_png, false); }), junk_png + ": not a readable image");
+  const std::string huge = dir + "/huge.png";
+  ASSERT_TRUE(cv::imwrite(huge, cv::Mat(4, 8193, CV_8UC3, cv::Scalar(0))));
+  EXPECT_EQ(error_of([&] { cf::FileSource(huge, false); }),
+            huge + ": 8193x4 px, larger than 8192 px on a side (scale it down first)");
   const std::string junk_avi = ft::write_file(dir, "junk.avi", std::string(4096, 'x'));
   const std::string e = error_of([&] { cf::FileSource(junk_avi, false); });
   EXPECT_EQ(e.rfind(junk_avi + ": ", 0), 0u) << e;

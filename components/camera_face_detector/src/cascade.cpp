@@ -60,6 +60,16 @@ void CascadeDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces) 
   }
 }
 
+namespace {
+// Beyond this a frame is refused, not detected in: nothing sees a face in so many pixels at once
+// (the network takes 128 or 256 px), and a frame of a wrong header can claim gigabytes.
+void check_size(const std::string& path, const cv::Mat& image) {
+  if (image.cols > kMaxFrameSide || image.rows > kMaxFrameSide)
+    throw FrameError(path + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) + " px, larger than " +
+                     std::to_string(kMaxFrameSide) + " px on a side (scale it down first)");
+}
+}  // namespace
+
 FileSource::FileSource(const std::string& path, bool loop_images) : path_(path), loop_(loop_images) {
   std::vector<std::string> parts;
   std::stringstream ss(path);
@@ -72,12 +82,14 @@ FileSource::FileSource(const std::string& path, bool loop_images) : path_(path),
     if (!video_.open(first) || !video_.isOpened()) throw FrameError(first + ": cannot open as video");
     cv::Mat probe;
     if (!video_.read(probe) || probe.empty()) throw FrameError(first + ": no readable frame (corrupt video?)");
+    check_size(first, probe);
     video_.set(cv::CAP_PROP_POS_FRAMES, 0);
     return;
   }
   for (const auto& p : parts) {
-    cv::Mat img = cv::imread(p, cv::IMREAD_COLOR);
+    cv::Mat img = cv::imread(p, cv::IMREAD_COLOR);  // gray and BGRA files come as BGR
     if (img.empty()) throw FrameError(p + ": not a readable image");
+    check_size(p, img);
     images_.push_back(img);
   }
 }

@@ -15,9 +15,13 @@ FramePipeline::FramePipeline(const DetectorConfig& config, const CameraModel& ca
   tracker_ = std::make_unique<FaceTracker>(config.tracker, *full_, primary);
 }
 
-FaceMeasurement FramePipeline::process(const cv::Mat& frame, double t) {
+FaceMeasurement FramePipeline::process(const cv::Mat& input, double t) {
   FaceMeasurement m;
-  if (frame.empty() || frame.type() != CV_8UC3 || frame.cols != camera_.width || frame.rows != camera_.height) {
+  const bool convert = input.type() == CV_8UC1 || input.type() == CV_8UC4;
+  if (convert && !input.empty())
+    cv::cvtColor(input, converted_, input.channels() == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_BGRA2BGR);
+  const cv::Mat& frame = convert ? converted_ : input;
+  if (input.empty() || frame.type() != CV_8UC3 || frame.cols != camera_.width || frame.rows != camera_.height) {
     ++skipped_;
     return m;
   }

@@ -15,6 +15,9 @@
 
 namespace facetrack::camera_face_detector {
 
+// The largest frame, in px on either side, that a file source takes.
+constexpr int kMaxFrameSide = 8192;
+
 struct Frame {
   std::int64_t stamp_ns = 0;  // capture time
   std::uint32_t seq = 0;

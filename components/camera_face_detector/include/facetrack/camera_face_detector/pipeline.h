@@ -24,7 +24,8 @@ namespace facetrack::camera_face_detector {
 class FramePipeline {
  public:
   FramePipeline(const DetectorConfig& config, const CameraModel& camera);
-  // Frames of another size than the camera's, of another type, or empty are skipped and counted.
+  // An 8-bit gray or BGRA frame is converted to BGR first (a camera may deliver either). Frames
+  // of another size than the camera's, of another type, or empty are skipped and counted.
   FaceMeasurement process(const cv::Mat& frame, double t);
   std::uint64_t skipped() const { return skipped_; }
 
@@ -34,6 +35,7 @@ class FramePipeline {
   std::unique_ptr<FirstOfDetector> full_;
   std::unique_ptr<FaceTracker> tracker_;
   std::uint64_t skipped_ = 0;
+  cv::Mat converted_;  // a gray or BGRA frame as BGR; reused, so a steady camera allocates once
 };
 
 // Frames from a webcam (V4L2 through OpenCV: a device index or path), a video file, or images,
