@@ -123,3 +123,43 @@ TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {
 }
 
 }  // namespace
+
+// The end of a lockstep run waits for discovery to settle, so a recorder whose readers are still
+// being announced gets the run: a peer that has shown its endpoints lets it settle, and a peer that
+// shows none (a topic tool, which only looks) holds it to the deadline.
+TEST(DiscoverySettles, OnceEveryPeerHasShownAnEndpoint) {
+  const int domain = ft::test_domain();
+  const rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
+  rt::Participant here(ctx.dds, "settle_probe", false);
+  const auto settled_within = [&](int ms) {
+    return here.discovery().wait_for_peer_endpoints(Clock::now() + std::chrono::milliseconds(ms),
+                                                    std::chrono::milliseconds(50));
+  };
+  const auto discovered = [&](int pid) {
+    const auto seen = [&] {
+      for (const auto& p : here.discovery().peers())
+        if (p.pid == pid) return true;
+      return false;
+    };
+    const auto until = Clock::now() + std::chrono::seconds(20);
+    while (!seen() && here.discovery().wait_for_change(until)) {
+    }
+    return seen();
+  };
+  EXPECT_TRUE(settled_within(2000)) << "alone on the domain";
+
+  const std::string dir = ft::fresh_dir("settle");
+  ft::Spawned driver({"run", ft::config_path("sim.yaml"), "--only", "base_tilt_driver", "--run-dir", dir, "--set",
+                      "domain=" + std::to_string(domain), "--set", "clock=realtime", "--set", "duration=60"});
+  ASSERT_TRUE(discovered(driver.pid()));
+  EXPECT_TRUE(settled_within(10000)) << "the driver's endpoints come soon after its participant";
+  EXPECT_FALSE(here.discovery().endpoints().empty());
+  kill(driver.pid(), SIGTERM);
+  EXPECT_EQ(driver.finish(), 0) << driver.output();
+
+  // It looks for 8 s, finds nothing, and says so.
+  ft::Spawned tool({"topics", "--domain", std::to_string(domain), "--timeout", "8"});
+  ASSERT_TRUE(discovered(tool.pid()));
+  EXPECT_FALSE(settled_within(1000)) << "a peer with no endpoint";
+  EXPECT_NE(tool.finish(), 0) << tool.output();
+}

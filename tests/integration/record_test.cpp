@@ -84,6 +84,21 @@ std::string canonical_json_row(const std::string& json) {
   return out;
 }
 
+// "topic: n, ..." of a recording, to tell which topic came short.
+std::string messages_per_topic(const std::string& file) {
+  try {
+    const mcap::Contents c = mcap::read(file);
+    std::map<std::string, int> n;
+    for (const auto& ch : c.channels) n[ch.topic] = 0;
+    for (const auto& m : c.messages) ++n[c.channel(m.channel_id)->topic];
+    std::string out;
+    for (const auto& [topic, count] : n) out += topic + ": " + std::to_string(count) + "; ";
+    return out;
+  } catch (const mcap::Error& e) {
+    return e.what();
+  }
+}
+
 // Records a launched lockstep run of `duration` s on this test's domain; the run folder.
 std::string record_a_run(const std::string& file, const std::string& duration) {
   ft::Spawned recorder({"record", ft::config_path("sim.yaml"), "-o", file, "--set", ft::domain_setting()});
@@ -91,7 +106,8 @@ std::string record_a_run(const std::string& file, const std::string& duration) {
   const std::string run = ft::run_config("launch", ft::config_path("sim.yaml"), "run", {"duration=" + duration});
   ::kill(recorder.pid(), SIGINT);
   EXPECT_EQ(recorder.finish(), 0) << recorder.output();
-  EXPECT_NE(recorder.output().find(" messages on 6 topics in " + file), std::string::npos) << recorder.output();
+  EXPECT_NE(recorder.output().find(" messages on 6 topics in " + file), std::string::npos)
+      << recorder.output() << "per topic: " << messages_per_topic(file);
   return run;
 }
 

@@ -48,6 +48,12 @@ void Component::thread_main() {
     set_state(msg::COMPONENT_RUNNING);
     progress();
     run();
+    // A lockstep run is over in about a second: a reader whose discovery is still under way
+    // (a recorder on a loaded host) would miss the whole run. Its writers keep every sample; this
+    // lets such a reader match, and the writers then wait for it to acknowledge them all.
+    if (ctx_.lockstep())
+      participant_.discovery().wait_for_peer_endpoints(std::chrono::steady_clock::now() + std::chrono::seconds(2),
+                                                       std::chrono::milliseconds(50));
     set_state(msg::COMPONENT_DONE);
   } catch (const std::exception& e) {
     report_error(e.what());

@@ -87,6 +87,14 @@ void Discovery::on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipan
   changed_.notify_all();
 }
 
+std::vector<PeerWriter> Discovery::peers() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<PeerWriter> out;
+  for (const auto& [prefix, peer] : peers_)
+    if (alive(peer) && !(peer.pid == ::getpid() && peer.host == host_name())) out.push_back(writer_of(peer));
+  return out;
+}
+
 std::vector<Endpoint> Discovery::endpoints() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<Endpoint> out;
@@ -103,6 +111,24 @@ bool Discovery::wait_for_change(std::chrono::steady_clock::time_point deadline) 
   std::unique_lock<std::mutex> lock(mutex_);
   const std::uint64_t seen = generation_;
   return changed_.wait_until(lock, deadline, [&] { return generation_ != seen; });
+}
+
+bool Discovery::wait_for_peer_endpoints(std::chrono::steady_clock::time_point deadline,
+                                        std::chrono::milliseconds quiet) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    bool all_shown = true;
+    for (const auto& [prefix, peer] : peers_) {
+      if (!alive(peer) || (peer.pid == ::getpid() && peer.host == host_name())) continue;
+      const auto first = endpoints_.lower_bound(eprosima::fastrtps::rtps::GUID_t(prefix, 0u));
+      if (first == endpoints_.end() || first->first.guidPrefix != prefix) all_shown = false;
+    }
+    const std::uint64_t seen = generation_;
+    const auto until = std::min(deadline, std::chrono::steady_clock::now() + quiet);
+    const bool changed = changed_.wait_until(lock, until, [&] { return generation_ != seen; });
+    if (!changed && all_shown && until < deadline) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+  }
 }
 
 std::string Discovery::wait_for_foreign_writer(const std::vector<std::string>& topics,

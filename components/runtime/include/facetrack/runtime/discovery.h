@@ -45,6 +45,8 @@ struct Endpoint {
 
 class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
+  // Every live participant outside this process.
+  std::vector<PeerWriter> peers() const;
   // Every endpoint outside this process that is alive, in discovery order of topics.
   std::vector<Endpoint> endpoints() const;
   // Changes whenever discovery does.
@@ -62,6 +64,11 @@ class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
   std::string wait_for_foreign_writer(const std::vector<std::string>& topics,
                                       const std::vector<std::string>& participants,
                                       std::chrono::steady_clock::time_point deadline, PeerWriter& who) const;
+  // Waits until `deadline` until every live participant outside this process has shown at least
+  // one endpoint and discovery has been quiet for `quiet`: a reader that discovery has begun to
+  // announce has then matched. True when it settled, false at the deadline.
+  bool wait_for_peer_endpoints(std::chrono::steady_clock::time_point deadline,
+                               std::chrono::milliseconds quiet) const;
   // The writer with this GUID (as a matched-status instance handle names it), if known and alive.
   bool describe_writer(const eprosima::fastrtps::rtps::GUID_t& guid, PeerWriter& out) const;
 
