@@ -67,8 +67,7 @@ class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
   // Waits until `deadline` until every live participant outside this process has shown at least
   // one endpoint and discovery has been quiet for `quiet`: a reader that discovery has begun to
   // announce has then matched. True when it settled, false at the deadline.
-  bool wait_for_peer_endpoints(std::chrono::steady_clock::time_point deadline,
-                               std::chrono::milliseconds quiet) const;
+  bool wait_for_peer_endpoints(std::chrono::steady_clock::time_point deadline, std::chrono::milliseconds quiet) const;
   // The writer with this GUID (as a matched-status instance handle names it), if known and alive.
   bool describe_writer(const eprosima::fastrtps::rtps::GUID_t& guid, PeerWriter& out) const;
 
