@@ -15,6 +15,7 @@
 
 #include "facetrack/camera_face_detector/blazeface.h"
 #include "facetrack/camera_face_detector/cascade.h"
+#include "facetrack/camera_face_detector/detector.h"
 #include "facetrack/camera_face_detector/pipeline.h"
 #include "facetrack/camera_face_detector/tracker.h"
 
@@ -51,9 +52,17 @@ int main(int argc, char** argv) {
   while (clip.next(f)) raw.push_back(f.image.clone());
   cf::CascadeDetector haar("haar"), lbp("lbp");
   cf::BlazeFaceDetector front({data + "/face_detection_front_128x128_barracuda.onnx"});
-  cf::BlazeFaceDetector back({data + "/face_detection_back_256x256_barracuda.onnx"});
+  // The camera's own: the whole-frame search over both models, and the front model for crops.
+  cf::DetectorConfig config;
+  config.data_dir = data;
+  const cf::Detectors camera = cf::DetectorRegistry::instance().make(config);
   std::printf(
       "| size | detector | frames detected on | median ms | p99 ms | median / Haar |\n|---|---|---:|---:|---:|---:|\n");
+  struct Ratios {
+    cv::Size size;
+    double tracking_p99, search;
+  };
+  std::vector<Ratios> ratios;
   for (const cv::Size size : {cv::Size(320, 240), cv::Size(640, 480)}) {
     std::vector<cv::Mat> frames;
     for (const auto& r : raw) {
@@ -68,9 +77,9 @@ int main(int argc, char** argv) {
     const Stats h = time_frames(first, 1, [&](const cv::Mat& m, int) { haar.detect(m, faces); });
     const Stats l = time_frames(first, 1, [&](const cv::Mat& m, int) { lbp.detect(m, faces); });
     const Stats b = time_frames(first, 2, [&](const cv::Mat& m, int) { front.detect(m, faces); });
-    cf::FirstOfDetector full(front, back);
-    const auto tracking = [&](const cf::TrackerConfig& config, double& detector_share) {
-      cf::FaceTracker tracker(config, full, front);
+    const Stats search = time_frames(first, 1, [&](const cv::Mat& m, int) { camera.full->detect(m, faces); });
+    const auto tracking = [&](const cf::TrackerConfig& tracker_config, double& detector_share) {
+      cf::FaceTracker tracker(tracker_config, *camera.full, *camera.roi);
       int ran = 0, n = 0;
       const Stats s = time_frames(frames, 3, [&](const cv::Mat& m, int k) {
         ran += tracker.update(m, k / 23.98).detector_ran ? 1 : 0;
@@ -92,9 +101,15 @@ int main(int argc, char** argv) {
     row("Haar, full frame", 1, h);
     row("LBP, full frame", 1, l);
     row("BlazeFace front, full frame", 1, b);
+    row("whole-frame search (facetrack detect): both models, tiles, second looks", 1, search);
     row("tracking (default): flow, BlazeFace full frame every 150", flow_share, t);
     row("tracking without flow: BlazeFace ROI every frame, full every 15", roi_share, r);
+    ratios.push_back({size, t.p99 / b.median, search.median / b.median});
   }
+  std::printf(
+      "\n| size | tracking p99 / one BlazeFace call (median) | whole-frame search / one call |\n|---|---:|---:|\n");
+  for (const auto& q : ratios)
+    std::printf("| %dx%d | %.2f | %.2f |\n", q.size.width, q.size.height, q.tracking_p99, q.search);
   // A continuous camera, which Megamind's cuts are not: 20 s of rendered frames (the astronaut's
   // face on the stadium background) of a person walking across in front of the robot and back.
   cf::PersonConfig walk;
@@ -112,8 +127,7 @@ int main(int argc, char** argv) {
     source.render(k / 30.0, {});
     rendered.push_back(source.frame()->clone());
   }
-  cf::FirstOfDetector full(front, back);
-  cf::FaceTracker tracker({}, full, front);
+  cf::FaceTracker tracker({}, *camera.full, *camera.roi);
   int ran = 0;
   const Stats w = time_frames(
       rendered, 1, [&](const cv::Mat& m, int k) { ran += tracker.update(m, k / 30.0).detector_ran ? 1 : 0; });

@@ -4,7 +4,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio objdetect
 # always linked whole (facetrack::camera_core), or the linker drops them.
 add_library(facetrack_camera_core
   src/person.cpp src/source.cpp src/tracker.cpp src/pipeline.cpp src/detector.cpp src/camera_config.cpp
-  src/cascade.cpp src/blazeface.cpp)
+  src/cascade.cpp src/blazeface.cpp src/search.cpp)
 target_include_directories(facetrack_camera_core PUBLIC include)
 target_include_directories(facetrack_camera_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(facetrack_camera_core PUBLIC facetrack_model facetrack_config opencv_core opencv_imgproc

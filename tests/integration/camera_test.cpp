@@ -114,29 +114,17 @@ TEST(BlazeFace, AModelOfTheWrongShapeIsRefusedNamingWhatWasExpected) {
                 "1x512x16, 1x384x16 (896 anchors); this model has 1 output(s)");
 }
 
-// Counts the calls through to a detector, so a test can say how often the network ran.
-class Counting : public cf::FaceDetector {
- public:
-  explicit Counting(cf::FaceDetector& inner) : inner_(inner) {}
-  void detect(const cv::Mat& image, std::vector<cf::FaceBox>& faces) override {
-    ++calls;
-    inner_.detect(image, faces);
-  }
-  std::string name() const override { return inner_.name(); }
-  int calls = 0;
+cf::DetectorConfig blazeface();
 
- private:
-  cf::FaceDetector& inner_;
-};
-
-// Full frames: the front model, then the back one (better at small faces) if it finds none.
-// Crops: the front model.
+// The camera's own detectors, as the registry makes them: the whole-frame search over both models
+// for full frames and second looks, the front model for crops. calls() counts the front model's
+// network runs.
 struct Detectors {
-  cf::BlazeFaceDetector front_model{{data("face_detection_front_128x128_barracuda.onnx")}};
-  cf::BlazeFaceDetector back{{data("face_detection_back_256x256_barracuda.onnx")}};
-  Counting front{front_model};
-  cf::FirstOfDetector full{front, back};
-  cf::FaceDetector& roi = front;
+  cf::Detectors made = cf::DetectorRegistry::instance().make(blazeface());
+  cf::FaceDetector& full = *made.full;
+  cf::FaceDetector& roi = *made.roi;
+  cf::BlazeFaceDetector& front = dynamic_cast<cf::FaceSearch&>(full).front();
+  int calls() const { return static_cast<int>(front.calls()); }
 };
 
 // The astronaut walking toward the camera and sideways in a 320 x 240 frame: her face grows from
@@ -160,20 +148,22 @@ TEST(Tracker, FlowCarriesTheFaceBetweenDetectionsAndFollowsItsSize) {
   for (int k = 0; k < 200; ++k) {
     const cv::Mat frame = approaching_astronaut(photo, k, scales[static_cast<std::size_t>(k)]);
     const double scale = scales[static_cast<std::size_t>(k)];
-    const int calls = d.front.calls;
+    const int calls = d.calls();
     const cf::TrackResult r = tracker.update(frame, k / 30.0);
-    ASSERT_TRUE(r.measured) << "frame " << k;
-    ASSERT_LE(d.front.calls - calls, 1) << "frame " << k << ": the network ran twice";
+    ASSERT_LE(d.calls() - calls, 1) << "frame " << k << ": the network ran twice";
+    // Frame 0 picks the face, and frame 1's second look starts the track.
+    ASSERT_EQ(r.measured, k > 0) << "frame " << k;
+    if (k == 0) continue;
     if (r.by == cf::Measured::Flow) ++by_flow;
     const cf::FaceBox truth{178 * scale + 160 - 225 * scale + 25.0 * std::sin(k / 30.0), 68 * scale + 120 - 125 * scale,
                             94 * scale, 114 * scale, 1.0};
-    // Frame 0's box comes from the whole frame, where the face is 33 px of a 128 px input.
-    EXPECT_GE(cf::iou(r.box, truth), k == 0 ? 0.5 : 0.6) << "frame " << k;
+    EXPECT_GE(cf::iou(r.box, truth), 0.6) << "frame " << k;
     width[static_cast<std::size_t>(k)] = r.box.width;
   }
-  // Frame 0 searches the whole frame and frame 1 measures that coarse box again on a crop; the
-  // same at the periodic search (frame 150, which keeps flow's box). The network runs on 4 of 200.
-  EXPECT_EQ(d.front.calls, 4);
+  // Frame 0 searches the whole frame and frame 1 looks again at the face it picked, on a crop; at
+  // the periodic search (frame 150, which keeps flow's box) frame 151 measures the face again on a
+  // crop. The network runs on 4 of 200.
+  EXPECT_EQ(d.calls(), 4);
   EXPECT_EQ(by_flow, 197);
   // On flow alone (frames 30 to 149, once the box filter has settled) the box grows as the face
   // does: by 33% here.
@@ -190,11 +180,12 @@ TEST(Tracker, WithoutFlowTheDetectorSearchesAroundTheFaceOnEveryFrame) {
   for (int k = 0; k < 60; ++k) {
     double scale = 0.0;
     const cf::TrackResult r = tracker.update(approaching_astronaut(photo, k, scale), k / 30.0);
-    ASSERT_TRUE(r.measured) << "frame " << k;
+    ASSERT_EQ(r.measured, k > 0) << "frame " << k << " (frame 0 picks, frame 1 starts the track)";
+    if (k == 0) continue;
     EXPECT_EQ(r.by, cf::Measured::Detector);
     EXPECT_EQ(r.full_frame, k % 15 == 0) << "frame " << k;
   }
-  EXPECT_EQ(d.front.calls, 60);
+  EXPECT_EQ(d.calls(), 60);
 }
 
 // The player's face, labelled by hand in the 548 x 342 photo. Full-frame Haar also reports a
@@ -215,8 +206,9 @@ TEST(Tracker, LocksOntoThePlayerAndStaysThroughSmallShifts) {
     const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, dy);
     cv::warpAffine(photo, moved, m, photo.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     const cf::TrackResult r = tracker.update(moved, k / 30.0);
-    ASSERT_TRUE(r.tracking) << "frame " << k;
-    if (k == 0) id = r.track_id;
+    ASSERT_EQ(r.tracking, k > 0) << "frame " << k << " (frame 0 picks, frame 1 starts the track)";
+    if (k == 0) continue;
+    if (k == 1) id = r.track_id;
     ASSERT_EQ(r.track_id, id) << "frame " << k << ": the tracker changed person";
     cf::FaceBox label = kMessiFace;
     label.left += dx;
@@ -233,9 +225,9 @@ TEST(Tracker, FollowsMegamindThroughTheClip) {
   int frames = 0, measured = 0, switches = 0;
   std::int32_t last = -1;
   while (clip.next(frame)) {
-    const int calls = d.front.calls;
+    const int calls = d.calls();
     const cf::TrackResult r = tracker.update(frame.image, frames / 23.98);
-    ASSERT_LE(d.front.calls - calls, 1) << "frame " << frames << ": the network ran twice";
+    ASSERT_LE(d.calls() - calls, 1) << "frame " << frames << ": the network ran twice";
     ++frames;
     if (r.measured) ++measured;
     if (r.tracking && last >= 0 && r.track_id != last) ++switches;
@@ -246,8 +238,8 @@ TEST(Tracker, FollowsMegamindThroughTheClip) {
   EXPECT_LE(switches, 2);
   RecordProperty("megamind_measured", std::to_string(measured));
   RecordProperty("megamind_switches", std::to_string(switches));
-  RecordProperty("megamind_network_calls", std::to_string(d.front.calls));
-  EXPECT_LT(d.front.calls, frames / 10) << "flow carries the face on most frames";
+  RecordProperty("megamind_network_calls", std::to_string(d.calls()));
+  EXPECT_LT(d.calls(), frames / 10) << "flow carries the face on most frames";
 }
 
 cf::DetectorConfig blazeface() {
@@ -302,7 +294,9 @@ TEST(Camera, OddFramesAreSkippedAndCounted) {
   EXPECT_EQ(pipeline.skipped(), 5u);
   cv::Mat astronaut = cv::imread(data("astronaut.png"));
   cv::resize(astronaut, astronaut, cv::Size(320, 240));
-  const cf::FaceMeasurement m = pipeline.process(astronaut, 0.4);
+  // A new face takes two frames: one picks it, the next one's second look starts the track.
+  EXPECT_FALSE(pipeline.process(astronaut, 0.4).detected);
+  const cf::FaceMeasurement m = pipeline.process(astronaut, 0.43);
   EXPECT_TRUE(m.detected) << "a usable frame after odd ones is processed";
   EXPECT_EQ(pipeline.skipped(), 5u);
   // A camera that delivers grey or BGRA frames: converted, and the face is still found.
@@ -311,7 +305,8 @@ TEST(Camera, OddFramesAreSkippedAndCounted) {
   cv::cvtColor(astronaut, bgra, cv::COLOR_BGR2BGRA);
   for (const cv::Mat* f : {&grey, &bgra}) {
     cf::FramePipeline fresh(blazeface(), cf::CameraModel{});
-    const cf::FaceMeasurement c = fresh.process(*f, 0.5);
+    fresh.process(*f, 0.5);
+    const cf::FaceMeasurement c = fresh.process(*f, 0.53);
     EXPECT_TRUE(c.detected) << f->channels() << " channels";
     EXPECT_EQ(fresh.skipped(), 0u);
     EXPECT_NEAR(c.x_i.x(), m.x_i.x(), 10.0) << f->channels() << " channels";

@@ -114,7 +114,7 @@ TEST(Tshark, CountsTheSamplesOfEveryTopicOnLoopback) {
       {"-i", "lo", "-f", "udp portrange " + std::to_string(base) + "-" + std::to_string(base + 249), "-w", pcap});
   ASSERT_TRUE(capture.read_until("Capturing on")) << capture.output();
   const std::string run = ft::run_config("launch", ft::config_path("sim.yaml"), "udp",
-                                         {"clock=realtime", "duration=5", "dds.shared_memory=false"});
+                                         {"clock=realtime", "duration=8", "dds.shared_memory=false"});
   ::kill(capture.pid(), SIGINT);
   ASSERT_EQ(capture.finish(), 0) << capture.output();
 

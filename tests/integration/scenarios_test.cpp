@@ -203,7 +203,15 @@ TEST(Singularity, FallbackTakesOverAndHandsBackWithinTheLimits) {
 ft::Csv expect_static_person_reached(const std::string& dir) {
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
   EXPECT_EQ(cmd.rows, 900u);
-  EXPECT_GE(std::abs(cmd["x_e"].front()), 30.0);
+  // The first error the controller sees (a new face takes a frame to confirm, and a late camera
+  // more) is far from the goal: the robot had to move.
+  double first = 0.0;
+  for (double x : cmd["x_e"])
+    if (x != 0.0) {
+      first = x;
+      break;
+    }
+  EXPECT_GE(std::abs(first), 30.0);
   EXPECT_LT(std::abs(cmd["x_e"].back()), 3.0);
   EXPECT_LT(std::abs(cmd["y_e"].back()), 3.0);
   EXPECT_LT(std::abs(cmd["d_e"].back()), 2.0);

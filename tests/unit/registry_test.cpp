@@ -29,7 +29,8 @@ class FixedDetector : public cf::FaceDetector {
 
 const cf::DetectorRegistry::Registrar fixed_detector("fixed_test", "a test's fixed box", [](const cf::DetectorConfig&) {
   cf::Detectors d;
-  d.primary = std::make_unique<FixedDetector>();
+  d.full = std::make_unique<FixedDetector>();
+  d.roi = d.full.get();
   return d;
 });
 
@@ -96,8 +97,10 @@ TEST(DetectorRegistry, ATestDetectorIsChosenByNameAndRunsInThePipeline) {
   const auto config = ft::config_from_yaml<cf::DetectorConfig>("kind: fixed_test\n");
   EXPECT_EQ(config.kind, "fixed_test");
   cf::FramePipeline pipeline(config, cf::CameraModel{});
-  const cf::FaceMeasurement m = pipeline.process(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 0, 0)), 0.0);
-  ASSERT_TRUE(m.detected);
+  const cv::Mat frame(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
+  EXPECT_FALSE(pipeline.process(frame, 0.0).detected) << "the first frame picks the face";
+  const cf::FaceMeasurement m = pipeline.process(frame, 0.033);
+  ASSERT_TRUE(m.detected) << "the second confirms it (a detector without a second look believes its pick)";
   EXPECT_NEAR(m.width, 40.0, 1.0);
   const std::string e = ft::error_of([] { ft::config_from_yaml<cf::DetectorConfig>("kind: nope\n"); });
   EXPECT_NE(e.find("kind: must be one of blazeface, fixed_test, haar, lbp, got 'nope'"), std::string::npos) << e;

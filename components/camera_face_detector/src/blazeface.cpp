@@ -86,7 +86,9 @@ void BlazeFaceDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces
   const int px = (size_ - w) / 2, py = (size_ - h) / 2;
   letterboxed_.create(size_, size_, CV_8UC3);
   letterboxed_.setTo(cv::Scalar(0, 0, 0));
-  cv::resize(image, letterboxed_(cv::Rect(px, py, w, h)), cv::Size(w, h), 0, 0, cv::INTER_LINEAR);
+  // Area averaging when shrinking: a photo many times the input aliases otherwise.
+  cv::resize(image, letterboxed_(cv::Rect(px, py, w, h)), cv::Size(w, h), 0, 0,
+             s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::cvtColor(letterboxed_, rgb_, cv::COLOR_BGR2RGB);
   const int shape[] = {1, size_, size_, 3};
   blob_.create(4, shape, CV_32F);
@@ -94,9 +96,9 @@ void BlazeFaceDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces
   rgb_.convertTo(flat, CV_32FC3, 2.0 / 255.0, -1.0);  // NHWC, [-1, 1]
   net_.setInput(blob_);
   net_.forward(results_, outputs_);
+  ++calls_;
 
-  std::vector<cv::Rect2d> rects;
-  std::vector<float> confidences;
+  candidates_.clear();
   for (const Head& head : heads_) {
     const float* sc = results_[static_cast<std::size_t>(head.score_out)].ptr<float>();
     const float* rg = results_[static_cast<std::size_t>(head.box_out)].ptr<float>();
@@ -106,38 +108,62 @@ void BlazeFaceDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces
         for (int k = 0; k < head.per_cell; ++k, ++a) {
           const double score = 1.0 / (1.0 + std::exp(-std::clamp(static_cast<double>(sc[a]), -100.0, 100.0)));
           if (score < config_.score_threshold) continue;
+          // Offsets are in px of the input, from the anchor's centre: the box's centre and size,
+          // then the six landmarks.
           const float* r = rg + 16 * a;
-          const double cx = (gx + 0.5) * cell + r[0], cy = (gy + 0.5) * cell + r[1];
-          const double bw = r[2], bh = r[3];
-          rects.emplace_back((cx - bw / 2 - px) / s, (cy - bh / 2 - py) / s, bw / s, bh / s);
-          confidences.push_back(static_cast<float>(score));
+          const double ax = (gx + 0.5) * cell, ay = (gy + 0.5) * cell;
+          FaceBox f;
+          f.width = r[2] / s;
+          f.height = r[3] / s;
+          f.left = (ax + r[0] - px) / s - f.width / 2;
+          f.top = (ay + r[1] - py) / s - f.height / 2;
+          f.confidence = score;
+          f.landmarks = true;
+          for (int p = 0; p < 6; ++p) {
+            f.points[static_cast<std::size_t>(2 * p)] = (ax + r[4 + 2 * p] - px) / s;
+            f.points[static_cast<std::size_t>(2 * p + 1)] = (ay + r[5 + 2 * p] - py) / s;
+          }
+          candidates_.push_back(f);
         }
   }
-  std::vector<int> keep;
-  std::vector<cv::Rect> int_rects;
-  for (const auto& r : rects) int_rects.emplace_back(cv::Rect(r));
-  cv::dnn::NMSBoxes(int_rects, confidences, static_cast<float>(config_.score_threshold),
-                    static_cast<float>(config_.nms_iou), keep);
-  for (int i : keep) {
-    const auto& r = rects[static_cast<std::size_t>(i)];
-    faces.push_back({r.x, r.y, r.width, r.height, confidences[static_cast<std::size_t>(i)]});
+  blend_overlapping(candidates_, config_.nms_iou, faces);
+}
+
+void blend_overlapping(std::vector<FaceBox>& candidates, double min_iou, std::vector<FaceBox>& out) {
+  // MediaPipe's weighted suppression: the anchors around one face each see it, and their
+  // score-weighted mean is a steadier, tighter box than the single best one.
+  out.clear();
+  std::sort(candidates.begin(), candidates.end(),
+            [](const FaceBox& a, const FaceBox& b) { return a.confidence > b.confidence; });
+  std::vector<bool> used(candidates.size(), false);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (used[i]) continue;
+    const FaceBox& top = candidates[i];
+    FaceBox sum;
+    sum.landmarks = top.landmarks;
+    double weight = 0.0;
+    for (std::size_t j = i; j < candidates.size(); ++j) {
+      if (used[j] || iou(top, candidates[j]) <= min_iou) continue;
+      used[j] = true;
+      const FaceBox& c = candidates[j];
+      const double w = c.confidence;
+      weight += w;
+      sum.left += w * c.left;
+      sum.top += w * c.top;
+      sum.width += w * c.width;
+      sum.height += w * c.height;
+      sum.landmarks = sum.landmarks && c.landmarks;
+      for (std::size_t k = 0; k < sum.points.size(); ++k) sum.points[k] += w * c.points[k];
+    }
+    sum.left /= weight;
+    sum.top /= weight;
+    sum.width /= weight;
+    sum.height /= weight;
+    for (auto& v : sum.points) v /= weight;
+    if (!sum.landmarks) sum.points.fill(0.0);
+    sum.confidence = top.confidence;
+    out.push_back(sum);
   }
 }
-
-namespace {
-
-// The front model for every search, the back model (better at small faces) on full frames where
-// the front one finds none.
-Detectors make_blazeface(const DetectorConfig& c) {
-  Detectors d;
-  d.primary = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{c.in_data_dir(c.model_front)});
-  if (!c.model_back.empty())
-    d.fallback = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{c.in_data_dir(c.model_back)});
-  return d;
-}
-
-const DetectorRegistry::Registrar registrar("blazeface", "MediaPipe's BlazeFace on OpenCV DNN", make_blazeface);
-
-}  // namespace
 
 }  // namespace facetrack::camera_face_detector

@@ -117,7 +117,8 @@ namespace {
 
 Detectors make_cascade(const DetectorConfig& c) {
   Detectors d;
-  d.primary = std::make_unique<CascadeDetector>(c.kind, c.cascade);
+  d.full = std::make_unique<CascadeDetector>(c.kind, c.cascade);
+  d.roi = d.full.get();
   return d;
 }
 

@@ -10,9 +10,7 @@ namespace facetrack::camera_face_detector {
 
 FramePipeline::FramePipeline(const DetectorConfig& config, const CameraModel& camera)
     : camera_(camera), detectors_(DetectorRegistry::instance().make(config)) {
-  FaceDetector& primary = *detectors_.primary;
-  full_ = std::make_unique<FirstOfDetector>(primary, detectors_.fallback ? *detectors_.fallback : primary);
-  tracker_ = std::make_unique<FaceTracker>(config.tracker, *full_, primary);
+  tracker_ = std::make_unique<FaceTracker>(config.tracker, *detectors_.full, *detectors_.roi);
 }
 
 FaceMeasurement FramePipeline::process(const cv::Mat& input, double t) {

@@ -197,6 +197,36 @@ bool FaceTracker::flow(const cv::Mat& frame, FaceBox& moved) {
   return true;
 }
 
+TrackResult FaceTracker::start_on_candidate(const cv::Mat& frame, double t) {
+  has_candidate_ = false;
+  TrackResult out;
+  out.detector_ran = true;
+  out.face_count = face_count_;
+  FaceBox f;
+  if (!full_.confirm(frame, candidate_, f) || f.confidence < config_.min_confidence) {
+    missed_ = true;  // the next frame searches the whole frame again
+    return out;
+  }
+  x_.setZero();
+  x_.head<3>() << f.left + f.width / 2, f.top + f.height / 2, f.width;
+  p_ = Eigen::Matrix<double, 6, 6>::Identity() * 100.0;
+  aspect_ = f.height / std::max(1.0, f.width);
+  t_ = t;
+  id_ = next_id_++;
+  has_track_ = true;
+  confidence_ = f.confidence;
+  unconfirmed_since_ = -1.0;
+  if (config_.flow) keep_for_flow(frame, f);
+  last_seen_ = t;
+  missed_ = false;
+  out.tracking = out.measured = true;
+  out.by = Measured::Detector;
+  out.box = box();
+  out.box.confidence = confidence_;
+  out.track_id = id_;
+  return out;
+}
+
 TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   TrackResult out;
   if (frame.empty() || frame.type() != CV_8UC3) return out;
@@ -220,9 +250,10 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   out.full_frame = full;
   out.detector_ran = full || roi;
   faces_.clear();
+  if (!has_track_ && has_candidate_) return start_on_candidate(frame, t);
   if (full) {
     since_full_ = 0;
-    full_.detect(frame, faces_);
+    full_.coarse(frame, faces_);
     face_count_ = static_cast<std::uint32_t>(std::count_if(
         faces_.begin(), faces_.end(), [&](const FaceBox& f) { return f.confidence >= config_.min_confidence; }));
   } else if (roi) {
@@ -235,26 +266,19 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   const bool carried =
       found < 0 && has_track_ && try_flow() && (unconfirmed_since_ < 0 || t - unconfirmed_since_ <= config_.stickiness);
   if (found < 0 && !carried && has_track_ && t - last_seen_ > config_.stickiness) has_track_ = false;
-  bool picked = false;
   if (!has_track_ && full) {
-    found = pick(faces_, frame.size());
-    picked = found >= 0;
-    if (found >= 0) {
-      const FaceBox& f = faces_[static_cast<std::size_t>(found)];
-      x_.setZero();
-      x_.head<3>() << f.left + f.width / 2, f.top + f.height / 2, f.width;
-      p_ = Eigen::Matrix<double, 6, 6>::Identity() * 100.0;
-      aspect_ = f.height / std::max(1.0, f.width);
-      t_ = t;
-      id_ = next_id_++;
-      has_track_ = true;
+    // A new track needs evidence: the pick gets a second look on the next frame first.
+    const int best = pick(faces_, frame.size());
+    if (best >= 0) {
+      candidate_ = faces_[static_cast<std::size_t>(best)];
+      has_candidate_ = true;
     }
   }
   // A face in a whole frame is small in the network's input and its box is coarse (its width off
   // by 10-30% at 320x240), and flow would carry that error: the next frame measures it again on
   // a crop. Meanwhile a track flow still follows keeps flow's box.
   const bool coarse = full && found >= 0, detected = found >= 0;
-  const bool use_flow = (!detected && carried) || (coarse && !picked && try_flow());
+  const bool use_flow = (!detected && carried) || (coarse && try_flow());
   if (has_track_ && (detected || carried)) {
     const FaceBox raw = use_flow ? flowed : faces_[static_cast<std::size_t>(found)];
     if (detected) {

@@ -60,9 +60,8 @@ int detect_main(const std::vector<std::string>& args) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
   }
-  cf::FaceDetector& primary = *detectors.primary;
-  cf::FirstOfDetector full(primary, detectors.fallback ? *detectors.fallback : primary);
-  cf::FaceTracker tracker(config.tracker, full, primary);
+  cf::FaceDetector& full = *detectors.full;
+  cf::FaceTracker tracker(config.tracker, full, *detectors.roi);
   cf::Frame frame;
   std::vector<cf::FaceBox> faces;
   std::uint64_t frames = 0, with_face = 0, switches = 0;

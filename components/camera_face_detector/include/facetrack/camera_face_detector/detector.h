@@ -2,9 +2,9 @@
 // use, so the two can never disagree on a default.
 //
 // Inputs:  DetectorConfig (kind, model files in data_dir, cascade override, tracker settings).
-// Outputs: a full-frame detector pair: `primary` for every search (crops too), and an optional
-//          `fallback` tried on full frames where the primary finds nothing (BlazeFace's back
-//          model, better at small faces).
+// Outputs: `full`, the whole-frame search (for BlazeFace, FaceSearch: both models, tiles, rolled
+//          passes and a second look at each candidate), and `roi`, the detector for crops around
+//          a tracked face (BlazeFace's front model; a cascade is both).
 // A detector registers itself from its own source file with a DetectorRegistry::Registrar, so a
 // new one touches its own files and the build only.
 #pragma once
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "facetrack/camera_face_detector/frame.h"
+#include "facetrack/camera_face_detector/search.h"
 #include "facetrack/camera_face_detector/tracker.h"
 #include "facetrack/runtime/config_schema.h"
 
@@ -26,6 +27,7 @@ struct DetectorConfig {
   std::string model_front = "face_detection_front_128x128_barracuda.onnx";  // in data_dir unless absolute
   std::string model_back = "face_detection_back_256x256_barracuda.onnx";    // "": no fallback
   std::string cascade;                                                      // override of the installed cascade
+  SearchConfig search;
   TrackerConfig tracker;
 
   // The config's defaults, with data_dir from $FACETRACK_DATA when it is set.
@@ -35,8 +37,8 @@ struct DetectorConfig {
 };
 
 struct Detectors {
-  std::unique_ptr<FaceDetector> primary;
-  std::unique_ptr<FaceDetector> fallback;  // may be null
+  std::unique_ptr<FaceDetector> full;
+  FaceDetector* roi = nullptr;  // owned by `full`, or `full` itself
 };
 
 class DetectorRegistry {
@@ -73,6 +75,7 @@ inline void declare(config::Fields& f, DetectorConfig& c) {
   f.field("model_back", c.model_back, "", {},
           "BlazeFace's back model, tried on full frames where the front one finds none (\"\": never)");
   f.field("cascade", c.cascade, "", {}, "a cascade file instead of the installed one (haar, lbp)");
+  f.section("search", c.search, "how BlazeFace searches a whole frame");
   f.section("tracker", c.tracker, "keeps one person between detections");
 }
 

@@ -37,6 +37,15 @@ class FaceDetector {
   virtual ~FaceDetector() = default;
   // Replaces `faces` with the faces found in `image`.
   virtual void detect(const cv::Mat& image, std::vector<FaceBox>& faces) = 0;
+  // A whole frame's candidates for a new track, at the least cost; by default detect().
+  virtual void coarse(const cv::Mat& image, std::vector<FaceBox>& faces) { detect(image, faces); }
+  // A second look at a candidate before a track starts on it (true: a face, and where); by
+  // default the candidate is believed.
+  virtual bool confirm(const cv::Mat& image, const FaceBox& candidate, FaceBox& face) {
+    (void)image;
+    face = candidate;
+    return true;
+  }
   virtual std::string name() const = 0;
 };
 

@@ -32,7 +32,6 @@ class FramePipeline {
  private:
   CameraModel camera_;
   Detectors detectors_;
-  std::unique_ptr<FirstOfDetector> full_;
   std::unique_ptr<FaceTracker> tracker_;
   std::uint64_t skipped_ = 0;
   cv::Mat converted_;  // a gray or BGRA frame as BGR; reused, so a steady camera allocates once

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include <array>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -86,7 +87,19 @@ class ObservationSource {
 struct FaceBox {
   double left = 0, top = 0, width = 0, height = 0;  // px
   double confidence = 0.0;
+  // BlazeFace's six landmarks, px, as x0, y0, x1, y1, ...: the person's right eye (on the image's
+  // left in an upright face), left eye, nose tip, mouth, right ear, left ear. Cascades give none.
+  bool landmarks = false;
+  std::array<double, 12> points{};
 };
+
+// The head's roll in the image (rad, positive clockwise on screen: y is down), from the eyes;
+// 0 without landmarks.
+double roll_of(const FaceBox& b);
+// Whether the landmarks form a face: eyes apart and level with each other in the face's own frame,
+// the nose between and below them, the mouth below the nose, all inside the box. True without
+// landmarks (nothing to check).
+bool plausible_landmarks(const FaceBox& b);
 
 // The ideal camera: projects the simulated person's head through the pinhole model, from the
 // robot pose and tilt at the capture time. Optional Gaussian pixel noise with a fixed seed.

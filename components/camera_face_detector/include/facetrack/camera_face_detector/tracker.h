@@ -16,7 +16,10 @@
 //   ROI detector's input so a small face fills it; when flow fails, and on the frame after a
 //   full-frame search found the face, since a small face's box from a whole frame is coarse.
 // - full frame: every redetect_every frames, with no track, and after a frame with no
-//   measurement; this also counts the faces in view.
+//   measurement; this also counts the faces in view. It is the detector's coarse() pass.
+// A new track needs evidence: the face a full frame picks is looked at again on the next frame
+// (the detector's confirm(): for BlazeFace, an upright crop whose landmarks must form a face), and
+// only then does the track start. A cat, a cup or a badge never becomes the person.
 // No frame runs the network more than once (the back model aside, when the front one finds no
 // face at all in a full frame).
 // A detection always wins over flow, so flow drift lasts at most redetect_every frames; a track
@@ -90,25 +93,9 @@ struct TrackResult {
   bool detector_ran = false;
 };
 
-// The first of two detectors that finds anything: BlazeFace's front model for most frames, and
-// its back model, better at small faces, only when the front one finds none.
-class FirstOfDetector : public FaceDetector {
- public:
-  FirstOfDetector(FaceDetector& first, FaceDetector& second) : first_(first), second_(second) {}
-  void detect(const cv::Mat& image, std::vector<FaceBox>& faces) override {
-    first_.detect(image, faces);
-    if (faces.empty() && &second_ != &first_) second_.detect(image, faces);
-  }
-  std::string name() const override { return first_.name() + "+" + second_.name(); }
-
- private:
-  FaceDetector& first_;
-  FaceDetector& second_;
-};
-
 class FaceTracker {
  public:
-  // `full` searches whole frames, `roi` searches crops (may be the same detector).
+  // `full` searches whole frames and confirms picks, `roi` searches crops (may be the same).
   FaceTracker(const TrackerConfig& config, FaceDetector& full, FaceDetector& roi);
   TrackResult update(const cv::Mat& frame, double t);
 
@@ -122,11 +109,15 @@ class FaceTracker {
   void predict(double t);
   void correct(const FaceBox& b);
   FaceBox box() const;
+  // The frame after a pick: the candidate's second look, and the track's start if it is a face.
+  TrackResult start_on_candidate(const cv::Mat& frame, double t);
 
   TrackerConfig config_;
   FaceDetector& full_;
   FaceDetector& roi_;
   bool has_track_ = false;
+  bool has_candidate_ = false;  // a pick waiting for its second look
+  FaceBox candidate_;
   std::int32_t next_id_ = 1, id_ = -1;
   double t_ = 0.0, last_seen_ = 0.0, confidence_ = 0.0;
   double unconfirmed_since_ = -1.0;  // s: when the detector first failed to find the track

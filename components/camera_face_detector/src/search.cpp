@@ -1,0 +1,262 @@
+#include "facetrack/camera_face_detector/search.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "facetrack/camera_face_detector/detector.h"
+
+namespace facetrack::camera_face_detector {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kCropSpan = 2.2;        // a second look's crop, times the candidate's box
+constexpr double kSmallestInBack = 12.0;  // px of the back model's input a whole-frame face needs
+constexpr double kTileFace = 16.0;        // px a min_face face becomes in a tile's input
+constexpr double kRefineRoll = 12.0 * kPi / 180.0;  // a second look turned by less is upright enough
+
+cv::Point2d apply(const cv::Matx23d& m, double x, double y) {
+  return {m(0, 0) * x + m(0, 1) * y + m(0, 2), m(1, 0) * x + m(1, 1) * y + m(1, 2)};
+}
+
+double centre_x(const FaceBox& f) { return f.left + f.width / 2; }
+double centre_y(const FaceBox& f) { return f.top + f.height / 2; }
+
+// `image` seen through `to_frame` (output px -> frame px) as a side x side image. A large shrink is
+// area-averaged first: a linear warp of a region many times the output aliases.
+void warp_into(const cv::Mat& image, const cv::Matx23d& to_frame, int side, cv::Mat& shrunk, cv::Mat& out) {
+  const double scale = std::hypot(to_frame(0, 0), to_frame(1, 0));  // frame px per output px
+  if (scale <= 1.5) {
+    cv::warpAffine(image, out, to_frame, cv::Size(side, side), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+    return;
+  }
+  // The crop's bounding region of the frame, shrunk to about the output's scale.
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& c : {apply(to_frame, 0, 0), apply(to_frame, side, 0), apply(to_frame, 0, side),
+                        apply(to_frame, side, side)}) {
+    x0 = std::min(x0, c.x), y0 = std::min(y0, c.y), x1 = std::max(x1, c.x), y1 = std::max(y1, c.y);
+  }
+  const cv::Rect region = cv::Rect(cv::Point(static_cast<int>(std::floor(x0)), static_cast<int>(std::floor(y0))),
+                                   cv::Point(static_cast<int>(std::ceil(x1)), static_cast<int>(std::ceil(y1)))) &
+                          cv::Rect(0, 0, image.cols, image.rows);
+  if (region.width < 2 || region.height < 2) {
+    out.create(side, side, image.type());
+    out.setTo(cv::Scalar(0, 0, 0));
+    return;
+  }
+  const double k = 1.0 / scale;
+  cv::resize(image(region), shrunk,
+             cv::Size(std::max(1, static_cast<int>(std::lround(region.width * k))),
+                      std::max(1, static_cast<int>(std::lround(region.height * k)))),
+             0, 0, cv::INTER_AREA);
+  const double kx = static_cast<double>(shrunk.cols) / region.width, ky = static_cast<double>(shrunk.rows) / region.height;
+  // Output px -> frame px -> shrunk px.
+  cv::Matx23d m;
+  for (int c = 0; c < 3; ++c) {
+    m(0, c) = to_frame(0, c) * kx;
+    m(1, c) = to_frame(1, c) * ky;
+  }
+  m(0, 2) -= region.x * kx;
+  m(1, 2) -= region.y * ky;
+  cv::warpAffine(shrunk, out, m, cv::Size(side, side), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                 cv::Scalar(0, 0, 0));
+}
+
+}  // namespace
+
+double roll_of(const FaceBox& b) {
+  if (!b.landmarks) return 0.0;
+  return std::atan2(b.points[3] - b.points[1], b.points[2] - b.points[0]);
+}
+
+bool plausible_landmarks(const FaceBox& b) {
+  if (!b.landmarks) return true;
+  // In the face's own frame: x from the right eye to the left, y down the face.
+  const double roll = roll_of(b), c = std::cos(roll), s = std::sin(roll);
+  const double ox = (b.points[0] + b.points[2]) / 2, oy = (b.points[1] + b.points[3]) / 2;
+  const auto local = [&](int k, double& x, double& y) {
+    const double dx = b.points[static_cast<std::size_t>(2 * k)] - ox;
+    const double dy = b.points[static_cast<std::size_t>(2 * k + 1)] - oy;
+    x = c * dx + s * dy;
+    y = -s * dx + c * dy;
+  };
+  const double w = std::max(1.0, b.width);
+  double ex, ey, nx, ny, mx, my;
+  local(1, ex, ey);  // the left eye: (half the eye distance, 0)
+  local(2, nx, ny);
+  local(3, mx, my);
+  const double eyes = 2 * ex;
+  if (eyes < 0.15 * w || eyes > 0.8 * w) return false;         // eyes apart, as in a face of this size
+  if (ny < 0.05 * eyes || ny > 1.5 * eyes) return false;        // the nose below the eyes
+  if (my < ny || my > 2.2 * eyes) return false;                 // the mouth below the nose
+  if (std::abs(nx) > 0.9 * eyes || std::abs(mx) > 0.9 * eyes) return false;  // between, or near
+  for (int k = 0; k < 4; ++k) {  // eyes, nose, mouth inside the box (with a margin)
+    const double x = b.points[static_cast<std::size_t>(2 * k)], y = b.points[static_cast<std::size_t>(2 * k + 1)];
+    if (x < b.left - 0.1 * w || x > b.left + 1.1 * w || y < b.top - 0.1 * b.height || y > b.top + 1.1 * b.height)
+      return false;
+  }
+  return true;
+}
+
+cv::Matx23d crop_to_frame(double cx, double cy, double span, double roll, int side) {
+  const double k = span / side, c = std::cos(roll) * k, s = std::sin(roll) * k, h = side / 2.0;
+  // Crop px (u, v) -> frame: centre + R(roll) * k * (u - h, v - h).
+  return {c, -s, cx - c * h + s * h, s, c, cy - s * h - c * h};
+}
+
+FaceBox map_face(const FaceBox& f, const cv::Matx23d& to_frame) {
+  const double scale = std::hypot(to_frame(0, 0), to_frame(1, 0));
+  const cv::Point2d centre = apply(to_frame, centre_x(f), centre_y(f));
+  FaceBox out = f;
+  out.width = f.width * scale;
+  out.height = f.height * scale;
+  out.left = centre.x - out.width / 2;
+  out.top = centre.y - out.height / 2;
+  for (std::size_t k = 0; k + 1 < f.points.size(); k += 2) {
+    const cv::Point2d p = apply(to_frame, f.points[k], f.points[k + 1]);
+    out.points[k] = p.x;
+    out.points[k + 1] = p.y;
+  }
+  return out;
+}
+
+FaceSearch::FaceSearch(std::unique_ptr<BlazeFaceDetector> front, std::unique_ptr<BlazeFaceDetector> back,
+                       const SearchConfig& config)
+    : front_(std::move(front)), back_(std::move(back)), config_(config) {}
+
+void FaceSearch::run_mapped(BlazeFaceDetector& model, const cv::Mat& image, const cv::Matx23d& to_frame) {
+  cv::Mat shrunk;
+  warp_into(image, to_frame, model.input_size(), shrunk, warped_);
+  model.detect(warped_, scratch_);
+  for (const FaceBox& f : scratch_) found_.push_back(map_face(f, to_frame));
+}
+
+void FaceSearch::upright_passes(const cv::Mat& image, bool both_models) {
+  front_->detect(image, scratch_);
+  found_.insert(found_.end(), scratch_.begin(), scratch_.end());
+  if (!back_) return;
+  if (both_models || found_.empty()) {
+    back_->detect(image, scratch_);
+    found_.insert(found_.end(), scratch_.begin(), scratch_.end());
+  }
+  const int n = back_->input_size();
+  const double longest = std::max(image.cols, image.rows);
+  if (config_.min_face * n / longest >= kSmallestInBack) return;
+  // Square tiles that take min_face to kTileFace px of the back model's input, overlapping by a
+  // quarter, the last of a row or column flush with the frame's edge.
+  const int tile = std::min(static_cast<int>(longest), static_cast<int>(std::lround(n * config_.min_face / kTileFace)));
+  const int step = std::max(1, tile * 3 / 4);
+  const auto starts = [&](int extent) {
+    std::vector<int> s;
+    for (int x = 0;; x += step) {
+      if (x + tile >= extent) {
+        s.push_back(std::max(0, extent - tile));
+        break;
+      }
+      s.push_back(x);
+    }
+    return s;
+  };
+  for (const int y : starts(image.rows))
+    for (const int x : starts(image.cols)) {
+      const cv::Rect r = cv::Rect(x, y, tile, tile) & cv::Rect(0, 0, image.cols, image.rows);
+      back_->detect(image(r), scratch_);
+      for (FaceBox f : scratch_) {
+        f.left += r.x;
+        f.top += r.y;
+        for (std::size_t k = 0; k + 1 < f.points.size(); k += 2) f.points[k] += r.x, f.points[k + 1] += r.y;
+        found_.push_back(f);
+      }
+    }
+}
+
+void FaceSearch::rolled_passes(const cv::Mat& image) {
+  BlazeFaceDetector& model = back_ ? *back_ : *front_;
+  const double span = std::hypot(image.cols, image.rows);  // the turned frame fits whole
+  for (const double sign : {-1.0, 1.0})
+    run_mapped(model, image, crop_to_frame(image.cols / 2.0, image.rows / 2.0, span, sign * config_.roll_search * kPi / 180.0,
+                                           model.input_size()));
+}
+
+void FaceSearch::coarse(const cv::Mat& image, std::vector<FaceBox>& faces) {
+  found_.clear();
+  upright_passes(image, false);
+  blend_overlapping(found_, 0.3, faces);
+  faces.erase(std::remove_if(faces.begin(), faces.end(), [](const FaceBox& f) { return !plausible_landmarks(f); }),
+              faces.end());
+}
+
+void FaceSearch::detect(const cv::Mat& image, std::vector<FaceBox>& faces) {
+  faces.clear();
+  if (image.empty() || image.type() != CV_8UC3) return;
+  found_.clear();
+  upright_passes(image, true);
+  if (found_.empty() && config_.roll_search > 0) rolled_passes(image);
+  blend_overlapping(found_, 0.3, merged_);
+  const std::size_t n = std::min(merged_.size(), static_cast<std::size_t>(std::max(0, config_.max_candidates)));
+  for (std::size_t i = 0; i < n; ++i) {
+    FaceBox f;
+    if (!look_again(image, merged_[i], f, 2)) continue;
+    // Two candidates of one face (a tile's and the whole frame's) refine to the same box.
+    const bool seen =
+        std::any_of(faces.begin(), faces.end(), [&](const FaceBox& kept) { return iou(kept, f) > 0.4; });
+    if (!seen) faces.push_back(f);
+  }
+}
+
+bool FaceSearch::confirm(const cv::Mat& image, const FaceBox& candidate, FaceBox& face) {
+  return look_again(image, candidate, face, 1);
+}
+
+bool FaceSearch::look_again(const cv::Mat& image, const FaceBox& candidate, FaceBox& face, int looks) {
+  if (image.empty() || image.type() != CV_8UC3) return false;
+  const int side = front_->input_size();
+  double cx = centre_x(candidate), cy = centre_y(candidate);
+  double size = std::max(candidate.width, candidate.height), roll = roll_of(candidate);
+  const double expected = side / kCropSpan;  // the face's width in the crop
+  for (int look = 0; look < looks; ++look) {
+    const cv::Matx23d to_frame = crop_to_frame(cx, cy, kCropSpan * size, roll, side);
+    cv::Mat shrunk;
+    warp_into(image, to_frame, side, shrunk, warped_);
+    front_->detect(warped_, scratch_);
+    // The face in the middle of the crop, of about the candidate's size; the best score of those.
+    const FaceBox* best = nullptr;
+    for (const FaceBox& f : scratch_) {
+      const double off = std::hypot(centre_x(f) - side / 2.0, centre_y(f) - side / 2.0);
+      const double ratio = f.width / expected;
+      if (off > 0.35 * side || ratio < 0.5 || ratio > 2.0) continue;
+      if (best == nullptr || f.confidence > best->confidence) best = &f;
+    }
+    if (best == nullptr || best->confidence < config_.min_score || !plausible_landmarks(*best)) return false;
+    face = map_face(*best, to_frame);
+    const double turn = roll_of(*best);
+    if (look + 1 == looks || std::abs(turn) < kRefineRoll) return true;
+    // Still rolled in the crop: one more look, turned by what this one shows.
+    cx = centre_x(face), cy = centre_y(face), size = std::max(face.width, face.height), roll += turn;
+  }
+  return true;
+}
+
+namespace {
+
+// Both models in one search: the front one for crops and faces above about 30 px of its input,
+// the back one (better at small faces) on whole frames and tiles.
+Detectors make_blazeface(const DetectorConfig& c) {
+  auto front = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{c.in_data_dir(c.model_front)});
+  std::unique_ptr<BlazeFaceDetector> back;
+  if (!c.model_back.empty()) back = std::make_unique<BlazeFaceDetector>(BlazeFaceConfig{c.in_data_dir(c.model_back)});
+  auto search = std::make_unique<FaceSearch>(std::move(front), std::move(back), c.search);
+  Detectors d;
+  d.roi = &search->front();
+  d.full = std::move(search);
+  return d;
+}
+
+const DetectorRegistry::Registrar registrar("blazeface", "MediaPipe's BlazeFace on OpenCV DNN", make_blazeface);
+
+}  // namespace
+
+}  // namespace facetrack::camera_face_detector
