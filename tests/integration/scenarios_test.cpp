@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <set>
 
 #include "test_support.h"
 
@@ -236,6 +237,40 @@ TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
   ASSERT_GT(obs.rows, 10u);
   // Delivered 3 frames after capture: each observation is stamped with its capture time.
   EXPECT_EQ(obs["stamp_ns"][10], 7 * 33333333.0);
+}
+
+// A cat photo beside the face (0.6 m wide, 0.4 m to the person's right), and the face hidden from
+// 5 to 15 s: BlazeFace takes the cat for a face candidate on most of those frames, but a new track
+// needs a second look that a cat does not pass, so the robot never tracks it. It finds the person
+// again when the face comes back.
+TEST(Render, ACatBesideTheFaceIsNeverTracked) {
+  const std::string r = "components.camera_face_detector.render.";
+  const std::string dir =
+      ft::run_config("run", scenario("render"), "render_cat",
+                     {r + "companion=cat.jpg", r + "companion_width=0.6", r + "companion_offset=0.4",
+                      r + "face_hidden_from=5", r + "face_hidden_until=15"});
+  const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
+  ASSERT_EQ(obs.rows, 900u);
+  int hidden = 0, cat_seen = 0;
+  std::set<double> tracks_before, tracks_after;
+  for (std::size_t i = 0; i < obs.rows; ++i) {
+    const double t = obs["stamp_ns"][i] * 1e-9;
+    const bool detected = obs["detected"][i] != 0.0;
+    if (t < 5.0 && detected) tracks_before.insert(obs["track_id"][i]);
+    if (t >= 15.0 && detected) tracks_after.insert(obs["track_id"][i]);
+    // The last track may coast on flow for its stickiness (0.15 s) after the face goes.
+    if (t < 5.2 || t >= 15.0) continue;
+    ++hidden;
+    cat_seen += obs["face_count"][i] >= 1.0 ? 1 : 0;
+    ASSERT_FALSE(detected) << "t " << t << " s: a face while only the cat is in view";
+  }
+  EXPECT_GE(cat_seen, hidden / 2) << "the cat was a candidate on only " << cat_seen << " of " << hidden << " frames";
+  EXPECT_EQ(tracks_before.size(), 1u);
+  EXPECT_EQ(tracks_after.size(), 1u);
+  EXPECT_EQ(tracks_before.count(*tracks_after.begin()), 0u) << "the person comes back as a new track";
+  const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
+  EXPECT_LT(std::abs(cmd["x_e"].back()), 3.0);
+  EXPECT_LT(std::abs(cmd["d_e"].back()), 2.0);
 }
 
 // --record-video writes the overlay (boxes, error vector, SI, mode, commands) frame by frame.

@@ -74,6 +74,7 @@ std::unique_ptr<ObservationSource> make_source(const CameraConfig& c, bool locks
     RenderConfig r = c.render;
     r.background = c.detector.in_data_dir(r.background);
     r.face = c.detector.in_data_dir(r.face);
+    r.companion = c.detector.in_data_dir(r.companion);
     return std::make_unique<RenderSource>(c.camera, c.geometry, c.person, r, c.detector);
   }
   if (lockstep) throw std::runtime_error("camera_face_detector: source " + c.source + " runs in real time");

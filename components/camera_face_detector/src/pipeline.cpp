@@ -131,23 +131,41 @@ RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry
                 static_cast<int>(render.face_height * (1 + 2 * margin)));
   crop &= cv::Rect(0, 0, face.cols, face.rows);
   face_ = face(crop).clone();
+  if (!render.companion.empty()) {
+    companion_ = cv::imread(render.companion, cv::IMREAD_COLOR);
+    if (companion_.empty()) throw FrameError(render.companion + ": not a readable image (render companion)");
+  }
   const double m_per_px = camera.intrinsics.face_width / render.face_width;
   extent_w_ = crop.width * m_per_px;
   extent_h_ = crop.height * m_per_px;
 }
 
-void RenderSource::draw_face(const std::vector<cv::Point2f>& dst) {
+void RenderSource::draw_billboard(const cv::Mat& photo, const Eigen::Vector3d& centre, double heading, double w,
+                                  double h, const model::RobotPose& pose) {
+  // Facing direction n = -(sin h, 0, cos h); the billboard's right-hand edge is perpendicular.
+  const Eigen::Vector3d right(std::cos(heading), 0.0, -std::sin(heading));
+  const Eigen::Vector3d up(0.0, 1.0, 0.0);
+  const Eigen::Vector3d corners[4] = {centre - right * w / 2 + up * h / 2, centre + right * w / 2 + up * h / 2,
+                                      centre + right * w / 2 - up * h / 2, centre - right * w / 2 - up * h / 2};
+  std::vector<cv::Point2f> dst;
+  for (const auto& corner : corners) {
+    const Eigen::Vector3d xc = model::camera_point(corner, pose, geometry_);
+    if (xc.z() < 0.05) return;  // behind the camera: nothing to draw
+    const double u = camera_.cx - camera_.intrinsics.fx * xc.x() / xc.z();
+    const double v = camera_.cy - camera_.intrinsics.fy * xc.y() / xc.z();
+    dst.emplace_back(static_cast<float>(u), static_cast<float>(v));
+  }
   // Image x grows with -x_c (left in the world is left in the image when facing the camera), so
   // the photo's left edge goes to the billboard corner with the larger world x.
   const std::vector<cv::Point2f> src{{0.f, 0.f},
-                                     {static_cast<float>(face_.cols), 0.f},
-                                     {static_cast<float>(face_.cols), static_cast<float>(face_.rows)},
-                                     {0.f, static_cast<float>(face_.rows)}};
-  std::vector<cv::Point2f> d2{dst[1], dst[0], dst[3], dst[2]};
+                                     {static_cast<float>(photo.cols), 0.f},
+                                     {static_cast<float>(photo.cols), static_cast<float>(photo.rows)},
+                                     {0.f, static_cast<float>(photo.rows)}};
+  const std::vector<cv::Point2f> d2{dst[1], dst[0], dst[3], dst[2]};
   const cv::Mat hmat = cv::getPerspectiveTransform(src, d2);
   cv::Mat warped, mask;
-  cv::warpPerspective(face_, warped, hmat, frame_.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-  cv::warpPerspective(cv::Mat(face_.size(), CV_8UC1, cv::Scalar(255)), mask, hmat, frame_.size(), cv::INTER_NEAREST);
+  cv::warpPerspective(photo, warped, hmat, frame_.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::warpPerspective(cv::Mat(photo.size(), CV_8UC1, cv::Scalar(255)), mask, hmat, frame_.size(), cv::INTER_NEAREST);
   warped.copyTo(frame_, mask);
 }
 
@@ -155,25 +173,17 @@ void RenderSource::render(double t, const model::RobotPose& pose) {
   background_.copyTo(frame_);
   const PersonSample p = person_at(person_, t);
   // The billboard's yaw: toward the camera (a person talking to the robot), or along -heading (a
-  // person walking past turns the face away). Its corners in the world: right, left, up.
+  // person walking past turns the face away).
   const double toward = std::atan2(pose.x - p.position.x(), pose.z - p.position.z()) + M_PI;
   const double h = config_.face_camera ? toward : (person_.motion == PersonMotion::Static ? 0.0 : p.heading);
-  // Facing direction n = -(sin h, 0, cos h); the billboard's right-hand edge is perpendicular.
-  const Eigen::Vector3d right(std::cos(h), 0.0, -std::sin(h));
-  const Eigen::Vector3d up(0.0, 1.0, 0.0);
-  const Eigen::Vector3d c = p.position;
-  const Eigen::Vector3d corners[4] = {
-      c - right * extent_w_ / 2 + up * extent_h_ / 2, c + right * extent_w_ / 2 + up * extent_h_ / 2,
-      c + right * extent_w_ / 2 - up * extent_h_ / 2, c - right * extent_w_ / 2 - up * extent_h_ / 2};
-  std::vector<cv::Point2f> dst;
-  for (const auto& w : corners) {
-    const Eigen::Vector3d xc = model::camera_point(w, pose, geometry_);
-    if (xc.z() < 0.05) break;  // behind the camera: no face to draw
-    const double u = camera_.cx - camera_.intrinsics.fx * xc.x() / xc.z();
-    const double v = camera_.cy - camera_.intrinsics.fy * xc.y() / xc.z();
-    dst.emplace_back(static_cast<float>(u), static_cast<float>(v));
+  const bool hidden = config_.face_hidden_from >= 0 && t >= config_.face_hidden_from && t < config_.face_hidden_until;
+  if (!hidden) draw_billboard(face_, p.position, h, extent_w_, extent_h_, pose);
+  if (!companion_.empty()) {
+    // To the person's right: the billboard's right-hand edge points to the image's left.
+    const Eigen::Vector3d right(std::cos(h), 0.0, -std::sin(h));
+    const double w = config_.companion_width, ch = w * companion_.rows / companion_.cols;
+    draw_billboard(companion_, p.position - right * config_.companion_offset, h, w, ch, pose);
   }
-  if (dst.size() == 4) draw_face(dst);
   if (config_.blur > 0) cv::GaussianBlur(frame_, frame_, cv::Size(), config_.blur);
   if (config_.brightness != 1.0) frame_.convertTo(frame_, -1, config_.brightness, 0.0);
   if (config_.noise > 0) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "facetrack/camera_face_detector/detector.h"
 
@@ -125,11 +126,19 @@ FaceBox map_face(const FaceBox& f, const cv::Matx23d& to_frame) {
 
 FaceSearch::FaceSearch(std::unique_ptr<BlazeFaceDetector> front, std::unique_ptr<BlazeFaceDetector> back,
                        const SearchConfig& config)
-    : front_(std::move(front)), back_(std::move(back)), config_(config) {}
+    : front_(std::move(front)), back_(std::move(back)), config_(config) {
+  const std::string path = cascade_path("haar", "");
+  bool ok = false;
+  try {
+    ok = std::filesystem::is_regular_file(path) && cascade_.load(path);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw DetectorError(path + ": the Haar cascade BlazeFace's doubtful faces are checked with is missing or bad (apt-get install opencv-data)");
+}
 
 void FaceSearch::run_mapped(BlazeFaceDetector& model, const cv::Mat& image, const cv::Matx23d& to_frame) {
-  cv::Mat shrunk;
-  warp_into(image, to_frame, model.input_size(), shrunk, warped_);
+  warp_into(image, to_frame, model.input_size(), shrunk_, warped_);
   model.detect(warped_, scratch_);
   for (const FaceBox& f : scratch_) found_.push_back(map_face(f, to_frame));
 }
@@ -144,10 +153,13 @@ void FaceSearch::upright_passes(const cv::Mat& image, bool both_models) {
   }
   const int n = back_->input_size();
   const double longest = std::max(image.cols, image.rows);
-  if (config_.min_face * n / longest >= kSmallestInBack) return;
+  // A face under 1/64 of a very large photo's side is not looked for: 94 px tiles of a 6000 px
+  // photo would be 150 network calls.
+  const double min_face = std::max(config_.min_face, longest / 64.0);
+  if (min_face * n / longest >= kSmallestInBack) return;
   // Square tiles that take min_face to kTileFace px of the back model's input, overlapping by a
   // quarter, the last of a row or column flush with the frame's edge.
-  const int tile = std::min(static_cast<int>(longest), static_cast<int>(std::lround(n * config_.min_face / kTileFace)));
+  const int tile = std::min(static_cast<int>(longest), static_cast<int>(std::lround(n * min_face / kTileFace)));
   const int step = std::max(1, tile * 3 / 4);
   const auto starts = [&](int extent) {
     std::vector<int> s;
@@ -213,31 +225,71 @@ bool FaceSearch::confirm(const cv::Mat& image, const FaceBox& candidate, FaceBox
 
 bool FaceSearch::look_again(const cv::Mat& image, const FaceBox& candidate, FaceBox& face, int looks) {
   if (image.empty() || image.type() != CV_8UC3) return false;
-  const int side = front_->input_size();
-  double cx = centre_x(candidate), cy = centre_y(candidate);
-  double size = std::max(candidate.width, candidate.height), roll = roll_of(candidate);
-  const double expected = side / kCropSpan;  // the face's width in the crop
-  for (int look = 0; look < looks; ++look) {
-    const cv::Matx23d to_frame = crop_to_frame(cx, cy, kCropSpan * size, roll, side);
-    cv::Mat shrunk;
-    warp_into(image, to_frame, side, shrunk, warped_);
-    front_->detect(warped_, scratch_);
-    // The face in the middle of the crop, of about the candidate's size; the best score of those.
-    const FaceBox* best = nullptr;
-    for (const FaceBox& f : scratch_) {
-      const double off = std::hypot(centre_x(f) - side / 2.0, centre_y(f) - side / 2.0);
-      const double ratio = f.width / expected;
-      if (off > 0.35 * side || ratio < 0.5 || ratio > 2.0) continue;
-      if (best == nullptr || f.confidence > best->confidence) best = &f;
-    }
-    if (best == nullptr || best->confidence < config_.min_score || !plausible_landmarks(*best)) return false;
-    face = map_face(*best, to_frame);
-    const double turn = roll_of(*best);
-    if (look + 1 == looks || std::abs(turn) < kRefineRoll) return true;
-    // Still rolled in the crop: one more look, turned by what this one shows.
-    cx = centre_x(face), cy = centre_y(face), size = std::max(face.width, face.height), roll += turn;
+  FaceBox crop_face;
+  double roll = roll_of(candidate);
+  if (!best_in_view(*front_, image, candidate, kCropSpan, roll, face, crop_face)) return false;
+  const double turn = roll_of(crop_face);
+  if (looks > 1 && std::abs(turn) >= kRefineRoll) {
+    // Still rolled in the crop: look again, turned by what this look shows.
+    roll += turn;
+    const FaceBox first = face;
+    if (!best_in_view(*front_, image, first, kCropSpan, roll, face, crop_face)) return false;
   }
+  if (!plausible_landmarks(crop_face)) return false;
+  // Evidence: the mean score over the views taken. One view for the tracker (the network runs
+  // once a frame); the whole search also looks closer, wider, and with the back model.
+  double sum = crop_face.confidence;
+  int views = 1;
+  if (looks > 1) {
+    roll = roll_of(face);
+    FaceBox ignored, seen;
+    for (const auto& [model, span] : {std::pair<BlazeFaceDetector*, double>{front_.get(), 1.6}, {front_.get(), 3.0},
+                                      {back_ ? back_.get() : front_.get(), kCropSpan}}) {
+      sum += best_in_view(*model, image, face, span, roll, ignored, seen) ? seen.confidence : 0.0;
+      ++views;
+    }
+  }
+  const double evidence = sum / views;
+  const double believed = views == 1 ? config_.one_view_score : config_.views_score;
+  face.confidence = evidence;
+  if (evidence >= believed) return true;
+  // Between the two: a face only if the Haar cascade, another kind of detector, agrees.
+  return evidence >= config_.min_score && cascade_agrees(image, face, roll_of(face));
+}
+
+bool FaceSearch::best_in_view(BlazeFaceDetector& model, const cv::Mat& image, const FaceBox& around, double span,
+                              double roll, FaceBox& face, FaceBox& in_crop) {
+  const int side = model.input_size();
+  const cv::Matx23d to_frame =
+      crop_to_frame(centre_x(around), centre_y(around), span * std::max(around.width, around.height), roll, side);
+  warp_into(image, to_frame, side, shrunk_, warped_);
+  model.detect(warped_, scratch_);
+  // The face in the middle of the crop, of about the candidate's size; the best score of those.
+  const double expected = side / span;
+  const FaceBox* best = nullptr;
+  for (const FaceBox& f : scratch_) {
+    const double off = std::hypot(centre_x(f) - side / 2.0, centre_y(f) - side / 2.0);
+    const double ratio = f.width / expected;
+    if (off > 0.35 * side || ratio < 0.5 || ratio > 2.0) continue;
+    if (best == nullptr || f.confidence > best->confidence) best = &f;
+  }
+  if (best == nullptr) return false;
+  in_crop = *best;
+  face = map_face(*best, to_frame);
   return true;
+}
+
+bool FaceSearch::cascade_agrees(const cv::Mat& image, const FaceBox& face, double roll) {
+  constexpr int kSide = 96;  // the face about 60 px: in the cascade's range, at few scales
+  const cv::Matx23d to_frame =
+      crop_to_frame(centre_x(face), centre_y(face), 1.6 * std::max(face.width, face.height), roll, kSide);
+  warp_into(image, to_frame, kSide, shrunk_, warped_);
+  cv::cvtColor(warped_, grey_, cv::COLOR_BGR2GRAY);
+  std::vector<cv::Rect> found;
+  cascade_.detectMultiScale(grey_, found, 1.1, 3, 0, cv::Size(30, 30));
+  return std::any_of(found.begin(), found.end(), [&](const cv::Rect& r) {
+    return std::hypot(r.x + r.width / 2.0 - kSide / 2.0, r.y + r.height / 2.0 - kSide / 2.0) < 0.25 * kSide;
+  });
 }
 
 namespace {

@@ -62,6 +62,10 @@ int FaceTracker::pick(const std::vector<FaceBox>& faces, const cv::Size& frame) 
   for (std::size_t i = 0; i < faces.size(); ++i) {
     const FaceBox& f = faces[i];
     if (f.confidence < config_.min_confidence) continue;
+    const bool refused = std::any_of(refused_.begin(), refused_.end(), [&](const Refused& r) {
+      return r.t >= 0 && t_now_ - r.t < 1.0 && iou(r.box, f) > 0.3;
+    });
+    if (refused) continue;
     double score = 0;
     switch (config_.first_pick) {
       case FirstPick::Largest:
@@ -204,6 +208,8 @@ TrackResult FaceTracker::start_on_candidate(const cv::Mat& frame, double t) {
   out.face_count = face_count_;
   FaceBox f;
   if (!full_.confirm(frame, candidate_, f) || f.confidence < config_.min_confidence) {
+    // Not a face: it is passed over for a second, so the next search can pick another one.
+    refused_[refused_next_++ % refused_.size()] = {candidate_, t};
     missed_ = true;  // the next frame searches the whole frame again
     return out;
   }
@@ -267,6 +273,7 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
       found < 0 && has_track_ && try_flow() && (unconfirmed_since_ < 0 || t - unconfirmed_since_ <= config_.stickiness);
   if (found < 0 && !carried && has_track_ && t - last_seen_ > config_.stickiness) has_track_ = false;
   if (!has_track_ && full) {
+    t_now_ = t;
     // A new track needs evidence: the pick gets a second look on the next frame first.
     const int best = pick(faces_, frame.size());
     if (best >= 0) {

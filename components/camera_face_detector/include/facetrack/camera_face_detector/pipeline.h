@@ -85,6 +85,13 @@ struct RenderConfig {
   bool face_camera = true;             // the person looks at the robot; false: the face turns with the heading
   std::string face = "astronaut.png";  // photo path
   double face_left = 178, face_top = 68, face_width = 94, face_height = 114;  // the face in it, px
+  // A photo held beside the face (a cat, say: something a detector may take for a face), whole,
+  // as a billboard `companion_width` m wide whose centre is `companion_offset` m to the person's
+  // right of the face's centre. "": none.
+  std::string companion;
+  double companion_width = 0.25;
+  double companion_offset = 0.3;
+  double face_hidden_from = -1.0, face_hidden_until = -1.0;  // s: the face is not drawn (a hand over it)
   double noise = 0.0;       // px std of Gaussian pixel noise (0-255 scale)
   double blur = 0.0;        // px, Gaussian blur sigma
   double brightness = 1.0;  // gain on every pixel, saturating (0.5: a dim room)
@@ -112,6 +119,13 @@ inline void declare(config::Fields& f, RenderConfig& c) {
   f.field("face_box_left_top_width", box, "px", config::non_negative(), "the face in the face photo");
   c.face_left = box.x(), c.face_top = box.y(), c.face_width = box.z();
   f.field("face_box_height", c.face_height, "px", config::positive(), "");
+  f.field("companion", c.companion, "", {},
+          "a photo held beside the face, e.g. a cat (in detector.data_dir unless absolute); \"\": none");
+  f.field("companion_width", c.companion_width, "m", config::in_range(0.01, 2.0), "the companion photo's width");
+  f.field("companion_offset", c.companion_offset, "m", config::in_range(-3.0, 3.0),
+          "from the face's centre to the companion's, to the person's right");
+  f.field("face_hidden_from", c.face_hidden_from, "s", {}, "the face is not drawn from here (< 0: never)");
+  f.field("face_hidden_until", c.face_hidden_until, "s", {}, "to here (the companion still is)");
   f.field("noise", c.noise, "", config::non_negative(), "Gaussian pixel noise, std on the 0-255 scale");
   f.field("blur", c.blur, "px", config::non_negative(), "Gaussian blur sigma");
   f.field("brightness", c.brightness, "", config::in_range(0.05, 4.0), "gain on every pixel (0.5: a dim room)");
@@ -129,12 +143,14 @@ class RenderSource : public ObservationSource {
   void render(double t, const model::RobotPose& pose);
 
  private:
-  void draw_face(const std::vector<cv::Point2f>& corners);  // image corners of the billboard
+  // A photo on a billboard of w x h m centred at `centre`, turned to yaw `heading`.
+  void draw_billboard(const cv::Mat& photo, const Eigen::Vector3d& centre, double heading, double w, double h,
+                      const model::RobotPose& pose);
   CameraModel camera_;
   model::RobotGeometry geometry_;
   PersonConfig person_;
   RenderConfig config_;
-  cv::Mat background_, face_, frame_;
+  cv::Mat background_, face_, companion_, frame_;
   double extent_w_ = 0, extent_h_ = 0;  // m: the billboard, so the face itself is F wide
   FramePipeline pipeline_;
   std::mt19937_64 rng_;

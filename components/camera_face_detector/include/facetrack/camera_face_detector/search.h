@@ -16,7 +16,10 @@
 // A second look refines each candidate: a square crop of 2.2 times its box, turned by the roll its
 // landmarks show, so the face is upright and about 58 px wide in the front model's 128 px input.
 // The box reported is that crop's (a whole-frame box of a small face is off by up to 1.7 times).
-// A candidate the second look does not find, or whose landmarks do not form a face, is dropped.
+// Then the evidence: the mean score of that look and three more (closer, wider, the back model).
+// A candidate with too little evidence, or whose landmarks do not form a face, is dropped; one in
+// between is kept only if OpenCV's Haar cascade finds it too. (On the dev set, every non-face's
+// mean was under 0.7, and most small real faces' over it.)
 //
 // The tracker takes the cheap part now and the second look on the next frame (coarse() and
 // confirm()), so that no frame runs the network more than once in tracking.
@@ -33,7 +36,11 @@ namespace facetrack::camera_face_detector {
 struct SearchConfig {
   double min_face = 32.0;     // px: the smallest face a whole-frame search must find
   double roll_search = 35.0;  // deg: the turn of the rolled passes; 0: none
-  double min_score = 0.5;     // a second look below this is no face
+  // Evidence, the mean score of the second looks: a face at one_view_score (the tracker's one
+  // look) or views_score (the whole search's four); down to min_score if the Haar cascade agrees.
+  double one_view_score = 0.75;
+  double views_score = 0.7;
+  double min_score = 0.55;
   int max_candidates = 12;    // second looks per frame at most, best scores first
 };
 
@@ -42,7 +49,12 @@ inline void declare(config::Fields& f, SearchConfig& c) {
           "the smallest face a whole-frame search must find (a large frame is also searched in tiles)");
   f.field("roll_search", c.roll_search, "deg", config::in_range(0.0, 60.0),
           "frames with no upright face are searched again turned by this much each way (0: never)");
-  f.field("min_score", c.min_score, "", config::in_range(0.0, 1.0), "a second look scoring less is no face");
+  f.field("one_view_score", c.one_view_score, "", config::in_range(0.0, 1.0),
+          "a new track's one second look believes a face from this score");
+  f.field("views_score", c.views_score, "", config::in_range(0.0, 1.0),
+          "the whole search's four second looks believe a face from this mean score");
+  f.field("min_score", c.min_score, "", config::in_range(0.0, 1.0),
+          "from this score up to those, a face only if the Haar cascade agrees");
   f.field("max_candidates", c.max_candidates, "", config::in_range(1, 100), "second looks per frame at most");
 }
 
@@ -63,6 +75,11 @@ class FaceSearch : public FaceDetector {
 
  private:
   bool look_again(const cv::Mat& image, const FaceBox& candidate, FaceBox& face, int looks);
+  // The best face `model` finds in the middle of a crop of `span` times `around`, turned by
+  // `roll`: in frame px and in the crop's px. False when there is none.
+  bool best_in_view(BlazeFaceDetector& model, const cv::Mat& image, const FaceBox& around, double span, double roll,
+                    FaceBox& face, FaceBox& in_crop);
+  bool cascade_agrees(const cv::Mat& image, const FaceBox& face, double roll);
   void upright_passes(const cv::Mat& image, bool both_models);
   void rolled_passes(const cv::Mat& image);
   // Runs `model` on `image` warped by the affine `to_frame` (input px -> frame px) and adds what
@@ -71,7 +88,8 @@ class FaceSearch : public FaceDetector {
 
   std::unique_ptr<BlazeFaceDetector> front_, back_;
   SearchConfig config_;
-  cv::Mat warped_;
+  cv::CascadeClassifier cascade_;
+  cv::Mat warped_, shrunk_, grey_;
   std::vector<FaceBox> found_, scratch_, merged_;
 };
 

@@ -36,6 +36,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -118,6 +119,15 @@ class FaceTracker {
   bool has_track_ = false;
   bool has_candidate_ = false;  // a pick waiting for its second look
   FaceBox candidate_;
+  // Picks the second look refused (s), passed over for a second: a cat that BlazeFace likes
+  // better than the person must not hide the person.
+  struct Refused {
+    FaceBox box;
+    double t = -1.0;
+  };
+  std::array<Refused, 4> refused_{};
+  std::size_t refused_next_ = 0;
+  double t_now_ = 0.0;
   std::int32_t next_id_ = 1, id_ = -1;
   double t_ = 0.0, last_seen_ = 0.0, confidence_ = 0.0;
   double unconfirmed_since_ = -1.0;  // s: when the detector first failed to find the track
