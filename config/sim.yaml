@@ -60,9 +60,16 @@ components:
       kind: blazeface       # a registered detector: blazeface | haar | lbp (config show lists them)
       data_dir: null        # models and photos (scripts/fetch-data); null: $FACETRACK_DATA or .cache/data
       model_front: face_detection_front_128x128_barracuda.onnx  # BlazeFace, in data_dir unless absolute
-      model_back: face_detection_back_256x256_barracuda.onnx    # tried on full frames where the front
-                            # model finds none (better at small faces); "": never
+      model_back: face_detection_back_256x256_barracuda.onnx    # whole frames and tiles (better at
+                            # small faces); "": the front model alone
       cascade: ""           # haar, lbp: a cascade file instead of the one opencv-data installs
+      search:               # blazeface: the whole-frame search (search.h)
+        min_face: 32.0      # px: the smallest face to find; a large frame is also searched in tiles
+        roll_search: 35.0   # deg: a frame with no upright face is searched again turned each way
+        one_view_score: 0.75  # a new track's second look believes a face from this score
+        views_score: 0.7    # facetrack detect's four second looks, from this mean score
+        min_score: 0.55     # from here up to those, a face only if the Haar cascade agrees
+        max_candidates: 12  # second looks per frame at most
       tracker:
         redetect_every: 150 # frames between full-frame searches (5 s at 30 fps)
         flow: true          # optical flow carries the face between detections; false: the
@@ -82,6 +89,11 @@ components:
       face_box_left_top_width: [178, 68, 94]  # px: the face in the face photo
       face_box_height: 114  # px
       facing: camera        # camera: the person looks at the robot | heading: turns away walking
+      companion: ""         # a photo held beside the face (cat.jpg: a distractor); "": none
+      companion_width: 0.25 # m
+      companion_offset: 0.3 # m from the face's centre to the companion's, to the person's right
+      face_hidden_from: -1.0   # s: the face is not drawn from here (< 0: never) ...
+      face_hidden_until: -1.0  # s: ... to here; the companion still is
       noise: 0.0            # Gaussian pixel noise, std on the 0-255 scale
       blur: 0.0             # px, Gaussian blur sigma
       brightness: 1.0       # gain on every pixel (0.5: a dim room)
