@@ -6,7 +6,7 @@ Runs `facetrack detect IMAGES --json --detector D` for each detector over the de
 the boxes against the hand labels in bench/devset/labels.json, as one would from outside:
 
 - a detection matches a label at IoU >= 0.4 (each label and each detection at most once, best
-  IoU first);
+  IoU first); one that matches an "ignore" face (mostly hidden, tiny) counts neither way;
 - recall by face size (the label's longer side, px), and for faces of 40 px or more;
 - false faces per photo with faces, and per photo without any;
 - the median IoU of the matched faces; the mean time per photo.
@@ -85,6 +85,9 @@ def main():
             found = [[d["left"], d["top"], d["width"], d["height"]] for d in fr["faces"]]
             pairs = match(labels, found)
             matched = {i for i, _, _ in pairs}
+            # A detection on an "ignore" face (mostly hidden, behind a visor, tiny) is neither.
+            rest = [d for j, d in enumerate(found) if j not in {jj for _, jj, _ in pairs}]
+            neutral = len(match(ph.get("ignore", []), rest))
             for i, l in enumerate(labels):
                 side = max(l[2], l[3])
                 for lo, hi, name in SIZES:
@@ -92,7 +95,7 @@ def main():
                         hit[name][1] += 1
                         hit[name][0] += i in matched
             ious += [v for _, _, v in pairs]
-            false = len(found) - len(pairs)
+            false = len(found) - len(pairs) - neutral
             if labels:
                 false_with += false
             else:

@@ -11,6 +11,8 @@
 namespace facetrack::camera_face_detector {
 
 namespace {
+// facetrack's face box in units of the model's box side (see detect()).
+constexpr double kLabelWidth = 0.81, kLabelHeight = 1.11, kLabelShiftDown = -0.05;
 const char* kExpected =
     "expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
     "1x512x16, 1x384x16 (896 anchors)";
@@ -112,11 +114,15 @@ void BlazeFaceDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces
           // then the six landmarks.
           const float* r = rg + 16 * a;
           const double ax = (gx + 0.5) * cell, ay = (gy + 0.5) * cell;
+          // The model's box is a square from the brows to below the chin, a little wider than the
+          // cheeks; facetrack's box is the face's skin, cheek to cheek and hairline to chin, as
+          // the dev set is labelled by hand (docs/performance.md: the medians over its faces).
           FaceBox f;
-          f.width = r[2] / s;
-          f.height = r[3] / s;
+          const double side = r[2] / s;
+          f.width = kLabelWidth * side;
+          f.height = kLabelHeight * side;
           f.left = (ax + r[0] - px) / s - f.width / 2;
-          f.top = (ay + r[1] - py) / s - f.height / 2;
+          f.top = (ay + r[1] - py) / s + kLabelShiftDown * side - f.height / 2;
           f.confidence = score;
           f.landmarks = true;
           for (int p = 0; p < 6; ++p) {
