@@ -11,3 +11,9 @@ target_link_libraries(facetrack_bench_detectors PRIVATE facetrack_warnings)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 add_executable(facetrack_bench_video make_video.cpp)
 target_link_libraries(facetrack_bench_video PRIVATE ${OpenCV_LIBS} facetrack_warnings)
+
+# Rendered variants of the detection dev set (large and dim frames, turned heads) for
+# bench/detect_quality.py.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_executable(facetrack_bench_devset_variants devset_variants.cpp)
+target_link_libraries(facetrack_bench_devset_variants PRIVATE ${OpenCV_LIBS} yaml-cpp facetrack_warnings)

@@ -12,7 +12,10 @@ the boxes against the hand labels in bench/devset/labels.json, as one would from
 - the median IoU of the matched faces; the mean time per photo.
 
 Usage: bench/detect_quality.py [--detectors blazeface,haar,lbp] [--facetrack BIN] [--data DIR]
-                               [--show]   (--show: every photo's misses and false faces)
+                               [--labels FILE --photos DIR] [--show]
+  --show: every photo's misses and false faces. The rendered variants (large, dim, turned):
+  build/bench/facetrack_bench_devset_variants bench/devset/labels.json DATA/devset OUT, then
+  --labels OUT/labels.json --photos OUT.
 """
 import argparse
 import json
@@ -62,11 +65,13 @@ def main():
     p.add_argument("--facetrack", default=os.path.join(ROOT, "build", "apps", "facetrack", "facetrack"))
     p.add_argument("--data", default=os.environ.get("FACETRACK_DATA", os.path.join(ROOT, ".cache", "data")))
     p.add_argument("--labels", default=os.path.join(ROOT, "bench", "devset", "labels.json"))
+    p.add_argument("--photos", help="the photos' folder (default: DATA/devset)")
     p.add_argument("--show", action="store_true")
     a = p.parse_args()
     with open(a.labels) as f:
         photos = json.load(f)["photos"]
-    paths = [os.path.join(a.data, "devset", ph["file"]) for ph in photos]
+    folder = a.photos or os.path.join(a.data, "devset")
+    paths = [os.path.join(folder, ph["file"]) for ph in photos]
     missing = [x for x in paths if not os.path.isfile(x)]
     if missing:
         sys.exit(f"detect_quality: {missing[0]} is missing (run scripts/fetch-data --devset)")

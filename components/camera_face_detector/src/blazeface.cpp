@@ -16,7 +16,7 @@ constexpr double kLabelWidth = 0.81, kLabelHeight = 1.11, kLabelShiftDown = -0.0
 const char* kExpected =
     "expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
     "1x512x16, 1x384x16 (896 anchors)";
-}
+}  // namespace
 
 BlazeFaceDetector::BlazeFaceDetector(const BlazeFaceConfig& config) : config_(config) {
   if (!std::filesystem::is_regular_file(config.model))

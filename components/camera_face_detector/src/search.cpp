@@ -13,9 +13,9 @@ namespace facetrack::camera_face_detector {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kCropSpan = 2.2;        // a second look's crop, times the candidate's box
-constexpr double kSmallestInBack = 12.0;  // px of the back model's input a whole-frame face needs
-constexpr double kTileFace = 16.0;        // px a min_face face becomes in a tile's input
+constexpr double kCropSpan = 2.2;                   // a second look's crop, times the candidate's box
+constexpr double kSmallestInBack = 12.0;            // px of the back model's input a whole-frame face needs
+constexpr double kTileFace = 16.0;                  // px a min_face face becomes in a tile's input
 constexpr double kRefineRoll = 12.0 * kPi / 180.0;  // a second look turned by less is upright enough
 
 cv::Point2d apply(const cv::Matx23d& m, double x, double y) {
@@ -36,8 +36,8 @@ void warp_into(const cv::Mat& image, const cv::Matx23d& to_frame, int side, cv::
   }
   // The crop's bounding region of the frame, shrunk to about the output's scale.
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& c : {apply(to_frame, 0, 0), apply(to_frame, side, 0), apply(to_frame, 0, side),
-                        apply(to_frame, side, side)}) {
+  for (const auto& c :
+       {apply(to_frame, 0, 0), apply(to_frame, side, 0), apply(to_frame, 0, side), apply(to_frame, side, side)}) {
     x0 = std::min(x0, c.x), y0 = std::min(y0, c.y), x1 = std::max(x1, c.x), y1 = std::max(y1, c.y);
   }
   const cv::Rect region = cv::Rect(cv::Point(static_cast<int>(std::floor(x0)), static_cast<int>(std::floor(y0))),
@@ -53,7 +53,8 @@ void warp_into(const cv::Mat& image, const cv::Matx23d& to_frame, int side, cv::
              cv::Size(std::max(1, static_cast<int>(std::lround(region.width * k))),
                       std::max(1, static_cast<int>(std::lround(region.height * k)))),
              0, 0, cv::INTER_AREA);
-  const double kx = static_cast<double>(shrunk.cols) / region.width, ky = static_cast<double>(shrunk.rows) / region.height;
+  const double kx = static_cast<double>(shrunk.cols) / region.width,
+               ky = static_cast<double>(shrunk.rows) / region.height;
   // Output px -> frame px -> shrunk px.
   cv::Matx23d m;
   for (int c = 0; c < 3; ++c) {
@@ -85,21 +86,33 @@ bool plausible_landmarks(const FaceBox& b) {
     y = -s * dx + c * dy;
   };
   const double w = std::max(1.0, b.width);
-  double ex, ey, nx, ny, mx, my;
-  local(1, ex, ey);  // the left eye: (half the eye distance, 0)
+  double ex, ey, nx, ny, mx, my;  // ey is 0
+  local(1, ex, ey);               // the left eye: (half the eye distance, 0) by construction
   local(2, nx, ny);
   local(3, mx, my);
-  const double eyes = 2 * ex;
-  if (eyes < 0.15 * w || eyes > 0.8 * w) return false;         // eyes apart, as in a face of this size
-  if (ny < 0.05 * eyes || ny > 1.5 * eyes) return false;        // the nose below the eyes
-  if (my < ny || my > 2.2 * eyes) return false;                 // the mouth below the nose
-  if (std::abs(nx) > 0.9 * eyes || std::abs(mx) > 0.9 * eyes) return false;  // between, or near
+  // In units of the box's width: a turned head (three-quarter, profile) brings the eyes together
+  // and the nose toward the side, so the bounds are loose; they refuse what no head looks like.
+  const double eyes = 2 * ex / w, nose_down = ny / w, mouth_down = my / w;
+  if (eyes < 0.08 || eyes > 0.8) return false;                           // eyes apart
+  if (nose_down < 0.03 || nose_down > 0.6) return false;                 // the nose below the eyes
+  if (mouth_down < nose_down + 0.02 || mouth_down > 0.9) return false;   // the mouth below the nose
+  if (std::abs(nx) > 0.45 * w || std::abs(mx) > 0.45 * w) return false;  // near the face's midline
   for (int k = 0; k < 4; ++k) {  // eyes, nose, mouth inside the box (with a margin)
     const double x = b.points[static_cast<std::size_t>(2 * k)], y = b.points[static_cast<std::size_t>(2 * k + 1)];
     if (x < b.left - 0.1 * w || x > b.left + 1.1 * w || y < b.top - 0.1 * b.height || y > b.top + 1.1 * b.height)
       return false;
   }
   return true;
+}
+
+FaceBox image_region(const FaceBox& b) {
+  const double roll = roll_of(b), c = std::abs(std::cos(roll)), s = std::abs(std::sin(roll));
+  FaceBox r = b;
+  r.width = b.width * c + b.height * s;
+  r.height = b.width * s + b.height * c;
+  r.left = centre_x(b) - r.width / 2;
+  r.top = centre_y(b) - r.height / 2;
+  return r;
 }
 
 cv::Matx23d crop_to_frame(double cx, double cy, double span, double roll, int side) {
@@ -134,7 +147,10 @@ FaceSearch::FaceSearch(std::unique_ptr<BlazeFaceDetector> front, std::unique_ptr
   } catch (const cv::Exception&) {
     ok = false;
   }
-  if (!ok) throw DetectorError(path + ": the Haar cascade BlazeFace's doubtful faces are checked with is missing or bad (apt-get install opencv-data)");
+  if (!ok)
+    throw DetectorError(path +
+                        ": the Haar cascade BlazeFace's doubtful faces are checked with is missing or bad (apt-get "
+                        "install opencv-data)");
 }
 
 void FaceSearch::run_mapped(BlazeFaceDetector& model, const cv::Mat& image, const cv::Matx23d& to_frame) {
@@ -158,39 +174,44 @@ void FaceSearch::upright_passes(const cv::Mat& image, bool both_models) {
   const double min_face = std::max(config_.min_face, longest / 64.0);
   if (min_face * n / longest >= kSmallestInBack) return;
   // Square tiles that take min_face to kTileFace px of the back model's input, overlapping by a
-  // quarter, the last of a row or column flush with the frame's edge.
-  const int tile = std::min(static_cast<int>(longest), static_cast<int>(std::lround(n * min_face / kTileFace)));
-  const int step = std::max(1, tile * 3 / 4);
-  const auto starts = [&](int extent) {
-    std::vector<int> s;
-    for (int x = 0;; x += step) {
-      if (x + tile >= extent) {
-        s.push_back(std::max(0, extent - tile));
-        break;
+  // quarter, the last of a row or column flush with the frame's edge; then tiles twice as large,
+  // and so on up to the frame: a face a tile's edge cuts (up to a quarter of the tile) lies whole
+  // in a tile of the next level.
+  int tile = std::min(static_cast<int>(longest), static_cast<int>(std::lround(n * min_face / kTileFace)));
+  for (; tile < longest; tile *= 2) {
+    const int step = std::max(1, tile * 3 / 4);
+    const auto starts = [&](int extent) {
+      std::vector<int> s;
+      for (int x = 0;; x += step) {
+        if (x + tile >= extent) {
+          s.push_back(std::max(0, extent - tile));
+          break;
+        }
+        s.push_back(x);
       }
-      s.push_back(x);
-    }
-    return s;
-  };
-  for (const int y : starts(image.rows))
-    for (const int x : starts(image.cols)) {
-      const cv::Rect r = cv::Rect(x, y, tile, tile) & cv::Rect(0, 0, image.cols, image.rows);
-      back_->detect(image(r), scratch_);
-      for (FaceBox f : scratch_) {
-        f.left += r.x;
-        f.top += r.y;
-        for (std::size_t k = 0; k + 1 < f.points.size(); k += 2) f.points[k] += r.x, f.points[k + 1] += r.y;
-        found_.push_back(f);
+      return s;
+    };
+    for (const int y : starts(image.rows))
+      for (const int x : starts(image.cols)) {
+        const cv::Rect r = cv::Rect(x, y, tile, tile) & cv::Rect(0, 0, image.cols, image.rows);
+        back_->detect(image(r), scratch_);
+        for (FaceBox f : scratch_) {
+          f.left += r.x;
+          f.top += r.y;
+          for (std::size_t k = 0; k + 1 < f.points.size(); k += 2) f.points[k] += r.x, f.points[k + 1] += r.y;
+          found_.push_back(f);
+        }
       }
-    }
+  }
 }
 
 void FaceSearch::rolled_passes(const cv::Mat& image) {
   BlazeFaceDetector& model = back_ ? *back_ : *front_;
   const double span = std::hypot(image.cols, image.rows);  // the turned frame fits whole
   for (const double sign : {-1.0, 1.0})
-    run_mapped(model, image, crop_to_frame(image.cols / 2.0, image.rows / 2.0, span, sign * config_.roll_search * kPi / 180.0,
-                                           model.input_size()));
+    run_mapped(model, image,
+               crop_to_frame(image.cols / 2.0, image.rows / 2.0, span, sign * config_.roll_search * kPi / 180.0,
+                             model.input_size()));
 }
 
 void FaceSearch::coarse(const cv::Mat& image, std::vector<FaceBox>& faces) {
@@ -213,8 +234,7 @@ void FaceSearch::detect(const cv::Mat& image, std::vector<FaceBox>& faces) {
     FaceBox f;
     if (!look_again(image, merged_[i], f, 2)) continue;
     // Two candidates of one face (a tile's and the whole frame's) refine to the same box.
-    const bool seen =
-        std::any_of(faces.begin(), faces.end(), [&](const FaceBox& kept) { return iou(kept, f) > 0.4; });
+    const bool seen = std::any_of(faces.begin(), faces.end(), [&](const FaceBox& kept) { return iou(kept, f) > 0.4; });
     if (!seen) faces.push_back(f);
   }
 }
@@ -243,7 +263,8 @@ bool FaceSearch::look_again(const cv::Mat& image, const FaceBox& candidate, Face
   if (looks > 1) {
     roll = roll_of(face);
     FaceBox ignored, seen;
-    for (const auto& [model, span] : {std::pair<BlazeFaceDetector*, double>{front_.get(), 1.6}, {front_.get(), 3.0},
+    for (const auto& [model, span] : {std::pair<BlazeFaceDetector*, double>{front_.get(), 1.6},
+                                      {front_.get(), 3.0},
                                       {back_ ? back_.get() : front_.get(), kCropSpan}}) {
       sum += best_in_view(*model, image, face, span, roll, ignored, seen) ? seen.confidence : 0.0;
       ++views;

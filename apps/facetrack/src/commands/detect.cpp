@@ -1,5 +1,6 @@
 // facetrack detect: the camera's detectors and tracker offline, with the participant's defaults.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -86,9 +87,14 @@ int detect_main(const std::vector<std::string>& args) {
     if (!faces.empty()) ++with_face;
     if (json) {
       std::printf("{\"frame\": %u, \"ms\": %.3f, \"track_id\": %d, \"faces\": [", frame.seq, ms, id);
-      for (std::size_t i = 0; i < faces.size(); ++i)
-        std::printf("%s{\"left\": %.1f, \"top\": %.1f, \"width\": %.1f, \"height\": %.1f, \"score\": %.3f}",
-                    i ? ", " : "", faces[i].left, faces[i].top, faces[i].width, faces[i].height, faces[i].confidence);
+      for (std::size_t i = 0; i < faces.size(); ++i) {
+        // The region the face covers in the image: for a tilted head, the upright box around the
+        // face's own (turned) box, as a person labels it. The tracker keeps the face's own size.
+        const cf::FaceBox r = cf::image_region(faces[i]);
+        std::printf(
+            "%s{\"left\": %.1f, \"top\": %.1f, \"width\": %.1f, \"height\": %.1f, \"score\": %.3f, \"roll\": %.1f}",
+            i ? ", " : "", r.left, r.top, r.width, r.height, faces[i].confidence, cf::roll_of(faces[i]) * 180.0 / M_PI);
+      }
       std::printf("]}\n");
     } else {
       std::printf("frame %u: %zu face(s) in %.2f ms\n", frame.seq, faces.size(), ms);

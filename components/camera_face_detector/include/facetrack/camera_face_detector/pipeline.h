@@ -92,9 +92,9 @@ struct RenderConfig {
   double companion_width = 0.25;
   double companion_offset = 0.3;
   double face_hidden_from = -1.0, face_hidden_until = -1.0;  // s: the face is not drawn (a hand over it)
-  double noise = 0.0;       // px std of Gaussian pixel noise (0-255 scale)
-  double blur = 0.0;        // px, Gaussian blur sigma
-  double brightness = 1.0;  // gain on every pixel, saturating (0.5: a dim room)
+  double noise = 0.0;                                        // px std of Gaussian pixel noise (0-255 scale)
+  double blur = 0.0;                                         // px, Gaussian blur sigma
+  double brightness = 1.0;                                   // gain on every pixel, saturating (0.5: a dim room)
   std::uint64_t seed = 1;
 };
 

@@ -41,7 +41,7 @@ struct SearchConfig {
   double one_view_score = 0.75;
   double views_score = 0.7;
   double min_score = 0.55;
-  int max_candidates = 12;    // second looks per frame at most, best scores first
+  int max_candidates = 12;  // second looks per frame at most, best scores first
 };
 
 inline void declare(config::Fields& f, SearchConfig& c) {

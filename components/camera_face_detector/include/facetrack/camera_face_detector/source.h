@@ -96,6 +96,9 @@ struct FaceBox {
 // The head's roll in the image (rad, positive clockwise on screen: y is down), from the eyes;
 // 0 without landmarks.
 double roll_of(const FaceBox& b);
+// The upright box around `b` turned by its roll about its centre: the image region a tilted head
+// covers (b itself for an upright one, or without landmarks).
+FaceBox image_region(const FaceBox& b);
 // Whether the landmarks form a face: eyes apart and level with each other in the face's own frame,
 // the nose between and below them, the mouth below the nose, all inside the box. True without
 // landmarks (nothing to check).
