@@ -9,9 +9,9 @@
 // hand labels of tilted faces are. Seeded, so every run writes the same images.
 //
 // Usage: facetrack_bench_devset_variants LABELS_JSON PHOTO_DIR OUT_DIR (writes OUT_DIR/labels.json)
+#include <yaml-cpp/yaml.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <cmath>
@@ -39,7 +39,8 @@ std::vector<Box> boxes(const YAML::Node& n) {
 // The axis-aligned box around `b` mapped by the affine `m`.
 Box mapped(const Box& b, const cv::Matx23d& m) {
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& [x, y] : {std::pair{b[0], b[1]}, {b[0] + b[2], b[1]}, {b[0], b[1] + b[3]}, {b[0] + b[2], b[1] + b[3]}}) {
+  for (const auto& [x, y] :
+       {std::pair{b[0], b[1]}, {b[0] + b[2], b[1]}, {b[0], b[1] + b[3]}, {b[0] + b[2], b[1] + b[3]}}) {
     const double u = m(0, 0) * x + m(0, 1) * y + m(0, 2), v = m(1, 0) * x + m(1, 1) * y + m(1, 2);
     x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
   }
@@ -134,7 +135,8 @@ int main(int argc, char** argv) {
       const double a = deg * M_PI / 180.0, c = std::cos(a), s = std::sin(a);
       const cv::Size size(static_cast<int>(std::abs(img.cols * c) + std::abs(img.rows * s)),
                           static_cast<int>(std::abs(img.cols * s) + std::abs(img.rows * c)));
-      cv::Mat r = cv::getRotationMatrix2D(cv::Point2f(static_cast<float>(img.cols) / 2, static_cast<float>(img.rows) / 2), deg, 1.0);
+      cv::Mat r = cv::getRotationMatrix2D(
+          cv::Point2f(static_cast<float>(img.cols) / 2, static_cast<float>(img.rows) / 2), deg, 1.0);
       r.at<double>(0, 2) += (size.width - img.cols) / 2.0;
       r.at<double>(1, 2) += (size.height - img.rows) / 2.0;
       cv::Mat turned;

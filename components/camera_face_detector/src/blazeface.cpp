@@ -88,9 +88,10 @@ void BlazeFaceDetector::detect(const cv::Mat& image, std::vector<FaceBox>& faces
   const int px = (size_ - w) / 2, py = (size_ - h) / 2;
   letterboxed_.create(size_, size_, CV_8UC3);
   letterboxed_.setTo(cv::Scalar(0, 0, 0));
-  // Area averaging when shrinking: a photo many times the input aliases otherwise.
+  // Area averaging when shrinking more than 3 times: a photo many times the input aliases
+  // otherwise. (A camera frame is 2.5 times the input: linear, 0.02 ms against area's 0.2.)
   cv::resize(image, letterboxed_(cv::Rect(px, py, w, h)), cv::Size(w, h), 0, 0,
-             s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+             s < 1.0 / 3 ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::cvtColor(letterboxed_, rgb_, cv::COLOR_BGR2RGB);
   const int shape[] = {1, size_, size_, 3};
   blob_.create(4, shape, CV_32F);
