@@ -292,13 +292,19 @@ TEST(Camera, OddFramesAreSkippedAndCounted) {
   EXPECT_FALSE(pipeline.process(cv::Mat(240, 320, CV_8UC2, cv::Scalar(0)), 0.3).detected);   // 2 channels
   EXPECT_FALSE(pipeline.process(cv::Mat(0, 320, CV_8UC1), 0.3).detected);                    // empty grey
   EXPECT_EQ(pipeline.skipped(), 5u);
+  EXPECT_EQ(pipeline.skip_reason(), "empty frame");
+  pipeline.process(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), 0.35);
+  EXPECT_EQ(pipeline.skip_reason(), "640x480 frame; the camera is 320x240");
+  pipeline.process(cv::Mat(240, 320, CV_16UC3, cv::Scalar(0)), 0.36);
+  EXPECT_EQ(pipeline.skip_reason(), "3-channel frame of 16-bit samples; the camera takes 8-bit grey, BGR or BGRA");
+  EXPECT_EQ(pipeline.skipped(), 7u);
   cv::Mat astronaut = cv::imread(data("astronaut.png"));
   cv::resize(astronaut, astronaut, cv::Size(320, 240));
   // A new face takes two frames: one picks it, the next one's second look starts the track.
   EXPECT_FALSE(pipeline.process(astronaut, 0.4).detected);
   const cf::FaceMeasurement m = pipeline.process(astronaut, 0.43);
   EXPECT_TRUE(m.detected) << "a usable frame after odd ones is processed";
-  EXPECT_EQ(pipeline.skipped(), 5u);
+  EXPECT_EQ(pipeline.skipped(), 7u);
   // A camera that delivers grey or BGRA frames: converted, and the face is still found.
   cv::Mat grey, bgra;
   cv::cvtColor(astronaut, grey, cv::COLOR_BGR2GRAY);
@@ -361,6 +367,16 @@ TEST(Detector, EmptyOrOddFramesAreSkippedNotACrash) {
   EXPECT_TRUE(faces.empty());
   detector.detect(cv::Mat(2, 2, CV_8UC3, cv::Scalar(0)), faces);  // tiny
   EXPECT_TRUE(faces.empty());
+  // The whole-frame search too, and its second look.
+  const cf::Detectors search = cf::DetectorRegistry::instance().make(blazeface());
+  for (const cv::Mat& odd : {cv::Mat(), cv::Mat(10, 10, CV_8UC4, cv::Scalar(0)), cv::Mat(2, 2, CV_8UC3, cv::Scalar(0)),
+                             cv::Mat(1, 3000, CV_8UC3, cv::Scalar(0))}) {
+    faces.assign(1, cf::FaceBox{1, 1, 1, 1, 1});
+    search.full->detect(odd, faces);
+    EXPECT_TRUE(faces.empty()) << odd.cols << "x" << odd.rows;
+    cf::FaceBox f;
+    EXPECT_FALSE(search.full->confirm(odd, cf::FaceBox{0, 0, 1, 1, 1}, f));
+  }
 }
 
 TEST(Detector, BadFilesAreOneLineNamingThePath) {

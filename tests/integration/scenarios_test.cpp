@@ -239,7 +239,7 @@ TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
   EXPECT_EQ(obs["stamp_ns"][10], 7 * 33333333.0);
 }
 
-// A cat photo beside the face (0.6 m wide, 0.4 m to the person's right), and the face hidden from
+// A cat photo beside the face (0.8 m wide, 0.5 m to the person's right), and the face hidden from
 // 5 to 15 s: BlazeFace takes the cat for a face candidate on most of those frames, but a new track
 // needs a second look that a cat does not pass, so the robot never tracks it. It finds the person
 // again when the face comes back.
@@ -247,7 +247,7 @@ TEST(Render, ACatBesideTheFaceIsNeverTracked) {
   const std::string r = "components.camera_face_detector.render.";
   const std::string dir =
       ft::run_config("run", scenario("render"), "render_cat",
-                     {r + "companion=cat.jpg", r + "companion_width=0.6", r + "companion_offset=0.4",
+                     {r + "companion=cat.jpg", r + "companion_width=0.8", r + "companion_offset=0.5",
                       r + "face_hidden_from=5", r + "face_hidden_until=15"});
   const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
   ASSERT_EQ(obs.rows, 900u);

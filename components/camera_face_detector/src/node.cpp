@@ -90,7 +90,10 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
       clear_device_fault();
     }
   }
-  device_errors_.store(source_->skipped());
+  const std::uint64_t skipped = source_->skipped();
+  if (skipped != device_errors_.load())
+    warn_throttled(skip_throttle_, "frame {} skipped ({} so far): {}", seq, skipped, source_->skip_reason());
+  device_errors_.store(skipped);
   const double t = static_cast<double>(run_time_ns) * 1e-9;
   if (config_.occlusion_start >= 0.0 && t >= config_.occlusion_start &&
       t < config_.occlusion_start + config_.occlusion_duration)

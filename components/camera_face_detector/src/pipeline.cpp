@@ -21,6 +21,14 @@ FaceMeasurement FramePipeline::process(const cv::Mat& input, double t) {
   const cv::Mat& frame = convert ? converted_ : input;
   if (input.empty() || frame.type() != CV_8UC3 || frame.cols != camera_.width || frame.rows != camera_.height) {
     ++skipped_;
+    if (input.empty())
+      skip_reason_ = "empty frame";
+    else if (frame.type() != CV_8UC3)
+      skip_reason_ = std::to_string(input.channels()) + "-channel frame of " + std::to_string(input.elemSize1() * 8) +
+                     "-bit samples; the camera takes 8-bit grey, BGR or BGRA";
+    else
+      skip_reason_ = std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " frame; the camera is " +
+                     std::to_string(camera_.width) + "x" + std::to_string(camera_.height);
     return m;
   }
   const TrackResult r = tracker_->update(frame, t);

@@ -163,7 +163,11 @@ void FaceSearch::upright_passes(const cv::Mat& image, bool both_models) {
   front_->detect(image, scratch_);
   found_.insert(found_.end(), scratch_.begin(), scratch_.end());
   if (!back_) return;
-  if (both_models || found_.empty()) {
+  // The front model sees faces above about 30 px of its input only: where it finds none that
+  // looks like a face (or only a cat), the back model looks for smaller ones.
+  const bool any_face =
+      std::any_of(found_.begin(), found_.end(), [](const FaceBox& f) { return plausible_landmarks(f); });
+  if (both_models || !any_face) {
     back_->detect(image, scratch_);
     found_.insert(found_.end(), scratch_.begin(), scratch_.end());
   }
@@ -214,9 +218,9 @@ void FaceSearch::rolled_passes(const cv::Mat& image) {
                              model.input_size()));
 }
 
-void FaceSearch::coarse(const cv::Mat& image, std::vector<FaceBox>& faces) {
+void FaceSearch::coarse(const cv::Mat& image, std::vector<FaceBox>& faces, bool thorough) {
   found_.clear();
-  upright_passes(image, false);
+  upright_passes(image, thorough);
   blend_overlapping(found_, 0.3, faces);
   faces.erase(std::remove_if(faces.begin(), faces.end(), [](const FaceBox& f) { return !plausible_landmarks(f); }),
               faces.end());

@@ -63,7 +63,9 @@ int FaceTracker::pick(const std::vector<FaceBox>& faces, const cv::Size& frame) 
     const FaceBox& f = faces[i];
     if (f.confidence < config_.min_confidence) continue;
     const bool refused = std::any_of(refused_.begin(), refused_.end(), [&](const Refused& r) {
-      return r.t >= 0 && t_now_ - r.t < 1.0 && iou(r.box, f) > 0.3;
+      // The same box again (a still cat); a better box of what was refused (the front model's
+      // coarse box of a small face, now the back model's) gets its own second look.
+      return r.t >= 0 && t_now_ - r.t < 1.0 && iou(r.box, f) > 0.6;
     });
     if (refused) continue;
     double score = 0;
@@ -259,7 +261,10 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   if (!has_track_ && has_candidate_) return start_on_candidate(frame, t);
   if (full) {
     since_full_ = 0;
-    full_.coarse(frame, faces_);
+    // After a refused pick every model looks: the cheap pass may see only what was refused.
+    const bool thorough =
+        std::any_of(refused_.begin(), refused_.end(), [&](const Refused& r) { return r.t >= 0 && t - r.t < 1.0; });
+    full_.coarse(frame, faces_, thorough);
     face_count_ = static_cast<std::uint32_t>(std::count_if(
         faces_.begin(), faces_.end(), [&](const FaceBox& f) { return f.confidence >= config_.min_confidence; }));
   } else if (roi) {

@@ -37,8 +37,12 @@ class FaceDetector {
   virtual ~FaceDetector() = default;
   // Replaces `faces` with the faces found in `image`.
   virtual void detect(const cv::Mat& image, std::vector<FaceBox>& faces) = 0;
-  // A whole frame's candidates for a new track, at the least cost; by default detect().
-  virtual void coarse(const cv::Mat& image, std::vector<FaceBox>& faces) { detect(image, faces); }
+  // A whole frame's candidates for a new track, at the least cost, or `thorough`ly (every model:
+  // the cheap pass's best candidates were refused); by default detect().
+  virtual void coarse(const cv::Mat& image, std::vector<FaceBox>& faces, bool thorough) {
+    (void)thorough;
+    detect(image, faces);
+  }
   // A second look at a candidate before a track starts on it (true: a face, and where); by
   // default the candidate is believed.
   virtual bool confirm(const cv::Mat& image, const FaceBox& candidate, FaceBox& face) {

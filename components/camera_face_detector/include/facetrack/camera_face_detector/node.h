@@ -34,7 +34,7 @@ class CameraFaceDetectorNode : public runtime::Component {
   // The overlay's SI, mode and commands come from the controller's latest TrackingCommand.
   runtime::Input<msg::TrackingCommand, 8>* commands_ = nullptr;  // --view, --record-video only
   runtime::History<msg::RobotState, 128> state_history_;
-  runtime::Throttle fault_throttle_;
+  runtime::Throttle fault_throttle_, skip_throttle_;
   msg::TrackingCommand last_command_{};
   cv::VideoWriter video_;
   cv::Mat canvas_;

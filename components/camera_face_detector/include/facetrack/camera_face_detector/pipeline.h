@@ -28,12 +28,16 @@ class FramePipeline {
   // of another size than the camera's, of another type, or empty are skipped and counted.
   FaceMeasurement process(const cv::Mat& frame, double t);
   std::uint64_t skipped() const { return skipped_; }
+  // Why the last skipped frame was skipped ("empty frame", "640x480 frame; the camera is
+  // 320x240", ...), or "".
+  const std::string& skip_reason() const { return skip_reason_; }
 
  private:
   CameraModel camera_;
   Detectors detectors_;
   std::unique_ptr<FaceTracker> tracker_;
   std::uint64_t skipped_ = 0;
+  std::string skip_reason_;
   cv::Mat converted_;  // a gray or BGRA frame as BGR; reused, so a steady camera allocates once
 };
 
@@ -49,6 +53,7 @@ class CaptureSource : public ObservationSource {
   bool needs_pose() const override { return false; }
   const std::string& error() const override { return error_; }
   std::uint64_t skipped() const override { return pipeline_.skipped(); }
+  const std::string& skip_reason() const override { return pipeline_.skip_reason(); }
   const cv::Mat* frame() const override { return &frame_; }
 
  private:

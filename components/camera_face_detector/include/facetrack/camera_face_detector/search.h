@@ -64,9 +64,10 @@ class FaceSearch : public FaceDetector {
   FaceSearch(std::unique_ptr<BlazeFaceDetector> front, std::unique_ptr<BlazeFaceDetector> back,
              const SearchConfig& config);
   void detect(const cv::Mat& image, std::vector<FaceBox>& faces) override;
-  // The tracker's whole-frame pass: the front model, the back one only where it finds none, and
-  // tiles on a large frame; candidates whose landmarks form a face, not yet looked at again.
-  void coarse(const cv::Mat& image, std::vector<FaceBox>& faces) override;
+  // The tracker's whole-frame pass: the front model, the back one where it finds no face (or
+  // `thorough`ly: always), and tiles on a large frame; candidates whose landmarks form a face,
+  // not yet looked at again.
+  void coarse(const cv::Mat& image, std::vector<FaceBox>& faces, bool thorough) override;
   // The second look at `candidate`, one network call: true, with the refined face, when it is a
   // face. (detect() takes a second one where the first still shows a rolled face.)
   bool confirm(const cv::Mat& image, const FaceBox& candidate, FaceBox& face) override;

@@ -78,8 +78,12 @@ class ObservationSource {
     static const std::string none;
     return none;
   }
-  // Frames skipped (wrong size or type).
+  // Frames skipped (wrong size or type), and why the last one was.
   virtual std::uint64_t skipped() const { return 0; }
+  virtual const std::string& skip_reason() const {
+    static const std::string none;
+    return none;
+  }
 };
 
 // Seams for the real pipeline (camera issue): a frame source yields timestamped images, a detector
