@@ -13,6 +13,7 @@
 #include "facetrack/camera_face_detector/blazeface.h"
 #include "facetrack/camera_face_detector/cascade.h"
 #include "facetrack/camera_face_detector/pipeline.h"
+#include "facetrack/camera_face_detector/search.h"
 #include "facetrack/camera_face_detector/tracker.h"
 #include "test_support.h"
 
@@ -69,6 +70,72 @@ TEST(BlazeFace, TheAstronautsFaceWithTheFrontModel) {
   EXPECT_EQ(back.input_size(), 256);
 }
 
+cf::DetectorConfig blazeface();
+
+// The astronaut's photo scaled by `scale` into a dim, noisy w x h frame at (x, y); the label
+// moves with it.
+cv::Mat astronaut_in_frame(int w, int h, double scale, int x, int y, cf::FaceBox& label) {
+  const cv::Mat photo = cv::imread(data("astronaut.png"));
+  cv::Mat frame(h, w, CV_8UC3, cv::Scalar(70, 90, 60)), small;
+  cv::resize(photo, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  small.copyTo(frame(cv::Rect(x, y, small.cols, small.rows)));
+  frame.convertTo(frame, -1, 0.5, 0.0);
+  cv::Mat noise(frame.size(), CV_8UC3);
+  cv::randu(noise, 0, 8);
+  frame += noise;
+  label = {x + kAstronautFace.left * scale, y + kAstronautFace.top * scale, kAstronautFace.width * scale,
+           kAstronautFace.height * scale, 1.0};
+  return frame;
+}
+
+// A small face in a large, non-square, dim frame: found by the tiles, and its box fits (a
+// whole-frame box of it in the back model's input is off by up to 1.7 times; the second look on
+// a crop is not). Swept over face sizes and places, seeded.
+TEST(FaceSearch, ASmallFaceInALargeNonSquareFrameGetsABoxThatFits) {
+  const cf::Detectors d = cf::DetectorRegistry::instance().make(blazeface());
+  std::mt19937 rng(3);
+  for (const double face : {40.0, 60.0, 120.0}) {
+    const double scale = face / kAstronautFace.width;
+    const int x = std::uniform_int_distribution<int>(0, 1920 - static_cast<int>(512 * scale))(rng);
+    const int y = std::uniform_int_distribution<int>(0, 1080 - static_cast<int>(512 * scale))(rng);
+    cf::FaceBox label;
+    const cv::Mat frame = astronaut_in_frame(1920, 1080, scale, x, y, label);
+    std::vector<cf::FaceBox> faces;
+    d.full->detect(frame, faces);
+    ASSERT_EQ(faces.size(), 1u) << face << " px at " << x << "," << y;
+    EXPECT_GE(cf::iou(faces[0], label), 0.65)
+        << face << " px: " << faces[0].left << "," << faces[0].top << " " << faces[0].width << "x" << faces[0].height;
+    EXPECT_NEAR(faces[0].width / label.width, 1.0, 0.2) << face << " px";
+  }
+}
+
+// A head rolled by up to 45 degrees either way: found (the upright models take about 30), with
+// its roll read from the eyes.
+TEST(FaceSearch, ARolledHeadIsFoundAndItsRollMeasured) {
+  const cf::Detectors d = cf::DetectorRegistry::instance().make(blazeface());
+  const cv::Mat photo = cv::imread(data("astronaut.png"));
+  const cv::Point2f centre(static_cast<float>(kAstronautFace.left + kAstronautFace.width / 2),
+                           static_cast<float>(kAstronautFace.top + kAstronautFace.height / 2));
+  const double upright = [&] {
+    std::vector<cf::FaceBox> faces;
+    d.full->detect(photo, faces);
+    return faces.empty() ? 0.0 : cf::roll_of(faces[0]);
+  }();
+  for (const double deg : {-45.0, -30.0, 30.0, 45.0}) {
+    cv::Mat turned;
+    cv::warpAffine(photo, turned, cv::getRotationMatrix2D(centre, deg, 1.0), photo.size(), cv::INTER_LINEAR,
+                   cv::BORDER_REPLICATE);
+    std::vector<cf::FaceBox> faces;
+    d.full->detect(turned, faces);
+    ASSERT_EQ(faces.size(), 1u) << deg << " degrees";
+    const cf::FaceBox& f = faces[0];
+    EXPECT_NEAR(f.left + f.width / 2, centre.x, 12.0) << deg;
+    EXPECT_NEAR(f.top + f.height / 2, centre.y, 12.0) << deg;
+    // OpenCV turns counter-clockwise for a positive angle; roll_of is clockwise on screen.
+    EXPECT_NEAR((cf::roll_of(f) - upright) * 180.0 / M_PI, -deg, 8.0);
+  }
+}
+
 TEST(BlazeFace, AFileThatIsNotTheModelIsRefusedNamingWhatWasExpected) {
   const std::string dir = ft::fresh_dir("model");
   EXPECT_EQ(error_of([&] { cf::BlazeFaceDetector({dir + "/none.onnx"}); }),
@@ -113,8 +180,6 @@ TEST(BlazeFace, AModelOfTheWrongShapeIsRefusedNamingWhatWasExpected) {
                 ": expected BlazeFace: a square RGB input (128 or 256) and outputs 1x512x1, 1x384x1, "
                 "1x512x16, 1x384x16 (896 anchors); this model has 1 output(s)");
 }
-
-cf::DetectorConfig blazeface();
 
 // The camera's own detectors, as the registry makes them: the whole-frame search over both models
 // for full frames and second looks, the front model for crops. calls() counts the front model's
