@@ -17,6 +17,7 @@ constexpr double kCropSpan = 2.2;                   // a second look's crop, tim
 constexpr double kSmallestInBack = 12.0;            // px of the back model's input a whole-frame face needs
 constexpr double kTileFace = 16.0;                  // px a min_face face becomes in a tile's input
 constexpr double kRefineRoll = 12.0 * kPi / 180.0;  // a second look turned by less is upright enough
+constexpr double kUprightRoll = 10.0 * kPi / 180.0;
 
 cv::Point2d apply(const cv::Matx23d& m, double x, double y) {
   return {m(0, 0) * x + m(0, 1) * y + m(0, 2), m(1, 0) * x + m(1, 1) * y + m(1, 2)};
@@ -107,6 +108,8 @@ bool plausible_landmarks(const FaceBox& b) {
 
 FaceBox image_region(const FaceBox& b) {
   const double roll = roll_of(b), c = std::abs(std::cos(roll)), s = std::abs(std::sin(roll));
+  // A head within 10 degrees of upright is labelled upright (the eyes' roll wavers by a few).
+  if (std::abs(roll) < kUprightRoll) return b;
   FaceBox r = b;
   r.width = b.width * c + b.height * s;
   r.height = b.width * s + b.height * c;

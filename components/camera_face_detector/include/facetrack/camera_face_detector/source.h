@@ -101,7 +101,7 @@ struct FaceBox {
 // 0 without landmarks.
 double roll_of(const FaceBox& b);
 // The upright box around `b` turned by its roll about its centre: the image region a tilted head
-// covers (b itself for an upright one, or without landmarks).
+// covers (b itself within 10 degrees of upright, or without landmarks).
 FaceBox image_region(const FaceBox& b);
 // Whether the landmarks form a face: eyes apart and level with each other in the face's own frame,
 // the nose between and below them, the mouth below the nose, all inside the box. True without
