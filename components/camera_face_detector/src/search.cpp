@@ -308,13 +308,14 @@ bool FaceSearch::best_in_view(BlazeFaceDetector& model, const cv::Mat& image, co
 }
 
 bool FaceSearch::cascade_agrees(const cv::Mat& image, const FaceBox& face, double roll) {
-  constexpr int kSide = 96;  // the face about 60 px: in the cascade's range, at few scales
+  // The face about 45 px, from the cascade's 24 up, at few scales: 0.45 ms (96 px took 3 ms).
+  constexpr int kSide = 72;
   const cv::Matx23d to_frame =
       crop_to_frame(centre_x(face), centre_y(face), 1.6 * std::max(face.width, face.height), roll, kSide);
   warp_into(image, to_frame, kSide, shrunk_, warped_);
   cv::cvtColor(warped_, grey_, cv::COLOR_BGR2GRAY);
   std::vector<cv::Rect> found;
-  cascade_.detectMultiScale(grey_, found, 1.1, 3, 0, cv::Size(30, 30));
+  cascade_.detectMultiScale(grey_, found, 1.15, 3, 0, cv::Size(30, 30));
   return std::any_of(found.begin(), found.end(), [&](const cv::Rect& r) {
     return std::hypot(r.x + r.width / 2.0 - kSide / 2.0, r.y + r.height / 2.0 - kSide / 2.0) < 0.25 * kSide;
   });

@@ -117,11 +117,12 @@ cv::Rect FaceTracker::region(const FaceBox& b, const cv::Size& frame) const {
 }
 
 void FaceTracker::search_roi(const cv::Mat& frame, const FaceBox& p) {
-  // A region around the box, resized so a small face fills the ROI detector.
+  // A region around the box, resized up to the front model's 128 px input so a small face fills
+  // it (to 256 first cost a second resize in the model, 0.1 ms on every ROI frame).
   const cv::Rect roi = region(p, frame.size());
   faces_.clear();
   if (roi.width < 8 || roi.height < 8) return;
-  const double up = std::max(1.0, 256.0 / std::max(roi.width, roi.height));
+  const double up = std::max(1.0, 128.0 / std::max(roi.width, roi.height));
   cv::resize(frame(roi), crop_, cv::Size(), up, up, cv::INTER_LINEAR);
   roi_.detect(crop_, faces_);
   for (auto& f : faces_) {
