@@ -388,6 +388,43 @@ TEST(Camera, OddFramesAreSkippedAndCounted) {
   EXPECT_NEAR(m.x_i.z(), m.width, 1e-9);
 }
 
+// The cat the render scenario holds beside the face (Render.ACatBesideTheFaceIsNeverTracked), seen
+// alone from the robot's start: BlazeFace's cheap pass takes it for a face, and the second look
+// the tracker takes before a new track refuses it, as the whole search does.
+TEST(FaceSearch, TheRenderScenariosCatIsACandidateButNotAFace) {
+  cf::PersonConfig person;
+  person.start = {0.2, 1.6, 1.5};
+  cf::RenderConfig render;
+  render.background = data("messi5.jpg");
+  render.background_crop = {0, 230, 200, 112};
+  render.face = data("astronaut.png");
+  render.companion = data("cat.jpg");
+  render.companion_width = 0.8;
+  render.companion_offset = 0.5;
+  render.face_hidden_from = 0.0;
+  render.face_hidden_until = 100.0;
+  cf::RenderSource source(cf::CameraModel{}, {}, person, render, blazeface());
+  const cf::Detectors d = cf::DetectorRegistry::instance().make(blazeface());
+  int candidates = 0;
+  for (const double turn : {-0.1, 0.0, 0.1}) {  // the robot turned a little either way
+    facetrack::model::RobotPose pose{};
+    pose.theta = turn;
+    source.render(1.0, pose);
+    std::vector<cf::FaceBox> faces;
+    d.full->coarse(*source.frame(), faces, true);
+    for (const cf::FaceBox& f : faces) {
+      ++candidates;
+      cf::FaceBox confirmed;
+      EXPECT_FALSE(d.full->confirm(*source.frame(), f, confirmed))
+          << "turn " << turn << ": a cat confirmed at " << f.left << "," << f.top << " (" << confirmed.confidence
+          << ")";
+    }
+    d.full->detect(*source.frame(), faces);
+    EXPECT_TRUE(faces.empty()) << "turn " << turn;
+  }
+  EXPECT_GE(candidates, 1) << "the cat was never a candidate: the test would show nothing";
+}
+
 // The render source's sensor effects, each against the clean frame of the same pose.
 TEST(Render, SensorEffectsDimBlurAndAddNoise) {
   const auto frame_with = [&](double brightness, double blur, double noise) {

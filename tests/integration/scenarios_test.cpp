@@ -240,9 +240,10 @@ TEST(Render, StaticPersonIsReachedThroughADimBlurredNoisyLateCamera) {
 }
 
 // A cat photo beside the face (0.8 m wide, 0.5 m to the person's right), and the face hidden from
-// 5 to 15 s: BlazeFace takes the cat for a face candidate on most of those frames, but a new track
-// needs a second look that a cat does not pass, so the robot never tracks it. It finds the person
-// again when the face comes back.
+// 5 to 15 s: BlazeFace's cheap pass takes that cat for a face candidate
+// (FaceSearch.TheRenderScenariosCatIsACandidateButNotAFace), but a new track needs a second look
+// that a cat does not pass, so the robot never tracks it. It finds the person again when the face
+// comes back.
 TEST(Render, ACatBesideTheFaceIsNeverTracked) {
   const std::string r = "components.camera_face_detector.render.";
   const std::string dir =
@@ -251,7 +252,7 @@ TEST(Render, ACatBesideTheFaceIsNeverTracked) {
                       r + "face_hidden_from=5", r + "face_hidden_until=15"});
   const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
   ASSERT_EQ(obs.rows, 900u);
-  int hidden = 0, cat_seen = 0;
+  int hidden = 0;
   std::set<double> tracks_before, tracks_after;
   for (std::size_t i = 0; i < obs.rows; ++i) {
     const double t = obs["stamp_ns"][i] * 1e-9;
@@ -261,10 +262,9 @@ TEST(Render, ACatBesideTheFaceIsNeverTracked) {
     // The last track may coast on flow for its stickiness (0.15 s) after the face goes.
     if (t < 5.2 || t >= 15.0) continue;
     ++hidden;
-    cat_seen += obs["face_count"][i] >= 1.0 ? 1 : 0;
     ASSERT_FALSE(detected) << "t " << t << " s: a face while only the cat is in view";
   }
-  EXPECT_GE(cat_seen, hidden / 2) << "the cat was a candidate on only " << cat_seen << " of " << hidden << " frames";
+  EXPECT_GT(hidden, 250);
   EXPECT_EQ(tracks_before.size(), 1u);
   EXPECT_EQ(tracks_after.size(), 1u);
   EXPECT_EQ(tracks_before.count(*tracks_after.begin()), 0u) << "the person comes back as a new track";

@@ -137,7 +137,9 @@ void FaceTracker::keep_for_flow(const cv::Mat& frame, const FaceBox& b) {
   // A new crop around the face for the next flow step, every frame: a face off the crop's centre
   // tracked worse (RMS d_e 8 px instead of 1.3 px on the render scenario with a turning face).
   const cv::Rect roi = region(b, frame.size());
-  const double scale = std::min(1.0, config_.flow_face_width / std::max(1.0, b.width));
+  // Scaled by the box's mean side: a face's box is taller than wide, and by its width alone the
+  // crop was 1.9 times the pixels (flow slower), by its height the scale followed the face worse.
+  const double scale = std::min(1.0, config_.flow_face_width / std::max(1.0, std::sqrt(b.width * b.height)));
   const cv::Size size(static_cast<int>(roi.width * scale), static_cast<int>(roi.height * scale));
   flow_ready_ = size.width >= 16 && size.height >= 16;
   if (!flow_ready_) return;
