@@ -10,19 +10,22 @@
 //   its input, the front one only above about 30);
 // - tiles: when the whole frame would shrink a face of min_face px below about 12 px of the back
 //   model's input (a 40 px face in a 1920 px photo is 5 px there, and its box is coarse), the
-//   frame is also searched in overlapping square tiles scaled to take min_face to 16 px;
+//   frame is also searched in square tiles that take min_face to 16 px, overlapping by a quarter,
+//   then in tiles twice as large, and so on up to the frame (a face a tile's edge cuts lies whole
+//   in a tile of the next level);
 // - rolled: when no upright pass finds a face, the whole frame turned by ±roll_search, for heads
 //   rolled beyond what the models take (about 30°).
 // A second look refines each candidate: a square crop of 2.2 times its box, turned by the roll its
-// landmarks show, so the face is upright and about 58 px wide in the front model's 128 px input.
+// landmarks show, so the face is upright and about 58 px tall (42 wide) in the 128 px input.
 // The box reported is that crop's (a whole-frame box of a small face is off by up to 1.7 times).
 // Then the evidence: the mean score of that look and three more (closer, wider, the back model).
 // A candidate with too little evidence, or whose landmarks do not form a face, is dropped; one in
 // between is kept only if OpenCV's Haar cascade finds it too. (On the dev set, every non-face's
 // mean was under 0.7, and most small real faces' over it.)
 //
-// The tracker takes the cheap part now and the second look on the next frame (coarse() and
-// confirm()), so that no frame runs the network more than once in tracking.
+// The tracker takes the cheap part now and one second look on the next frame (coarse() and
+// confirm()), so that no frame runs the network more than once in tracking. After a refused pick
+// its cheap part uses both models (`thorough`): the front one may see only what was refused.
 #pragma once
 
 #include <memory>
