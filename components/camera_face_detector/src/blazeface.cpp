@@ -142,17 +142,17 @@ void blend_overlapping(std::vector<FaceBox>& candidates, double min_iou, std::ve
   out.clear();
   std::sort(candidates.begin(), candidates.end(),
             [](const FaceBox& a, const FaceBox& b) { return a.confidence > b.confidence; });
-  std::vector<bool> used(candidates.size(), false);
+  // A candidate taken into a blend is marked by a negative confidence (no scratch to allocate).
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (used[i]) continue;
-    const FaceBox& top = candidates[i];
+    if (candidates[i].confidence < 0) continue;
+    const FaceBox top = candidates[i];
     FaceBox sum;
     sum.landmarks = top.landmarks;
     double weight = 0.0;
     for (std::size_t j = i; j < candidates.size(); ++j) {
-      if (used[j] || iou(top, candidates[j]) <= min_iou) continue;
-      used[j] = true;
-      const FaceBox& c = candidates[j];
+      if (candidates[j].confidence < 0 || iou(top, candidates[j]) <= min_iou) continue;
+      const FaceBox c = candidates[j];
+      candidates[j].confidence = -1.0;
       const double w = c.confidence;
       weight += w;
       sum.left += w * c.left;

@@ -54,7 +54,7 @@ class BlazeFaceDetector : public FaceDetector {
 };
 
 // Overlapping boxes (IoU above min_iou with the best) become one, the score-weighted mean of
-// their boxes and landmarks with the best one's score; sorts `candidates`.
+// their boxes and landmarks with the best one's score; sorts and uses up `candidates`.
 void blend_overlapping(std::vector<FaceBox>& candidates, double min_iou, std::vector<FaceBox>& out);
 
 }  // namespace facetrack::camera_face_detector
