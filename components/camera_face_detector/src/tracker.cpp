@@ -55,7 +55,9 @@ void FaceTracker::correct(const FaceBox& b) {
   aspect_ = b.width > 0 ? 0.8 * aspect_ + 0.2 * (b.height / b.width) : aspect_;
 }
 
-int FaceTracker::pick(const std::vector<FaceBox>& faces, const cv::Size& frame) const {
+bool FaceTracker::Refused::recent(double now) const { return t >= 0 && now - t < 1.0; }
+
+int FaceTracker::pick(const std::vector<FaceBox>& faces, const cv::Size& frame, double t) const {
   int best = -1;
   double best_score = -1e300;
   const double cx = frame.width / 2.0, cy = frame.height / 2.0;
@@ -65,7 +67,7 @@ int FaceTracker::pick(const std::vector<FaceBox>& faces, const cv::Size& frame) 
     const bool refused = std::any_of(refused_.begin(), refused_.end(), [&](const Refused& r) {
       // The same box again (a still cat); a better box of what was refused (the front model's
       // coarse box of a small face, now the back model's) gets its own second look.
-      return r.t >= 0 && t_now_ - r.t < 1.0 && iou(r.box, f) > 0.6;
+      return r.recent(t) && iou(r.box, f) > 0.6;
     });
     if (refused) continue;
     double score = 0;
@@ -265,8 +267,7 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
   if (full) {
     since_full_ = 0;
     // After a refused pick every model looks: the cheap pass may see only what was refused.
-    const bool thorough =
-        std::any_of(refused_.begin(), refused_.end(), [&](const Refused& r) { return r.t >= 0 && t - r.t < 1.0; });
+    const bool thorough = std::any_of(refused_.begin(), refused_.end(), [&](const Refused& r) { return r.recent(t); });
     full_.coarse(frame, faces_, thorough);
     face_count_ = static_cast<std::uint32_t>(std::count_if(
         faces_.begin(), faces_.end(), [&](const FaceBox& f) { return f.confidence >= config_.min_confidence; }));
@@ -281,9 +282,8 @@ TrackResult FaceTracker::update(const cv::Mat& frame, double t) {
       found < 0 && has_track_ && try_flow() && (unconfirmed_since_ < 0 || t - unconfirmed_since_ <= config_.stickiness);
   if (found < 0 && !carried && has_track_ && t - last_seen_ > config_.stickiness) has_track_ = false;
   if (!has_track_ && full) {
-    t_now_ = t;
     // A new track needs evidence: the pick gets a second look on the next frame first.
-    const int best = pick(faces_, frame.size());
+    const int best = pick(faces_, frame.size(), t);
     if (best >= 0) {
       candidate_ = faces_[static_cast<std::size_t>(best)];
       has_candidate_ = true;

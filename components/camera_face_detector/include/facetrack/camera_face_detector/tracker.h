@@ -101,7 +101,7 @@ class FaceTracker {
   TrackResult update(const cv::Mat& frame, double t);
 
  private:
-  int pick(const std::vector<FaceBox>& faces, const cv::Size& frame) const;
+  int pick(const std::vector<FaceBox>& faces, const cv::Size& frame, double t) const;
   int match(const std::vector<FaceBox>& faces, const FaceBox& predicted) const;
   cv::Rect region(const FaceBox& b, const cv::Size& frame) const;  // roi_scale times b, in the frame
   void search_roi(const cv::Mat& frame, const FaceBox& around);
@@ -124,10 +124,10 @@ class FaceTracker {
   struct Refused {
     FaceBox box;
     double t = -1.0;
+    bool recent(double now) const;  // refused within the last second
   };
   std::array<Refused, 4> refused_{};
   std::size_t refused_next_ = 0;
-  double t_now_ = 0.0;
   std::int32_t next_id_ = 1, id_ = -1;
   double t_ = 0.0, last_seen_ = 0.0, confidence_ = 0.0;
   double unconfirmed_since_ = -1.0;  // s: when the detector first failed to find the track
