@@ -13,6 +13,8 @@ dds:
   liveliness_lease: 1.0     # s, real time: a command writer silent this long is reported lost
   shared_memory: true       # false: UDP only, so a packet capture (tshark) sees every sample
   interfaces: ""            # space-separated IPv4 addresses for the UDP transports ("": the profile's)
+  secure: off               # DDS Security: on | strict (a key others can read is refused) | off
+  keystore: ""              # relative to this file: what `facetrack keystore` made (secure on)
 clock: lockstep             # lockstep (deterministic, faster than real time) | realtime
 duration: 30.0              # s of run time
 run_root: runs              # run folders go under here (relative to the working directory)

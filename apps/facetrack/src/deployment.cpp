@@ -156,6 +156,7 @@ runtime::RunContext Deployment::context(const std::string& run_dir) const {
   ctx.dds.command_deadline = command_deadline;
   ctx.dds.liveliness_lease = liveliness_lease;
   ctx.dds.shared_memory = shared_memory;
+  if (secure != runtime::security::Mode::Off) ctx.dds.keystore = keystore;
   std::istringstream words(interfaces);
   for (std::string a; words >> a;) ctx.dds.interfaces.push_back(a);
   ctx.run_dir = run_dir;

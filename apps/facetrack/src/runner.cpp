@@ -124,7 +124,10 @@ void check_robot_free(const Deployment& d, const runtime::RunContext& ctx, const
   }
   // A participant that only listens: nothing of this process is announced until the check passes,
   // so a refused second deployment leaves the first one's run untouched.
-  runtime::Participant probe(ctx.dds, "startup_check", ctx.lockstep());
+  // It takes the identity of this process's first component: it makes no endpoint.
+  runtime::DdsSettings dds = ctx.dds;
+  dds.identity = only.empty() ? component_names().front() : only.front();
+  runtime::Participant probe(dds, "startup_check", ctx.lockstep());
   runtime::PeerWriter who;
   const auto deadline =
       std::chrono::steady_clock::now() +

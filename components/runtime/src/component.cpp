@@ -17,6 +17,21 @@ Component::Component(const std::string& name, const RunContext& ctx)
       participant_(ctx.dds, name, ctx.lockstep()),
       status_(participant_, ctx.run_dir, ctx.record, nullptr, "component_status_" + name) {}
 
+void Component::check_port(const char* suffix, bool publishes) const {
+  const auto& pipeline = pipeline_components();
+  if (std::find(pipeline.begin(), pipeline.end(), name_) == pipeline.end()) return;  // a test's own component
+  bool listed = false;
+  if (publishes) {
+    for (const auto& t : topic_table()) listed = listed || (t.suffix == suffix && t.publisher == name_);
+  } else {
+    const auto& reads = topics_read_by(name_);
+    listed = std::find(reads.begin(), reads.end(), suffix) != reads.end();
+  }
+  if (!listed)
+    throw std::logic_error(name_ + (publishes ? " publishes " : " reads ") + suffix +
+                           ", which the topic table (topics.h) does not give it: its DDS permissions would refuse it");
+}
+
 Component::~Component() {
   request_stop();
   join();

@@ -6,6 +6,8 @@
 
 #include <tinyxml2.h>
 
+#include "facetrack/runtime/security.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -142,6 +144,21 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
                                 nullptr;
                        }),
         transports.end());
+  }
+  if (!settings.keystore.empty()) {
+    // Authentication, access control and encryption, each a builtin plugin of Fast DDS 2.9.
+    const auto f = security::files_of(settings.keystore, settings.identity.empty() ? component : settings.identity);
+    auto& p = qos.properties().properties();
+    const auto add = [&p](const std::string& name, const std::string& value) { p.emplace_back(name, value); };
+    add("dds.sec.auth.plugin", "builtin.PKI-DH");
+    add("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + f.identity_ca);
+    add("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + f.certificate);
+    add("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + f.private_key);
+    add("dds.sec.access.plugin", "builtin.Access-Permissions");
+    add("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + f.permissions_ca);
+    add("dds.sec.access.builtin.Access-Permissions.governance", "file://" + f.governance);
+    add("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + f.permissions);
+    add("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
   // Who this participant is, for the one-writer check of whoever discovers it (discovery.h).
   const std::string who = own_user_data();

@@ -17,6 +17,26 @@ const std::vector<TopicInfo>& topic_table() {
   return table;
 }
 
+const std::vector<std::string>& pipeline_components() {
+  static const std::vector<std::string> names{"camera_face_detector", "tracking_controller", "quantizer_robust_law",
+                                              "base_tilt_driver"};
+  return names;
+}
+
+const std::vector<std::string>& topics_read_by(const std::string& component) {
+  static const std::vector<std::vector<std::string>> reads{
+      {"robot_state", "tracking_command"},                  // camera_face_detector
+      {"face_observation", "robot_state", "person_state"},  // tracking_controller
+      {"tracking_command"},                                 // quantizer_robust_law
+      {"wheel_command"},                                    // base_tilt_driver
+  };
+  static const std::vector<std::string> none;
+  const auto& names = pipeline_components();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == component) return reads[i];
+  return none;
+}
+
 const char* topic_kind_name(TopicKind kind) {
   switch (kind) {
     case TopicKind::Command:

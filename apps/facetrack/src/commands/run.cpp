@@ -12,6 +12,7 @@
 #include "facetrack/app/runner.h"
 #include "facetrack/base_tilt_driver/serial.h"
 #include "facetrack/runtime/config_reader.h"
+#include "facetrack/runtime/security.h"
 #include "facetrack/runtime/topics.h"
 
 namespace facetrack::app {
@@ -115,6 +116,16 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
   try {
     d = load_deployment(a.config, a.overrides);
   } catch (const config::ConfigError& e) {
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 2;
+  }
+  // Every identity this process takes is checked before anything is announced: Fast DDS itself
+  // would only fail to make the participant, without saying which file is wrong.
+  try {
+    for (const auto& name : a.names.empty() ? component_names() : a.names)
+      for (const auto& warning : runtime::security::check(d.keystore, name, d.secure))
+        std::cerr << "facetrack: warning: " << warning << "\n";
+  } catch (const runtime::security::SecurityError& e) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
   }

@@ -63,6 +63,7 @@ int report_main(const std::vector<std::string>& args);
 int emulate_main(const std::vector<std::string>& args);
 int detect_main(const std::vector<std::string>& args);
 int config_main(const std::vector<std::string>& args);
+int keystore_main(const std::vector<std::string>& args);
 
 // The path of this program (for launch's children).
 std::string self_exe();

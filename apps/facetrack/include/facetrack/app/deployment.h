@@ -26,6 +26,7 @@
 #include "facetrack/runtime/component.h"
 #include "facetrack/runtime/config_schema.h"
 #include "facetrack/runtime/dds.h"
+#include "facetrack/runtime/security.h"
 #include "facetrack/runtime/topics.h"
 #include "facetrack/tracking_controller/controller.h"
 
@@ -59,6 +60,10 @@ struct Deployment {
   double liveliness_lease = 1.0;  // s
   bool shared_memory = true;      // false: UDP only, so a packet capture sees every sample
   std::string interfaces;         // space-separated IPv4 addresses for the UDP transports; "": the profile's
+  // DDS Security: off, on (a key others can read is a warning) or strict (it is refused), and the
+  // keystore folder (absolute; facetrack keystore makes it).
+  runtime::security::Mode secure = runtime::security::Mode::Off;
+  std::string keystore;
   runtime::ClockMode clock = runtime::ClockMode::Realtime;
   double duration = 30.0;  // s of run time
   std::string run_root = "runs";
@@ -119,6 +124,19 @@ inline void declare(config::Fields& f, Deployment& d) {
         in_addr addr{};
         if (inet_pton(AF_INET, a.c_str(), &addr) != 1) g.fail("interfaces", "'" + a + "' is not an IPv4 address");
       }
+    }
+    using runtime::security::Mode;
+    g.option("secure", d.secure, {{"off", Mode::Off}, {"on", Mode::On}, {"strict", Mode::Strict}},
+             "DDS Security for every participant: on (a private key others can read is a warning) | strict (it "
+             "is refused) | off");
+    g.field("keystore", d.keystore, "", {}, "relative to this file: what facetrack keystore made (with secure on)");
+    if (g.reading() && d.secure != Mode::Off) {
+      if (d.keystore.empty()) g.fail("keystore", "required when secure is on or strict");
+      std::filesystem::path p = d.keystore;
+      if (p.is_relative()) p = std::filesystem::path(g.file_of("keystore")).parent_path() / p;
+      if (!std::filesystem::is_directory(p))
+        g.fail("keystore", "no such keystore: " + p.string() + " (facetrack keystore init makes one)");
+      d.keystore = std::filesystem::absolute(p).lexically_normal().string();
     }
   });
   f.option("clock", d.clock, {{"lockstep", runtime::ClockMode::Lockstep}, {"realtime", runtime::ClockMode::Realtime}},

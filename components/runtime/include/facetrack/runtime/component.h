@@ -93,13 +93,17 @@ class Component {
 
   // Ports, declared in the derived constructor; the base owns them.
   // `counted`: its samples count in ComponentStatus.samples_out (the camera's ground truth does not).
+  // A pipeline component's ports must be those of the topic table (topics.h): its DDS
+  // permissions are written from that table.
   template <class Msg>
   Output<Msg>& output(bool counted = true) {
+    check_port(Topic<Msg>::spec.suffix, true);
     return own(
         std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, ctx_.record, counted ? &samples_out_ : nullptr));
   }
   template <class Msg, std::size_t N = 64>
   Input<Msg, N>& input(ReaderRole role = ReaderRole::Component) {
+    check_port(Topic<Msg>::spec.suffix, false);
     return own(std::make_unique<Input<Msg, N>>(participant_, wakeup_, role, ctx_.lockstep() ? "" : ctx_.run_dir, name_,
                                                ctx_.record));
   }
@@ -156,6 +160,8 @@ class Component {
  private:
   void thread_main();
   void check_qos_events();
+  // Throws std::logic_error for a port the topic table does not give this component.
+  void check_port(const char* suffix, bool publishes) const;
   template <class P>
   P& own(std::unique_ptr<P> port) {
     P& ref = *port;

@@ -62,6 +62,10 @@ struct DdsSettings {
   // kMaxLockstepHistory.
   std::uint32_t lockstep_history = 32;
   static constexpr std::uint32_t kMaxLockstepHistory = 20000;
+  // DDS Security (security.h): the keystore folder ("" : none), and whose identity the
+  // participant takes ("": the component's name). Checked before any participant is made.
+  std::string keystore;
+  std::string identity;
 };
 
 // What a participant's readers and writers have reported of their QoS contracts, for the

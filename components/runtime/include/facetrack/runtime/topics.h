@@ -149,6 +149,14 @@ struct TopicInfo {
 };
 const std::vector<TopicInfo>& topic_table();
 
+// The suffixes of the topics a pipeline component reads (some only in some configs: the camera's
+// overlay reads tracking_command, the controller reads person_state for truth velocities); empty
+// for any other name. Its inputs are checked against it (Component::input), and its DDS
+// permissions are written from it with the table's publishers (facetrack keystore permissions).
+const std::vector<std::string>& topics_read_by(const std::string& component);
+// The four pipeline components, in pipeline order.
+const std::vector<std::string>& pipeline_components();
+
 // "facetrack/<robot>/<suffix>".
 std::string topic_name(const std::string& robot, const std::string& suffix);
 
