@@ -74,6 +74,10 @@ facetrack_test(supervisor_test slow SERIAL
   SOURCES integration/supervisor_test.cpp
   LIBS facetrack_app facetrack::emulators)
 
+facetrack_test(security_test integration
+  SOURCES integration/security_test.cpp
+  LIBS facetrack_app facetrack_dds_test_support)
+
 facetrack_test(one_writer_test integration
   SOURCES integration/one_writer_test.cpp
   LIBS facetrack_app facetrack_dds_test_support)

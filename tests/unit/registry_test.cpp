@@ -3,6 +3,8 @@
 // deployment takes the device's limits, and the driver core runs on the injected backend.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <vector>
 
 #include "dds_support.h"
@@ -131,3 +133,34 @@ TEST(BaseRegistry, ATestBaseIsConfiguredByNameAndItsLimitsBindTheDriver) {
 }
 
 }  // namespace
+
+// The topic table's list of pipeline components (whose DDS permissions `facetrack keystore`
+// writes) is the component registry's, and a component that reads a topic the table does not
+// give it is refused at construction: the permissions could never drift from the code.
+TEST(ComponentRegistry, IsThePipelineTheTopicTableGrants) {
+  std::vector<std::string> registered = facetrack::app::component_names();
+  std::vector<std::string> granted = facetrack::runtime::pipeline_components();
+  std::sort(registered.begin(), registered.end());
+  std::sort(granted.begin(), granted.end());
+  EXPECT_EQ(registered, granted);
+  for (const auto& name : granted) EXPECT_FALSE(facetrack::runtime::topics_read_by(name).empty()) << name;
+}
+
+namespace {
+// A driver that also reads observations, which the table does not give it.
+class NosyDriver : public facetrack::runtime::Component {
+ public:
+  explicit NosyDriver(const facetrack::runtime::RunContext& ctx) : Component("base_tilt_driver", ctx) {
+    input<facetrack::msg::FaceObservation>();
+  }
+  void run() override {}
+};
+}  // namespace
+
+TEST(ComponentRegistry, AComponentReadingATopicTheTableDoesNotGiveItIsRefused) {
+  const auto ctx =
+      facetrack::test::test_context(facetrack::test::test_domain(), facetrack::runtime::ClockMode::Lockstep, 1);
+  EXPECT_EQ(facetrack::test::error_of([&] { NosyDriver nosy(ctx); }),
+            "base_tilt_driver reads face_observation, which the topic table (topics.h) does not give it: its DDS "
+            "permissions would refuse it");
+}

@@ -135,8 +135,8 @@ Ptr<X509> make_certificate(const std::string& common_name, EVP_PKEY* key, X509* 
   X509_gmtime_adj(X509_getm_notAfter(x.get()), static_cast<long>(not_after_s));
   X509_set_pubkey(x.get(), key);
   X509_NAME* name = X509_get_subject_name(x.get());
-  X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_UTF8, reinterpret_cast<const unsigned char*>(common_name.c_str()),
-                             -1, -1, 0);
+  X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_UTF8, reinterpret_cast<const unsigned char*>(common_name.c_str()), -1,
+                             -1, 0);
   X509_set_issuer_name(x.get(), issuer != nullptr ? X509_get_subject_name(issuer) : name);
   X509* issuer_cert = issuer != nullptr ? issuer : x.get();
   add_extension(x.get(), issuer_cert, NID_basic_constraints, ca ? "critical,CA:TRUE" : "CA:FALSE");
@@ -257,7 +257,7 @@ std::vector<std::string> check(const std::string& keystore, const std::string& i
   auto cert = read_certificate(f.certificate, "certificate");
   if (const std::string why = verify_against(cert.get(), identity_ca.get()); !why.empty())
     throw SecurityError(f.certificate + ": " + why + ", identity CA " + f.identity_ca);
-  struct stat st{};
+  struct stat st {};
   if (::stat(f.private_key.c_str(), &st) != 0) throw SecurityError(f.private_key + ": private key is missing");
   auto key = read_key(f.private_key);
   if (X509_check_private_key(cert.get(), key.get()) != 1) {

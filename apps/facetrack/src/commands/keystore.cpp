@@ -132,7 +132,8 @@ int permissions(const std::string& dir, const Deployment& d, int days) {
     sec::sign_document(ca.permissions_ca, ca.permissions_ca_key, text, f.permissions);
     ++written;
   }
-  if (written == 0) throw UsageError{"keystore permissions: " + dir + ": no identity yet (facetrack keystore add " + dir + ")"};
+  if (written == 0)
+    throw UsageError{"keystore permissions: " + dir + ": no identity yet (facetrack keystore add " + dir + ")"};
   std::cout << "keystore: " << dir << ": governance for domain " << d.domain << ", permissions for " << written
             << " identities of robot " << d.robot << "\n";
   return 0;
@@ -207,9 +208,11 @@ std::string permissions_xml(const std::string& identity, const std::string& robo
        "      <allow_rule>\n"
        "        <domains><id>"
     << domain << "</id></domains>\n";
-  if (!publish.empty()) x << "        <publish>\n          <topics>\n" << topics(publish) << "          </topics>\n        </publish>\n";
+  if (!publish.empty())
+    x << "        <publish>\n          <topics>\n" << topics(publish) << "          </topics>\n        </publish>\n";
   if (!subscribe.empty())
-    x << "        <subscribe>\n          <topics>\n" << topics(subscribe) << "          </topics>\n        </subscribe>\n";
+    x << "        <subscribe>\n          <topics>\n"
+      << topics(subscribe) << "          </topics>\n        </subscribe>\n";
   x << "      </allow_rule>\n"
        "      <default>DENY</default>\n"
        "    </grant>\n"

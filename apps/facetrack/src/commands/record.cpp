@@ -79,15 +79,18 @@ const char* kRecordUsage =
     "  -o FILE             the MCAP file to write\n"
     "  --duration S        stop after S seconds\n"
     "  --set KEY=VALUE     override a config value (VALUE is YAML)\n"
+    "  --keystore DIR      a secure deployment's keystore, for its tools identity (default: with\n"
+    "                      dds.secure on, CONFIG's dds.keystore)\n"
     "  -h, --help          show this text\n";
 
 int record(const std::vector<std::string>& args) {
-  std::string config, out, duration_text;
+  std::string config, out, duration_text, keystore;
   std::vector<std::string> overrides;
   if (!Options("record", kRecordUsage, args)
            .positional("CONFIG", config)
            .value("-o", out)
            .value("--duration", duration_text)
+           .value("--keystore", keystore)
            .repeated("--set", overrides)
            .parse())
     return 0;
@@ -106,6 +109,9 @@ int record(const std::vector<std::string>& args) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
   }
+  if (keystore.empty() && d.secure != runtime::security::Mode::Off) keystore = d.keystore;
+  runtime::RunContext ctx = d.context("");
+  if (!keystore.empty()) use_keystore(ctx.dds, keystore);
   catch_interrupts();
   std::unique_ptr<mcap::Writer> file;
   try {
@@ -114,7 +120,6 @@ int record(const std::vector<std::string>& args) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
   }
-  runtime::RunContext ctx = d.context("");
   ctx.dds.announcement_period = 0.25;
   runtime::Participant participant(ctx.dds, "record", ctx.lockstep());
   // Lockstep topics are transient-local: reading as the components do gets every sample, even

@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -23,9 +24,11 @@
 #include <vector>
 
 #include "facetrack/app/cli.h"
+#include "facetrack/app/keystore.h"
 #include "facetrack/app/tools.h"
 #include "facetrack/runtime/component.h"
 #include "facetrack/runtime/dds.h"
+#include "facetrack/runtime/security.h"
 #include "facetrack/runtime/topics.h"
 
 namespace facetrack::app {
@@ -39,6 +42,7 @@ const char* kCommonOptions =
     "  --profile FILE      the Fast DDS XML profiles file (default: config/fastdds_loopback.xml)\n"
     "  --robot NAME        the robot (default: the one robot that publishes the topic)\n"
     "  --timeout S         s to wait for discovery before giving up (default 5)\n"
+    "  --keystore DIR      join a secure deployment with DIR's tools identity (facetrack keystore)\n"
     "  -h, --help          show this text\n";
 
 std::atomic<bool> interrupted{false};
@@ -46,14 +50,15 @@ void on_interrupt(int) { interrupted.store(true); }
 
 // The options every tool shares, as given.
 struct Common {
-  std::string domain = "0", profile, robot, timeout = "5";
+  std::string domain = "0", profile, robot, timeout = "5", keystore;
 };
 
 Options& declare(Options& o, Common& c) {
   return o.value("--domain", c.domain)
       .value("--profile", c.profile)
       .value("--robot", c.robot)
-      .value("--timeout", c.timeout);
+      .value("--timeout", c.timeout)
+      .value("--keystore", c.keystore);
 }
 
 double seconds_of(const std::string& option, const std::string& text, double low, double high) {
@@ -67,6 +72,21 @@ double seconds_of(const std::string& option, const std::string& text, double low
   rule << option << ": must be a number of seconds from " << low << " to " << high << ", got '" << text << "'";
   throw UsageError{rule.str()};
 }
+
+}  // namespace
+
+void use_keystore(runtime::DdsSettings& dds, const std::string& keystore) {
+  try {
+    for (const auto& warning : runtime::security::check(keystore, kToolsIdentity, runtime::security::Mode::On))
+      std::cerr << "facetrack: warning: " << warning << "\n";
+  } catch (const runtime::security::SecurityError& e) {
+    throw UsageError{std::string("--keystore ") + e.what()};
+  }
+  dds.keystore = std::filesystem::absolute(keystore).lexically_normal().string();
+  dds.identity = kToolsIdentity;
+}
+
+namespace {
 
 // A watch on one domain: the tool's participant, checked options.
 struct Watch {
@@ -97,6 +117,7 @@ Watch open_watch(const std::string& command, const Common& c) {
   w.dds.robot = c.robot.empty() ? "observer" : c.robot;
   w.dds.announcement_period = 0.25;
   w.robot = c.robot;
+  if (!c.keystore.empty()) use_keystore(w.dds, c.keystore);
   try {
     w.participant = std::make_unique<runtime::Participant>(w.dds, command, false);
   } catch (const runtime::DdsError& e) {

@@ -1,13 +1,15 @@
 // The topic tools: facetrack topics, echo, hz and status (src/commands/tools.cpp).
 //
 // Inputs:  a DDS domain (--domain), a Fast DDS profiles file (--profile), a robot (--robot), a
-//          discovery timeout (--timeout, s).
+//          discovery timeout (--timeout, s), a secure deployment's keystore (--keystore).
 // Outputs: text on stdout. Exit 0 done, 1 nothing found within the timeout, 2 bad input.
 #pragma once
 
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "facetrack/runtime/dds.h"
 
 namespace facetrack::app {
 
@@ -25,6 +27,10 @@ bool interrupt_requested();
 // The profiles file a tool uses without --profile: $FACETRACK_PROFILE, else the repository's
 // config/fastdds_loopback.xml.
 std::string default_profile_file();
+
+// A tool joins a secure deployment with the keystore's "tools" identity, which may only read.
+// Checks it first (security::check); throws UsageError naming --keystore and the file.
+void use_keystore(runtime::DdsSettings& dds, const std::string& keystore);
 
 int topics_main(const std::vector<std::string>& args);
 int echo_main(const std::vector<std::string>& args);
