@@ -26,6 +26,22 @@ add_library(facetrack_warnings INTERFACE)
 target_compile_options(facetrack_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   $<$<BOOL:${FACETRACK_WERROR}>:-Werror>)
 
+# Sanitizers (scripts/test --sanitizers): every target, ours and the generated IDL code, built with
+# FACETRACK_SANITIZE (address,undefined or thread; clang), and any report is fatal. FACETRACK_FUZZ
+# (clang) adds libFuzzer's coverage to everything and builds tests/fuzz as libFuzzer binaries.
+set(FACETRACK_SANITIZE "" CACHE STRING "sanitizers to build with: address,undefined | thread | empty")
+option(FACETRACK_FUZZ "Build the fuzzers with libFuzzer (clang)" OFF)
+if(FACETRACK_SANITIZE)
+  add_compile_options(-fsanitize=${FACETRACK_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=${FACETRACK_SANITIZE})
+endif()
+if(FACETRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FACETRACK_FUZZ needs clang (CXX=clang++): libFuzzer is clang's")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 include(cmake/FacetrackIdl.cmake)
 
 add_subdirectory(idl)

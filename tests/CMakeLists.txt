@@ -145,3 +145,4 @@ set_tests_properties(Docker.ComposeFileIsValidWithOneImageAndARunFolderPerUp PRO
 facetrack_test(record_test slow SERIAL
   SOURCES integration/record_test.cpp
   LIBS facetrack_app)
+add_subdirectory(fuzz)

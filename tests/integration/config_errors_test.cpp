@@ -192,7 +192,7 @@ TEST(Calibration, IntrinsicsComeFromTheFileAndClashesAreRefused) {
   EXPECT_NEAR(obs["x_i"].front(), -600.0 * 0.2 / 1.5, 1e-6);
   const std::string clash = ft::write_file(dir, "clash.yaml", "extends: base.yaml\ncamera:\n  calibration: cam.yaml\n");
   EXPECT_EQ(refused({"run", clash}),
-            "facetrack: " + base + ":24: camera.fx: is set by the calibration file " + dir + "/cam.yaml; remove it\n");
+            "facetrack: " + base + ":26: camera.fx: is set by the calibration file " + dir + "/cam.yaml; remove it\n");
   const std::string missing =
       ft::write_file(dir, "missing.yaml", "extends: base.yaml\ncamera:\n  calibration: none.yaml\n");
   EXPECT_EQ(refused({"run", missing}), "facetrack: " + missing +
@@ -205,7 +205,7 @@ TEST(ConfigRefused, ExtendsNamesTheFileOfTheKey) {
   const std::string dir = ft::fresh_dir("cfg");
   const std::string base = ft::write_file(dir, "base.yaml", ft::sim_config_with({{"  fy:", "  fy: -1"}}));
   const std::string child = ft::write_file(dir, "child.yaml", "extends: base.yaml\nduration: 5\nbogus: 1\n");
-  EXPECT_EQ(refused({"run", child}), "facetrack: " + base + ":25: camera.fy: must be > 0, got -1\n");
+  EXPECT_EQ(refused({"run", child}), "facetrack: " + base + ":27: camera.fy: must be > 0, got -1\n");
   const std::string good_base = ft::write_file(dir, "good.yaml", ft::sim_config_with({}));
   const std::string child2 = ft::write_file(dir, "child2.yaml", "extends: good.yaml\nduration: 5\nbogus: 1\n");
   EXPECT_EQ(refused({"run", child2}), "facetrack: " + child2 + ":3: bogus: unknown key\n");

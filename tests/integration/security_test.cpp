@@ -8,9 +8,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -44,8 +44,9 @@ std::string make_keystore(const std::string& name, int domain) {
   const std::string dir = ft::fresh_dir(name);
   const std::string keystore = dir + "/keystore";
   const std::string config = secure_config(dir, domain, "", "off");
-  for (const auto& args : std::vector<std::vector<std::string>>{
-           {"keystore", "init", keystore}, {"keystore", "add", keystore}, {"keystore", "permissions", keystore, config}}) {
+  for (const auto& args : std::vector<std::vector<std::string>>{{"keystore", "init", keystore},
+                                                                {"keystore", "add", keystore},
+                                                                {"keystore", "permissions", keystore, config}}) {
     const ft::ProcessResult r = ft::run_facetrack(args);
     EXPECT_EQ(r.exit_code, 0) << r.output;
   }
@@ -58,7 +59,7 @@ std::string file_text(const std::string& path) {
 }
 
 int mode_of(const std::string& path) {
-  struct stat st{};
+  struct stat st {};
   ::stat(path.c_str(), &st);
   return static_cast<int>(st.st_mode & 0777);
 }
@@ -139,10 +140,10 @@ namespace {
 // Who publishes WheelCommand at 100 Hz to a driver running alone (facetrack run --only
 // base_tilt_driver, real time).
 enum class Rogue {
-  Plain,         // no certificate at all
-  ForgedGrant,   // a certificate from the identity CA, and permissions that grant wheel_command,
-                 // signed by a permissions CA of its own
-  Allowed,       // the control: both plain, the rogue moves the robot
+  Plain,        // no certificate at all
+  ForgedGrant,  // a certificate from the identity CA, and permissions that grant wheel_command,
+                // signed by a permissions CA of its own
+  Allowed,      // the control: both plain, the rogue moves the robot
 };
 struct RogueCase {
   const char* name;
@@ -162,8 +163,7 @@ std::string forged_keystore(const std::string& real, int domain) {
   fs::copy_file(r.identity_ca, f.identity_ca);
   sec::make_ca("rogue permissions CA", 30, f.permissions_ca, f.permissions_ca_key);
   sec::sign_document(f.permissions_ca, f.permissions_ca_key, facetrack::app::governance_xml(domain), f.governance);
-  sec::issue_certificate(r.identity_ca, r.identity_ca_key, "facetrack.rogue", -60, 86400, f.certificate,
-                         f.private_key);
+  sec::issue_certificate(r.identity_ca, r.identity_ca_key, "facetrack.rogue", -60, 86400, f.certificate, f.private_key);
   std::string grant = facetrack::app::permissions_xml("quantizer_robust_law", "sim_robot", domain,
                                                       "2020-01-01T00:00:00", "2040-01-01T00:00:00");
   const std::string from = "CN=facetrack.quantizer_robust_law";
@@ -186,8 +186,8 @@ TEST_P(Rogues, NeitherMoveTheSecureDriverNorSeeItsData) {
   const std::string ks = make_keystore("rogue_keystore", domain);
   const std::string dir = ft::fresh_dir("rogue_run");
   const std::string config = secure_config(dir, domain, ks, secure ? "on" : "off");
-  ft::Spawned driver({"run", config, "--only", "base_tilt_driver", "--run-dir", dir + "/run", "--set",
-                      "clock=realtime", "--set", "duration=60"});
+  ft::Spawned driver({"run", config, "--only", "base_tilt_driver", "--run-dir", dir + "/run", "--set", "clock=realtime",
+                      "--set", "duration=60"});
 
   rt::RunContext watch = ft::test_context(domain, rt::ClockMode::Realtime, 0);
   watch.dds.robot = "sim_robot";
@@ -262,10 +262,9 @@ TEST(RogueIdentity, WithAnIdentityButNoGrantCannotWriteCommandsNorReadState) {
   const std::string ks = make_keystore("nogrant_keystore", domain);
   const auto r = sec::files_of(ks, "rogue");
   fs::create_directories(r.enclave);
-  sec::issue_certificate(r.identity_ca, r.identity_ca_key, "facetrack.rogue", -60, 86400, r.certificate,
-                         r.private_key);
-  std::string grant = facetrack::app::permissions_xml("tools", "sim_robot", domain, "2020-01-01T00:00:00",
-                                                      "2040-01-01T00:00:00");
+  sec::issue_certificate(r.identity_ca, r.identity_ca_key, "facetrack.rogue", -60, 86400, r.certificate, r.private_key);
+  std::string grant =
+      facetrack::app::permissions_xml("tools", "sim_robot", domain, "2020-01-01T00:00:00", "2040-01-01T00:00:00");
   grant.replace(grant.find("CN=facetrack.tools"), std::string("CN=facetrack.tools").size(), sec::subject_of("rogue"));
   for (const char* topic : {"face_observation", "tracking_command", "wheel_command", "robot_state", "person_state"}) {
     const std::string line = std::string("<topic>facetrack/sim_robot/") + topic + "</topic>";
@@ -280,7 +279,8 @@ TEST(RogueIdentity, WithAnIdentityButNoGrantCannotWriteCommandsNorReadState) {
   rt::Participant rogue(ctx.dds, "rogue", false);
   EXPECT_EQ(ft::error_of([&] { rt::Writer<msg::WheelCommand> w(rogue); }),
             "cannot create writer for facetrack/sim_robot/wheel_command");
-  EXPECT_NE(ft::error_of([&] { rt::Reader<msg::RobotState> reader(rogue, [](const msg::RobotState&) {}); }), "no error");
+  EXPECT_NE(ft::error_of([&] { rt::Reader<msg::RobotState> reader(rogue, [](const msg::RobotState&) {}); }),
+            "no error");
   // What it is granted still works: the grant was read, not refused whole.
   EXPECT_EQ(ft::error_of([&] { rt::Reader<msg::ComponentStatus> reader(rogue, [](const msg::ComponentStatus&) {}); }),
             "no error");
@@ -304,8 +304,8 @@ TEST(Tshark, SeesNoPlaintextOfASecureRun) {
         "/usr/bin/tshark",
         {"-i", "lo", "-f", "udp portrange " + std::to_string(base) + "-" + std::to_string(base + 249), "-w", pcap});
     EXPECT_TRUE(capture.read_until("Capturing on")) << capture.output();
-    const std::string run = ft::run_config("launch", config, name,
-                                           {"duration=3", "dds.shared_memory=false", "dds.secure=" + secure});
+    const std::string run =
+        ft::run_config("launch", config, name, {"duration=3", "dds.shared_memory=false", "dds.secure=" + secure});
     ::kill(capture.pid(), SIGINT);
     EXPECT_EQ(capture.finish(), 0) << capture.output();
     const std::string bytes = file_text(pcap);
@@ -398,8 +398,8 @@ INSTANTIATE_TEST_SUITE_P(
                     },
                     "on", "enclaves/base_tilt_driver/permissions.p7s", "its signature does not verify"},
         BadKeystore{"key_readable_by_others_strict",
-                    [](const std::string& ks) { ::chmod((ks + "/" + kDriverKey).c_str(), 0644); }, "strict",
-                    kDriverKey, "readable by others (mode 0644); chmod 600 it (refused: secure is strict)"},
+                    [](const std::string& ks) { ::chmod((ks + "/" + kDriverKey).c_str(), 0644); }, "strict", kDriverKey,
+                    "readable by others (mode 0644); chmod 600 it (refused: secure is strict)"},
         BadKeystore{"key_readable_by_others_warns",
                     [](const std::string& ks) { ::chmod((ks + "/" + kDriverKey).c_str(), 0644); }, "on", kDriverKey,
                     "readable by others (mode 0644); chmod 600 it", 0}),

@@ -154,7 +154,10 @@ const Schema* Contents::schema(std::uint16_t id) const {
 Contents read(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path);
+}
+
+Contents parse(const std::string& data, const std::string& path) {
   if (data.size() < sizeof kMagic || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
     throw Error(path + ": not an MCAP file (it does not start with the MCAP magic bytes)");
   Contents c;

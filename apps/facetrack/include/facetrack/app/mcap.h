@@ -78,5 +78,7 @@ struct Contents {
 
 // Reads and checks a whole file. Throws Error "<path>: record <n> at byte <offset>: <why>".
 Contents read(const std::string& path);
+// The same for a file's bytes, named `path` in errors.
+Contents parse(const std::string& data, const std::string& path);
 
 }  // namespace facetrack::app::mcap
