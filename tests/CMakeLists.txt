@@ -18,8 +18,13 @@ target_link_libraries(facetrack_dds_test_support PRIVATE facetrack_warnings)
 # facetrack_test(NAME LABEL sources... LIBS libs...): one gtest binary, every TEST its own ctest
 # test with the label.
 # SERIAL: real-time tests whose timing claims must not share the CPU with other tests.
+# THREADED: the threads of components and DDS listeners meet in it: ThreadSanitizer runs it too
+# (scripts/test --sanitizers), by the label threaded.
 function(facetrack_test name label)
-  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL;THREADED" "" "SOURCES;LIBS" ${ARGN})
+  if(ARG_THREADED)
+    set(label "${label};threaded")
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE facetrack_test_support GTest::gtest_main ${ARG_LIBS})
   target_link_libraries(${name} PRIVATE facetrack_warnings)
@@ -28,10 +33,10 @@ function(facetrack_test name label)
     set(serial TRUE)
   endif()
   # Names are the test names only (NO_PRETTY_VALUES): stable across discoveries.
-  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS ${label} RUN_SERIAL ${serial} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS "${label}" RUN_SERIAL ${serial} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-facetrack_test(unit_tests unit
+facetrack_test(unit_tests unit THREADED
   SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
           unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
           unit/runtime_test.cpp unit/protocols_test.cpp unit/deployment_test.cpp unit/convert_test.cpp
@@ -51,12 +56,12 @@ facetrack_test(allocation_test unit
 facetrack_test(config_errors_test integration
   SOURCES integration/config_errors_test.cpp)
 
-facetrack_test(nodes_test integration
+facetrack_test(nodes_test integration THREADED
   SOURCES integration/nodes_test.cpp
   LIBS facetrack_tracking_controller facetrack_quantizer_robust_law facetrack_base_tilt_driver
        facetrack_dds_test_support)
 
-facetrack_test(system_test integration
+facetrack_test(system_test integration THREADED
   SOURCES integration/system_test.cpp)
 
 facetrack_test(scenarios_test slow
@@ -115,7 +120,8 @@ facetrack_test(docs_test unit
 # Three hosts in network namespaces (tests/netns/three_hosts.sh; needs root for ip netns). Each
 # variant has a domain of its own, and its traffic never leaves its namespaces.
 set(netns_domain 229)
-foreach(variant "Robot;robot;0" "DiscoveryServer;discovery-server;0" "RobotWithTenPercentLoss;robot;10")
+foreach(variant "Robot;robot;0" "DiscoveryServer;discovery-server;0" "RobotWithTenPercentLoss;robot;10"
+                "RobotSecure;robot-secure;0")
   list(GET variant 0 name)
   list(GET variant 1 kind)
   list(GET variant 2 loss)

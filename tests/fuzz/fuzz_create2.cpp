@@ -11,8 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   c2::StreamParser parser([&seen](const c2::SensorFrame&) { ++seen; });
   // The first byte picks the chunk size, as a serial port splits a stream anywhere.
   const std::size_t chunk = size > 0 ? 1 + data[0] % 64 : 1;
-  for (std::size_t at = size > 0 ? 1 : 0; at < size; at += chunk)
-    parser.feed(data + at, std::min(chunk, size - at));
+  for (std::size_t at = size > 0 ? 1 : 0; at < size; at += chunk) parser.feed(data + at, std::min(chunk, size - at));
   FUZZ_CHECK(parser.frames() == seen, "every frame counted is passed on");
   FUZZ_CHECK(parser.garbage_bytes() <= size, "no byte is garbage twice");
   // The same bytes in one piece give the same frames.

@@ -38,7 +38,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t n = std::min<std::size_t>(size - 1, 32);
   const dxl::Packet p = dxl::status(data[0], 0, data + 1, n);
   std::vector<std::uint8_t> params;
-  dxl::PacketParser back([&](const dxl::Status& s, std::uint8_t) { params.assign(s.params.begin(), s.params.begin() + s.size); });
+  dxl::PacketParser back(
+      [&](const dxl::Status& s, std::uint8_t) { params.assign(s.params.begin(), s.params.begin() + s.size); });
   back.feed(p.data(), p.size);
   if (data[0] != 0xFF && data[0] != 0xFD) {  // 0xFF is no servo id, and 0xFD starts a header
     FUZZ_CHECK(back.packets() == 1, "a built status is read back");

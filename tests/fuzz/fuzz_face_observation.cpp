@@ -12,6 +12,7 @@
 #include "facetrack/app/deployment.h"
 #include "facetrack/quantizer_robust_law/convert.h"
 #include "facetrack/quantizer_robust_law/quantizer.h"
+#include "facetrack/runtime/dds.h"
 #include "facetrack/tracking_controller/controller.h"
 #include "facetrack/tracking_controller/convert.h"
 #include "facetrackPubSubTypes.h"
@@ -35,7 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size > 0) std::memcpy(payload.data, data, size);
   payload.length = static_cast<std::uint32_t>(size);
   facetrack::msg::FaceObservation obs;
-  facetrack::msg::FaceObservationPubSubType type;
+  // As every Reader takes it (runtime::CheckedType): a sample that does not deserialise is dropped.
+  facetrack::runtime::CheckedType<facetrack::msg::FaceObservationPubSubType> type;
   if (!type.deserialize(&payload, &obs)) return 0;  // refused: nothing reaches the controller
   const facetrack::model::RobotPose pose{};
   const tc::ControllerOutput out = controller.step(tc::to_core(obs, pose));
@@ -49,8 +51,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto& q = deployment().quantizer;
   FUZZ_CHECK(std::isfinite(wheels.v_left) && std::isfinite(wheels.v_right) && std::isfinite(wheels.w_t),
              "wheel speeds are finite");
-  FUZZ_CHECK(std::abs(wheels.v_left) <= q.wheel_speed_max + 1e-9 && std::abs(wheels.v_right) <= q.wheel_speed_max + 1e-9,
-             "wheel speeds are within the device's limit");
+  FUZZ_CHECK(
+      std::abs(wheels.v_left) <= q.wheel_speed_max + 1e-9 && std::abs(wheels.v_right) <= q.wheel_speed_max + 1e-9,
+      "wheel speeds are within the device's limit");
   FUZZ_CHECK(std::abs(wheels.w_t) <= q.tilt_rate_max + 1e-9, "the tilt rate is within the device's limit");
   return 0;
 }

@@ -11,6 +11,7 @@
 #include "facetrack/app/deployment.h"
 #include "facetrack/quantizer_robust_law/convert.h"
 #include "facetrack/quantizer_robust_law/quantizer.h"
+#include "facetrack/runtime/dds.h"
 #include "facetrackPubSubTypes.h"
 #include "fuzz.h"
 
@@ -24,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size > 0) std::memcpy(payload.data, data, size);
   payload.length = static_cast<std::uint32_t>(size);
   facetrack::msg::TrackingCommand cmd;
-  facetrack::msg::TrackingCommandPubSubType type;
+  // As every Reader takes it (runtime::CheckedType): a sample that does not deserialise is dropped.
+  facetrack::runtime::CheckedType<facetrack::msg::TrackingCommandPubSubType> type;
   if (!type.deserialize(&payload, &cmd)) return 0;
   const qz::QuantizerOutput out = quantizer.step(qz::to_core(cmd));
   FUZZ_CHECK(std::isfinite(out.v_left) && std::isfinite(out.v_right) && std::isfinite(out.w_t), "speeds are finite");

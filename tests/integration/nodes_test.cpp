@@ -5,7 +5,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <functional>
+#include <string>
 #include <vector>
+
+#include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include "dds_support.h"
 #include "facetrack/base_tilt_driver/node.h"
@@ -355,3 +360,96 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& case_info) { return std::string(case_info.param.name); });
 
 }  // namespace
+
+namespace {
+
+// A stranger's type with the driver's type name and any bytes it likes on the wire.
+class ForgedWheelCommand : public eprosima::fastdds::dds::TopicDataType {
+ public:
+  ForgedWheelCommand() {
+    setName("facetrack::msg::WheelCommand");
+    m_typeSize = 512;
+    m_isGetKeyDefined = false;
+  }
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    const auto* bytes = static_cast<std::string*>(data);
+    std::memcpy(payload->data, bytes->data(), bytes->size());
+    payload->length = static_cast<std::uint32_t>(bytes->size());
+    return true;
+  }
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t*, void*) override { return false; }
+  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
+    return [data] { return static_cast<std::uint32_t>(static_cast<std::string*>(data)->size()); };
+  }
+  void* createData() override { return new std::string(); }
+  void deleteData(void* data) override { delete static_cast<std::string*>(data); }
+  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }
+};
+
+}  // namespace
+
+// Bytes that are no WheelCommand, under its type name: a bad encapsulation header (which makes
+// fastddsgen's deserialize throw: tests/fuzz/corpus/*/crash-bad_encapsulation_throws) and a
+// truncated sample. Fast DDS 2.9 drops both before they are taken here, without a status; should
+// one be taken, CheckedType drops it and counts it (RuntimeChecks.CheckedTypeRefuses...). The
+// driver neither crashes nor moves nor takes them, and a real command afterwards still drives it.
+TEST(DriverRefuses, BytesThatAreNotAWheelCommandAndLivesOn) {
+  const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Realtime, 0);
+  facetrack::base_tilt_driver::DriverConfig config;
+  auto node = rt::make_component<facetrack::base_tilt_driver::BaseTiltDriverNode>(ctx, config);
+  rt::Participant watch(ctx.dds, "watch", false);
+  Probe<msg::RobotState> states(watch);
+  Probe<msg::ComponentStatus> status(watch);
+  node->start();
+  {
+    rt::Participant stranger(ctx.dds, "stranger", false);
+    eprosima::fastdds::dds::TypeSupport type(new ForgedWheelCommand());
+    ASSERT_EQ(type.register_type(stranger.get()), ReturnCode_t::RETCODE_OK);
+    auto* topic = stranger.get()->create_topic(rt::topic_name(ctx.dds.robot, "wheel_command"), type.get_type_name(),
+                                               eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    ASSERT_NE(topic, nullptr);
+    struct Matched : eprosima::fastdds::dds::DataWriterListener {
+      facetrack::test::Inbox<int> counts;
+      void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                                  const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
+        counts.push(s.current_count);
+      }
+    } matched;
+    auto* writer =
+        stranger.publisher()->create_datawriter(topic, stranger.writer_qos(rt::TopicKind::Command), &matched);
+    ASSERT_NE(writer, nullptr);
+    ASSERT_TRUE(matched.counts.wait([](const auto& c) { return !c.empty() && c.back() == 1; }));
+    std::string bad_header("\x55\x01\x00\x00", 4);
+    bad_header += std::string(112, '\x42');
+    std::string truncated("\x00\x01\x00\x00", 4);
+    truncated += std::string(12, '\x01');
+    // One at a time (commands are keep-last 1), each acknowledged: it reached the driver's reader.
+    for (const std::string* bytes : {&bad_header, &truncated}) {
+      ASSERT_TRUE(writer->write(const_cast<std::string*>(bytes)));
+      ASSERT_EQ(writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)), ReturnCode_t::RETCODE_OK);
+    }
+    const std::int64_t sent_ns = rt::system_now_ns();
+    ASSERT_TRUE(status.wait([&](const auto& s) { return !s.empty() && s.back().stamp_ns() > sent_ns; }));
+    EXPECT_EQ(status.samples.back().samples_in(), 0u) << "a sample that is no WheelCommand was taken";
+    EXPECT_EQ(status.samples.back().state(), msg::COMPONENT_RUNNING);
+    stranger.publisher()->delete_datawriter(writer);
+    stranger.get()->delete_topic(topic);
+  }
+  for (const auto& s : states.samples) EXPECT_EQ(s.v_left(), 0.0);
+  // Alive, and it still obeys a real command.
+  rt::Participant ours(ctx.dds, "ours", false);
+  rt::Writer<msg::WheelCommand> writer(ours);
+  ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::seconds(20)));
+  for (std::uint32_t seq = 0;
+       !states.wait([](const auto& s) { return !s.empty() && s.back().v_left() > 0.0; }, std::chrono::seconds(0));
+       ++seq) {
+    ASSERT_LT(seq, 2000u) << "the driver never moved on a real command";
+    msg::WheelCommand cmd;
+    cmd.seq(seq);
+    cmd.stamp_ns(rt::system_now_ns());
+    cmd.v_left(0.1);
+    cmd.v_right(0.1);
+    writer.write(cmd);
+    states.wait([&](const auto& s) { return s.size() > seq; }, std::chrono::seconds(1));
+  }
+}

@@ -61,8 +61,20 @@ NFT
   fi
 fi
 
+secure=()
 case "$profile_kind" in
   robot) profile="$src/config/fastdds_robot.xml" ;;
+  robot-secure)
+    # DDS Security across the hosts: one keystore made as the README says, each host its copy.
+    profile="$src/config/fastdds_robot.xml"
+    rm -rf "$work/keystore"
+    printf 'extends: %s\ndomain: %s\n' "$src/config/sim.yaml" "$domain" > "$work/secure.yaml"
+    { "$bin" keystore init "$work/keystore" && "$bin" keystore add "$work/keystore" &&
+      "$bin" keystore permissions "$work/keystore" "$work/secure.yaml"; } > "$work/keystore.log" 2>&1 ||
+      { echo "three_hosts: the keystore could not be made"; cat "$work/keystore.log"; exit 1; }
+    for ns in "$cam" "$cmp" "$base"; do cp -a "$work/keystore" "$work/keystore-$ns"; done
+    secure=(--set dds.secure=strict)
+    ;;
   discovery-server)
     # The shipped profile with the server on the compute host: its launch runs the server.
     profile="$work/discovery_server.xml"
@@ -77,7 +89,7 @@ host() {  # namespace, address, components
   timeout -s KILL $((duration + 40)) ip netns exec "$ns" "$bin" launch "$src/config/sim.yaml" --only "$only" --run-dir "$work/$ns" --force \
     --set domain="$domain" --set clock=realtime --set duration="$duration" --set start_time="$start" \
     --set dds.profile="$profile" --set dds.interfaces="$address" --set dds.shared_memory=false \
-    --set launch.status_period=0 \
+    --set launch.status_period=0 "${secure[@]}" ${secure:+--set dds.keystore="$work/keystore-$ns"} \
     > "$work/$ns.log" 2>&1
 }
 host "$base" 10.77.0.3 base_tilt_driver & b=$!

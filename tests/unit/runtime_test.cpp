@@ -13,10 +13,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "facetrack/runtime/dds.h"
 #include "facetrack/runtime/inbox.h"
 #include "facetrack/runtime/log.h"
 #include "facetrack/runtime/recorder.h"
@@ -24,6 +27,8 @@
 #include "test_support.h"
 
 namespace rt = facetrack::runtime;
+namespace ft = facetrack::test;
+namespace msg = facetrack::msg;
 
 namespace {
 
@@ -221,3 +226,38 @@ TEST(CsvRecorder, RotatesAtItsCapKeepingTheNewestRows) {
 }
 
 }  // namespace
+
+// Every Reader takes its samples through CheckedType: bytes that are not the type's (the input
+// fuzzing found, which makes the generated code throw; a truncated sample) are refused and
+// marked, and a real sample still reads.
+TEST(RuntimeChecks, CheckedTypeRefusesBytesThatAreNotItsTypeWithoutThrowing) {
+  using Checked = rt::CheckedType<msg::TrackingCommandPubSubType>;
+  Checked type;
+  const auto payload_of = [](const std::string& bytes) {
+    auto p = std::make_unique<eprosima::fastrtps::rtps::SerializedPayload_t>(static_cast<std::uint32_t>(bytes.size()));
+    std::memcpy(p->data, bytes.data(), bytes.size());
+    p->length = static_cast<std::uint32_t>(bytes.size());
+    return p;
+  };
+  msg::TrackingCommand sample;
+  const std::string found =
+      ft::read_file(ft::source_dir() + "/tests/fuzz/corpus/fuzz_tracking_command/crash-bad_encapsulation_throws");
+  ASSERT_FALSE(found.empty());
+  Checked::refused() = false;
+  EXPECT_FALSE(type.deserialize(payload_of(found).get(), &sample));
+  EXPECT_TRUE(Checked::refused());
+  Checked::refused() = false;
+  EXPECT_FALSE(type.deserialize(payload_of(std::string("\x00\x01\x00\x00\x01\x02\x03\x04", 8)).get(), &sample));
+  EXPECT_TRUE(Checked::refused());
+
+  msg::TrackingCommand real;
+  real.seq(7);
+  real.v(0.25);
+  eprosima::fastrtps::rtps::SerializedPayload_t p(type.m_typeSize);
+  ASSERT_TRUE(type.serialize(&real, &p));
+  Checked::refused() = false;
+  EXPECT_TRUE(type.deserialize(&p, &sample));
+  EXPECT_FALSE(Checked::refused());
+  EXPECT_EQ(sample.seq(), 7u);
+  EXPECT_EQ(sample.v(), 0.25);
+}

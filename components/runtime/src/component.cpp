@@ -154,9 +154,12 @@ void Component::check_qos_events() {
   // kind throttled on its own), and the reason kept in last_error for ComponentStatus. Not while
   // stopping: a pipeline that ends goes quiet on purpose.
   auto& events = participant_.qos_events();
-  for (const auto kind : {runtime::QosEvents::Deadline, runtime::QosEvents::Liveliness}) {
+  for (const auto kind :
+       {runtime::QosEvents::Deadline, runtime::QosEvents::Liveliness, runtime::QosEvents::Malformed}) {
     const std::uint64_t n = events.count(kind);
     if (n == qos_events_seen_[kind]) continue;
+    // A malformed sample is input that was dropped, whenever it came.
+    if (kind == runtime::QosEvents::Malformed) samples_dropped_ += n - qos_events_seen_[kind];
     qos_events_seen_[kind] = n;
     if (stopping()) continue;
     const std::string what = events.last(kind);

@@ -181,8 +181,8 @@ class Component {
   std::chrono::steady_clock::time_point last_progress_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last_resend_ = std::chrono::steady_clock::now();
   std::uint64_t wake_seen_ = 0;
-  std::uint64_t qos_events_seen_[2] = {0, 0};  // by QosEvents::Kind
-  Throttle qos_throttle_[2];
+  std::uint64_t qos_events_seen_[QosEvents::kKinds] = {};  // by QosEvents::Kind
+  Throttle qos_throttle_[QosEvents::kKinds];
   Wakeup* finished_signal_ = nullptr;
   std::thread thread_;
 };

@@ -72,9 +72,12 @@ struct DdsSettings {
 // component's log and ComponentStatus. Written on DDS threads, read by the component's loop.
 class QosEvents {
  public:
-  enum Kind { Deadline = 0, Liveliness = 1 };
+  // Malformed: a sample whose bytes are not its type's (CheckedType), dropped.
+  enum Kind { Deadline = 0, Liveliness = 1, Malformed = 2 };
+  static constexpr int kKinds = 3;
   void deadline_missed(const std::string& what) { note(Deadline, what); }
   void liveliness_lost(const std::string& what) { note(Liveliness, what); }
+  void malformed_sample(const std::string& what) { note(Malformed, what); }
   // Readers of this participant whose deadline passed and that have received nothing since. A
   // writer that goes quiet while its input is quiet is not reported: the reader said why.
   void input_late(bool late) { late ? ++late_inputs_ : --late_inputs_; }
@@ -93,10 +96,10 @@ class QosEvents {
     }
     ++counts_[k];
   }
-  std::atomic<std::uint64_t> counts_[2] = {};
+  std::atomic<std::uint64_t> counts_[kKinds] = {};
   std::atomic<int> late_inputs_{0};
   mutable std::mutex mutex_;
-  std::string last_[2];
+  std::string last_[kKinds];
 };
 
 // "facetrack.<robot>.<component>": every facetrack participant's name.
@@ -128,6 +131,31 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A topic type that says when a sample's bytes are not its type's. Fast DDS 2.9 ignores what
+// deserialize() returns while taking a sample, and fastddsgen's code lets a bad encapsulation
+// header throw through take(): a stranger's single malformed sample would hand a reader half a
+// sample, or end the process. This catches both and marks the sample, on the taking thread, for
+// the Reader to drop (refused()). Serialising is the generated code's.
+template <class PubSub>
+class CheckedType : public PubSub {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    bool ok = false;
+    try {
+      ok = PubSub::deserialize(payload, data);
+    } catch (...) {
+      ok = false;
+    }
+    if (!ok) refused() = true;
+    return ok;
+  }
+  // Set by a deserialize() on this thread that failed; the reader clears it.
+  static bool& refused() {
+    static thread_local bool flag = false;
+    return flag;
+  }
+};
+
 // What a reader asks of its writers (dds.cpp).
 enum class ReaderRole {
   Component,  // the topic's QoS: on a command topic in real time, a deadline and a lease
@@ -148,7 +176,7 @@ class Participant {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
-    eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    eprosima::fastdds::dds::TypeSupport type(new CheckedType<PubSubType>());
     announce_types(type);
     type.register_type(participant_);
     auto* t = participant_->create_topic(name, type.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
@@ -326,7 +354,20 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     eprosima::fastdds::dds::SampleInfo info;
+    using Checked = CheckedType<typename Topic<Msg>::PubSubType>;
+    Checked::refused() = false;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (Checked::refused()) {
+        Checked::refused() = false;
+        sample_ = Sample{};
+        PeerWriter w;
+        const bool known = participant_.discovery().describe_writer(
+            eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle), w);
+        participant_.qos_events().malformed_sample(
+            name_ + ": dropped a sample from " + (known ? w.describe() : std::string("an unknown writer")) +
+            " whose bytes are not a " + reader->type().get_type_name() + " (its CDR does not deserialise)");
+        continue;
+      }
       if (!info.valid_data) continue;
       if (late_.load(std::memory_order_relaxed) && late_.exchange(false)) participant_.qos_events().input_late(false);
       on_sample_(sample_, info.source_timestamp.to_ns());
