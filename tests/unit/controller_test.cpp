@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "facetrack/tracking_controller/controller.h"
@@ -396,3 +397,27 @@ TEST(HeadVelocityEstimator, ConvergesToTheTrueVelocity) {
 }
 
 }  // namespace
+
+// Stamps come from the wire: a stranger's can be any two int64, and the step between them must
+// neither overflow (UBSan in scripts/test --sanitizers; fuzz_face_observation found it) nor give a
+// command outside the limits.
+TEST(ControllerStamps, AnyTwoStampsNeitherOverflowNorLeaveTheLimits) {
+  const std::int64_t extremes[] = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min(),
+                                   0, -1, std::numeric_limits<std::int64_t>::max() - 5};
+  tc::TrackingController ctl(table1());
+  const auto limits = table1().limits;
+  for (const std::int64_t a : extremes)
+    for (const std::int64_t b : extremes) {
+      ctl.step(seen(30.0, -20.0, 38.0, 0.1, a));
+      const tc::ControllerOutput out = ctl.step(seen(30.0, -20.0, 38.0, 0.1, b));
+      ASSERT_TRUE(out.u.allFinite()) << a << " then " << b;
+      EXPECT_LE(std::abs(out.u.x()), limits.v_max);
+      EXPECT_LE(std::abs(out.u.y()), limits.w_max);
+      EXPECT_LE(std::abs(out.u.z()), limits.w_t_max);
+    }
+  EXPECT_EQ(tc::seconds_between(std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max()),
+            (static_cast<double>(std::numeric_limits<std::int64_t>::max()) -
+             static_cast<double>(std::numeric_limits<std::int64_t>::min())) *
+                1e-9);
+  EXPECT_DOUBLE_EQ(tc::seconds_between(1000, 34334333), 0.034333333);
+}

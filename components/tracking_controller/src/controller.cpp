@@ -62,7 +62,7 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
     }
   }
   double dt = config_.period;
-  if (stepped_) dt = std::clamp(static_cast<double>(in.stamp_ns - last_stamp_ns_) * 1e-9, 1e-4, 0.5);
+  if (stepped_) dt = std::clamp(seconds_between(last_stamp_ns_, in.stamp_ns), 1e-4, 0.5);
   last_stamp_ns_ = in.stamp_ns;
   stepped_ = true;
   const double t = static_cast<double>(in.stamp_ns) * 1e-9;
@@ -123,7 +123,7 @@ ControllerOutput TrackingController::step(const ControllerInput& in) {
     out.mode = Mode::NoFace;
   } else {
     consecutive_ = false;
-    const double lost = static_cast<double>(in.stamp_ns - last_seen_ns_) * 1e-9;
+    const double lost = seconds_between(last_seen_ns_, in.stamp_ns);
     const LostFace& lf = config_.lost;
     if (lost <= lf.hold_time) {
       // Coast: carry the last image state forward with the model (3) and the command in force.

@@ -68,13 +68,16 @@ bool TrackingControllerNode::pose_at(std::int64_t stamp_ns, model::RobotPose& po
   if (before == nullptr) return false;
   const msg::RobotState* after =
       state_history_.find_oldest_if([stamp_ns](const msg::RobotState& s) { return s.stamp_ns() > stamp_ns; });
-  // Exact, or nothing newer: no arithmetic, so lockstep runs stay bit-equal.
-  if (before->stamp_ns() == stamp_ns || after == nullptr) {
+  // Exact, or nothing newer: no arithmetic, so lockstep runs stay bit-equal. Stamps too far apart
+  // to subtract (a stranger's) are taken as the one before.
+  std::int64_t span = 0, into = 0;
+  if (before->stamp_ns() == stamp_ns || after == nullptr ||
+      __builtin_sub_overflow(after->stamp_ns(), before->stamp_ns(), &span) ||
+      __builtin_sub_overflow(stamp_ns, before->stamp_ns(), &into)) {
     pose = pose_of(*before);
     return true;
   }
-  const double a =
-      static_cast<double>(stamp_ns - before->stamp_ns()) / static_cast<double>(after->stamp_ns() - before->stamp_ns());
+  const double a = static_cast<double>(into) / static_cast<double>(span);
   const model::RobotPose p0 = pose_of(*before), p1 = pose_of(*after);
   pose = {p0.z + a * (p1.z - p0.z), p0.x + a * (p1.x - p0.x), p0.theta + a * (p1.theta - p0.theta),
           p0.phi + a * (p1.phi - p0.phi)};
@@ -94,7 +97,7 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const model
   }
   if (out.mode == Mode::InvalidInput) {
     ++samples_dropped_;
-    const double age = ctx_.lockstep() ? 0.0 : static_cast<double>(runtime::system_now_ns() - obs.stamp_ns()) * 1e-9;
+    const double age = ctx_.lockstep() ? 0.0 : seconds_between(obs.stamp_ns(), runtime::system_now_ns());
     const std::string why = fmt::format(
         "dropped FaceObservation seq {}: x_i={} y_i={} d_x={}, captured {:.3f} s ago (must be finite, a face inside "
         "the image at 0.1 to 30 m, captured at most {} s ago and at most {} s ahead); commanding zero",

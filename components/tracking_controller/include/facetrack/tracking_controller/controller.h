@@ -163,6 +163,14 @@ struct ControllerOutput {
   Eigen::Vector3d v_head_std = Eigen::Vector3d::Zero();  // m/s, 1σ (estimate only)
 };
 
+// Seconds from `from` to `to`: stamps from the wire, any two, however far apart, without the
+// signed overflow of subtracting them (fuzzing found one); exact wherever the difference fits.
+inline double seconds_between(std::int64_t from, std::int64_t to) {
+  std::int64_t d = 0;
+  if (__builtin_sub_overflow(to, from, &d)) return (static_cast<double>(to) - static_cast<double>(from)) * 1e-9;
+  return static_cast<double>(d) * 1e-9;
+}
+
 class TrackingController {
  public:
   explicit TrackingController(const TrackingControllerConfig& config);
