@@ -152,7 +152,7 @@ TEST(Supervisor, RestartsEachKilledComponentWhileTheOthersRunOn) {
     const ft::Csv st = ft::read_csv(run + "/component_status_" + victim + ".csv");
     double running = -1.0;
     for (std::size_t i = 0; i < st.rows && running < 0.0; ++i)
-      if (st["stamp_ns"][i] > kill_ns[victim] && st["state"][i] == msg::COMPONENT_RUNNING)
+      if (st["stamp_ns"][i] > kill_ns[victim] && st["state"][i] == static_cast<double>(msg::COMPONENT_RUNNING))
         running = (st["stamp_ns"][i] - kill_ns[victim]) * 1e-9;
     ASSERT_GT(running, 0.0) << victim << " never reported RUNNING again";
     EXPECT_LT(running, 2.0) << victim << ": killed to RUNNING again";

@@ -149,7 +149,6 @@ TEST(DriverCore, ShutdownLeavesTheHardwareStopped) {
   bd::DriverConfig c;
   SimRobot sim;
   bd::DriverCore core(c, sim.base, sim.tilt);
-  bd::HardwareState st;
   core.command(0, {0.3, 0.3, 0.3});
   core.shutdown(100 * kMs);
   bd::BaseReading r;
