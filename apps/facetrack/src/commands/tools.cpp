@@ -381,7 +381,10 @@ int echo(const std::vector<std::string>& args) {
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())) - 1);
+  // The nearest rank; p = 0 is the smallest (a negative double cast to size_t would be undefined:
+  // UBSan found it).
+  const double rank = std::ceil(p * static_cast<double>(v.size()));
+  const std::size_t i = rank <= 1.0 ? 0 : static_cast<std::size_t>(rank) - 1;
   return v[std::min(i, v.size() - 1)];
 }
 
