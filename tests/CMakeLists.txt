@@ -19,11 +19,12 @@ target_link_libraries(facetrack_dds_test_support PRIVATE facetrack_warnings)
 # test with the label.
 # SERIAL: real-time tests whose timing claims must not share the CPU with other tests.
 # THREADED: the threads of components and DDS listeners meet in it: ThreadSanitizer runs it too
-# (scripts/test --sanitizers), by the label threaded.
+# (scripts/test --sanitizers runs each binary named in <build>/threaded_tests.txt).
+file(WRITE "${CMAKE_BINARY_DIR}/threaded_tests.txt" "")
 function(facetrack_test name label)
   cmake_parse_arguments(ARG "SERIAL;THREADED" "" "SOURCES;LIBS" ${ARGN})
   if(ARG_THREADED)
-    set(label "${label};threaded")
+    file(APPEND "${CMAKE_BINARY_DIR}/threaded_tests.txt" "${name}\n")
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE facetrack_test_support GTest::gtest_main ${ARG_LIBS})
@@ -33,7 +34,7 @@ function(facetrack_test name label)
     set(serial TRUE)
   endif()
   # Names are the test names only (NO_PRETTY_VALUES): stable across discoveries.
-  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS "${label}" RUN_SERIAL ${serial} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS ${label} RUN_SERIAL ${serial} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 facetrack_test(unit_tests unit THREADED
