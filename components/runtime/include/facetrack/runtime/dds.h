@@ -131,11 +131,13 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A topic type that says when a sample's bytes are not its type's. Fast DDS 2.9 ignores what
-// deserialize() returns while taking a sample, and fastddsgen's code lets a bad encapsulation
-// header throw through take(): a stranger's single malformed sample would hand a reader half a
-// sample, or end the process. This catches both and marks the sample, on the taking thread, for
-// the Reader to drop (refused()). Serialising is the generated code's.
+// A topic type that says when a sample's bytes are not its type's. fastddsgen's deserialize()
+// throws on a bad encapsulation header (fuzzing found it) and returns false on a short sample,
+// and Fast DDS 2.9's take ignores what it returns. Fast DDS dropped such samples before any take
+// in our tests (DriverRefuses.BytesThatAreNotAWheelCommandAndLivesOn), but nothing promises it:
+// one that reached a take would hand the reader half a sample, or end the process. This catches
+// both and marks the sample, on the taking thread, for the Reader to drop and count (refused()).
+// Serialising is the generated code's.
 template <class PubSub>
 class CheckedType : public PubSub {
  public:
