@@ -430,12 +430,18 @@ TEST(DriverRefuses, BytesThatAreNotAWheelCommandAndLivesOn) {
     }
     const std::int64_t sent_ns = rt::system_now_ns();
     ASSERT_TRUE(status.wait([&](const auto& s) { return !s.empty() && s.back().stamp_ns() > sent_ns; }));
-    EXPECT_EQ(status.samples.back().samples_in(), 0u) << "a sample that is no WheelCommand was taken";
-    EXPECT_EQ(status.samples.back().state(), msg::COMPONENT_RUNNING);
+    {
+      std::lock_guard<std::mutex> lock(status.m);  // the listener thread still pushes
+      EXPECT_EQ(status.samples.back().samples_in(), 0u) << "a sample that is no WheelCommand was taken";
+      EXPECT_EQ(status.samples.back().state(), msg::COMPONENT_RUNNING);
+    }
     stranger.publisher()->delete_datawriter(writer);
     stranger.get()->delete_topic(topic);
   }
-  for (const auto& s : states.samples) EXPECT_EQ(s.v_left(), 0.0);
+  {
+    std::lock_guard<std::mutex> lock(states.m);
+    for (const auto& s : states.samples) EXPECT_EQ(s.v_left(), 0.0);
+  }
   // Alive, and it still obeys a real command.
   rt::Participant ours(ctx.dds, "ours", false);
   rt::Writer<msg::WheelCommand> writer(ours);

@@ -234,9 +234,14 @@ TEST_P(Rogues, NeitherMoveTheSecureDriverNorSeeItsData) {
     for (const auto& s : states.samples)
       if (s.stamp_ns() >= started_ns) fastest = std::max({fastest, std::abs(s.v_left()), std::abs(s.v_right())});
   }
-  const std::uint64_t reached = status.samples.back().samples_in();
+  std::uint64_t reached = 0;
+  {
+    std::lock_guard<std::mutex> lock(status.m);  // the listener thread still pushes
+    reached = status.samples.back().samples_in();
+  }
   kill(driver.pid(), SIGTERM);
   EXPECT_EQ(driver.finish(), 0) << driver.output();
+  std::lock_guard<std::mutex> lock(stolen.m);
   if (secure) {
     EXPECT_EQ(fastest, 0.0) << "the driver moved on the rogue's commands";
     EXPECT_EQ(reached, 0u);

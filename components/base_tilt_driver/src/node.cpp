@@ -1,5 +1,7 @@
 #include "facetrack/base_tilt_driver/node.h"
 
+#include <limits>
+
 #include <stdexcept>
 
 #include "facetrack/base_tilt_driver/convert.h"
@@ -137,7 +139,10 @@ bool BaseTiltDriverNode::take_command(std::chrono::steady_clock::time_point now,
     reconnected_ns = now_ns_;
     return false;
   }
-  const std::int64_t age = now_ns_ - cmd.stamp_ns();
+  // A stamp from anyone: one too far from now to subtract is as stale as can be.
+  std::int64_t age = 0;
+  const bool overflow = __builtin_sub_overflow(now_ns_, cmd.stamp_ns(), &age);
+  if (overflow) age = std::numeric_limits<std::int64_t>::max();
   if (age > timeout_ns || age < -timeout_ns || cmd.stamp_ns() < reconnected_ns) {
     ++samples_dropped_;
     warn_throttled(stale_throttle_,

@@ -150,9 +150,10 @@ void Component::clear_device_fault() {
 }
 
 void Component::check_qos_events() {
-  // A missed deadline or a lost writer on the command path: counted as a warning, logged (each
-  // kind throttled on its own), and the reason kept in last_error for ComponentStatus. Not while
-  // stopping: a pipeline that ends goes quiet on purpose.
+  // A missed deadline or a lost writer on the command path, or a malformed sample (also counted
+  // as dropped): counted as a warning, logged (each kind throttled on its own), and the reason
+  // kept in last_error for ComponentStatus. Not while stopping: a pipeline that ends goes quiet
+  // on purpose.
   auto& events = participant_.qos_events();
   for (const auto kind :
        {runtime::QosEvents::Deadline, runtime::QosEvents::Liveliness, runtime::QosEvents::Malformed}) {

@@ -114,7 +114,7 @@ void TrackingControllerNode::answer(const msg::FaceObservation& obs, const model
 
 void TrackingControllerNode::log_progress(const msg::FaceObservation& obs, const ControllerOutput& out) {
   if (first_stamp_ns_ < 0) first_stamp_ns_ = obs.stamp_ns();
-  const double t = static_cast<double>(obs.stamp_ns() - first_stamp_ns_) * 1e-9;
+  const double t = seconds_between(first_stamp_ns_, obs.stamp_ns());
   // The epsilon keeps frame 30 at 30 Hz (0.99999999 s in integer ns) in second 1.
   const auto second = static_cast<std::int64_t>(std::floor(t + 1e-6));
   if (second == last_progress_second_) return;

@@ -103,10 +103,15 @@ int add(const std::string& dir, std::vector<std::string> names, int days) {
   const sec::Files ca = sec::files_of(dir, "");
   if (!fs::is_regular_file(ca.identity_ca_key))
     throw UsageError{"keystore add: " + dir + ": no identity CA (facetrack keystore init " + dir + ")"};
+  // Every name is checked before any is issued: a refusal leaves the keystore as it was.
   for (const auto& n : names) {
     const sec::Files f = sec::files_of(dir, n);
-    if (fs::exists(f.certificate) || fs::exists(f.private_key))
+    std::error_code ec;
+    if (fs::exists(f.certificate, ec) || fs::exists(f.private_key, ec))
       throw UsageError{"keystore add: " + f.enclave + " exists already; remove it to issue a new one"};
+  }
+  for (const auto& n : names) {
+    const sec::Files f = sec::files_of(dir, n);
     make_private_dir(f.enclave);
     sec::issue_certificate(ca.identity_ca, ca.identity_ca_key, sec::subject_of(n).substr(3), -60,
                            std::int64_t{days} * 86400, f.certificate, f.private_key);
@@ -264,6 +269,9 @@ int keystore_main(const std::vector<std::string>& args) {
       return permissions(dir, d, days);
     }
   } catch (const sec::SecurityError& e) {
+    std::cerr << "facetrack: keystore " << sub << ": " << e.what() << "\n";
+    return 2;
+  } catch (const fs::filesystem_error& e) {  // a folder it may not read or write, say
     std::cerr << "facetrack: keystore " << sub << ": " << e.what() << "\n";
     return 2;
   }

@@ -516,7 +516,7 @@ int status(const std::vector<std::string>& args) {
     std::printf("%-12s %-22s %-9s %10" PRIu64 " %10" PRIu64 " %8" PRIu64 " %8" PRIu64 " %8" PRIu64 " %7.1f  %s\n",
                 key.first.c_str(), key.second.c_str(), runtime::component_state_name(s.state()), s.samples_in(),
                 s.samples_out(), s.samples_dropped(), s.warnings(), s.device_errors(),
-                static_cast<double>(now - s.stamp_ns()) * 1e-9,
+                (static_cast<double>(now) - static_cast<double>(s.stamp_ns())) * 1e-9,
                 s.last_error().size() == 0 ? "-" : s.last_error().c_str());
   return 0;
 }
