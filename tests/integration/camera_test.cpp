@@ -329,13 +329,15 @@ TEST(Camera, AMissingCameraMeansNoFaceAndAnError) {
 TEST(Camera, AMissingCameraDegradesTheParticipantAndTheRobotStaysStill) {
   const std::string dir =
       ft::run_config("run", ft::source_dir() + "/config/sim.yaml", "camera_missing",
-                     {"clock=realtime", "duration=2.5", "components.camera_face_detector.source=camera",
+                     {"clock=realtime", "duration=5", "components.camera_face_detector.source=camera",
                       "components.camera_face_detector.input=/dev/video99"});
+  // Each retry to open the device takes OpenCV's probing of its backends: under ASan and a loaded
+  // machine, 16 frames came in 2.5 s (30 fps without).
   const ft::Csv obs = ft::read_csv(dir + "/face_observation.csv");
-  ASSERT_GT(obs.rows, 30u);
+  ASSERT_GT(obs.rows, 20u);
   for (double d : obs["detected"]) ASSERT_EQ(d, 0.0);
   const ft::Csv cmd = ft::read_csv(dir + "/tracking_command.csv");
-  ASSERT_GT(cmd.rows, 30u);
+  ASSERT_GT(cmd.rows, 20u);
   for (const char* c : {"v", "w", "w_t"})
     for (double x : cmd[c]) ASSERT_EQ(x, 0.0) << c;
   const ft::Csv wheels = ft::read_csv(dir + "/wheel_command.csv");
