@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <iostream>
 
 namespace facetrack::app {
@@ -47,6 +48,7 @@ bool Options::parse() {
       }
       if (i + 1 >= args_.size()) throw UsageError{arg + " needs a value"};
       const std::string& v = args_[++i];
+      if (v.empty()) throw UsageError{arg + ": the value is empty" + see};
       if (opt->value != nullptr) *opt->value = v;
       if (opt->optional != nullptr) *opt->optional = v;
       if (opt->list != nullptr) opt->list->push_back(opt->prefix + v);
@@ -61,6 +63,21 @@ bool Options::parse() {
   }
   if (positional_ != nullptr && !have_positional) throw UsageError{std::string("missing ") + positional_name_ + see};
   return true;
+}
+
+std::vector<std::string> split_list(const std::string& option, const std::string& text) {
+  std::vector<std::string> items;
+  std::size_t at = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', at);
+    const std::string item = text.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    if (item.empty()) throw UsageError{option + ": an empty name in '" + text + "'"};
+    if (std::find(items.begin(), items.end(), item) != items.end())
+      throw UsageError{option + ": '" + item + "' is named twice"};
+    items.push_back(item);
+    if (comma == std::string::npos) return items;
+    at = comma + 1;
+  }
 }
 
 std::string self_exe() {

@@ -41,5 +41,10 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::cerr << "facetrack: " << e.message << "\n";
     return 2;
+  } catch (const std::exception& e) {
+    // The last line of defence: each command refuses its own bad input with a line of its own;
+    // anything that still escapes is one line and exit 1, never an abort.
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return 1;
   }
 }

@@ -1,6 +1,8 @@
 #include "facetrack/app/mcap.h"
 
+#include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -18,6 +20,20 @@ enum Op : std::uint8_t {
   kMessage = 0x05,
   kDataEnd = 0x0F,
 };
+
+// CRC-32 (IEEE 802.3, reflected 0xEDB88320, as zlib's crc32): what MCAP's CRC fields hold.
+const std::uint32_t* crc_table() {
+  static const auto table = [] {
+    static std::uint32_t t[256];
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  return table;
+}
 
 template <class T>
 void put(std::string& out, T v) {
@@ -64,10 +80,19 @@ class Body {
 
 }  // namespace
 
+std::uint32_t crc32_update(std::uint32_t crc, const char* data, std::size_t size) {
+  const std::uint32_t* t = crc_table();
+  crc = ~crc;
+  for (std::size_t i = 0; i < size; ++i) crc = t[(crc ^ static_cast<unsigned char>(data[i])) & 0xff] ^ (crc >> 8);
+  return ~crc;
+}
+
 Writer::Writer(const std::string& path, const std::string& library) : path_(path) {
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) throw Error(path + ": cannot open for writing: " + std::strerror(errno));
-  if (std::fwrite(kMagic, 1, sizeof kMagic, file_) != sizeof kMagic) throw Error(path + ": cannot write");
+  if (std::fwrite(kMagic, 1, sizeof kMagic, file_) != sizeof kMagic)
+    throw Error(path + ": cannot write: " + std::strerror(errno));
+  crc_ = crc32_update(0, kMagic, sizeof kMagic);
   std::string body;
   put_string(body, "");  // profile: none of the well-known ones (ros1, ros2)
   put_string(body, library);
@@ -90,6 +115,12 @@ void Writer::record(std::uint8_t op, const std::string& body) {
   if (std::fwrite(head.data(), 1, head.size(), file_) != head.size() ||
       std::fwrite(body.data(), 1, body.size(), file_) != body.size())
     throw Error(path_ + ": cannot write: " + std::strerror(errno));
+  crc_ = crc32_update(crc32_update(crc_, head.data(), head.size()), body.data(), body.size());
+}
+
+void Writer::flush() {
+  if (file_ == nullptr) throw Error(path_ + ": already finished");
+  if (std::fflush(file_) != 0) throw Error(path_ + ": cannot write: " + std::strerror(errno));
 }
 
 void Writer::schema(const Schema& s) {
@@ -126,7 +157,7 @@ void Writer::message(const Message& m) {
 void Writer::finish() {
   if (file_ == nullptr) return;
   std::string end;
-  put<std::uint32_t>(end, 0);  // data_section_crc: 0, not computed
+  put<std::uint32_t>(end, crc_);  // data_section_crc: every byte before this record, magic included
   record(kDataEnd, end);
   std::string footer;
   put<std::uint64_t>(footer, 0);  // summary_start: no summary section
@@ -152,6 +183,11 @@ const Schema* Contents::schema(std::uint16_t id) const {
 }
 
 Contents read(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status)) throw Error(path + ": is a folder, not an MCAP file");
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw Error(path + ": not a regular file (a device, a pipe or a socket), not an MCAP file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open");
   return parse(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path);
@@ -222,11 +258,20 @@ Contents parse(const std::string& data, const std::string& path) {
         c.messages.push_back(std::move(msg));
         break;
       }
+      case kDataEnd: {
+        // The CRC of every byte before this record; 0: not computed (a writer may leave it out).
+        const auto crc = b.get<std::uint32_t>("data section crc");
+        const std::uint32_t actual = crc32_update(0, data.data(), at);
+        if (crc != 0 && crc != actual)
+          b.fail("the data section's CRC does not match (recorded " + std::to_string(crc) + ", computed " +
+                 std::to_string(actual) + "): the file was damaged after it was written");
+        break;
+      }
       case kFooter:
         footer = true;
         break;
       default:
-        break;  // DataEnd, and records this reader does not use (attachments, metadata, indexes)
+        break;  // records this reader does not use (attachments, metadata, indexes)
     }
     at += 9 + static_cast<std::size_t>(length);
   }

@@ -1,8 +1,14 @@
 #include "facetrack/runtime/config_reader.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace facetrack::config {
@@ -71,15 +77,41 @@ void refuse_duplicates(const YAML::Node& node, const std::string& prefix, const 
   }
 }
 
-// A config file's text: refused when it is not a readable text file.
+// A config file's text: refused when it is not a regular file of at most kMaxConfigBytes of text.
+// A device (/dev/zero, /dev/urandom) or a pipe would be read forever, and a huge file would be held
+// in memory several times over by the YAML tree.
 std::string read_text(const std::string& file) {
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec)) throw ConfigError(file + ": is a folder, not a config file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError(file + ": cannot open config file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string s = text.str();
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) throw ConfigError(file + ": cannot open config file");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw ConfigError(file + ": not a regular file (a device, a pipe or a socket), not a config file");
+  }
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxConfigBytes) {
+    ::close(fd);
+    throw ConfigError(file + ": " + std::to_string(st.st_size) + " bytes, more than a config file may have (" +
+                      std::to_string(kMaxConfigBytes) + ")");
+  }
+  std::string s(kMaxConfigBytes + 1, '\0');  // one more byte: a file that grew since fstat is refused too
+  std::size_t got = 0;
+  while (got < s.size()) {
+    const ssize_t n = ::read(fd, s.data() + got, s.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      throw ConfigError(file + ": cannot read config file: " + why);
+    }
+    if (n == 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  if (got > kMaxConfigBytes)
+    throw ConfigError(file + ": more than a config file may have (" + std::to_string(kMaxConfigBytes) + " bytes)");
+  s.resize(got);
   int line = 1;
   for (const char c : s) {
     const auto u = static_cast<unsigned char>(c);
@@ -90,14 +122,43 @@ std::string read_text(const std::string& file) {
   return s;
 }
 
-YAML::Node load_file(const std::string& file, std::map<std::string, std::string>& file_of, int depth) {
-  const std::string text = read_text(file);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+// Counts the values of a tree as a reader walks it, aliases expanded: an alias bomb (each level a
+// list of aliases of the one before) is a few hundred bytes of text and 10^9 values once walked.
+void refuse_alias_bomb(const YAML::Node& node, const std::string& where, std::size_t& count) {
+  if (++count > kMaxConfigValues) {
+    const int line = node.Mark().line;
+    throw ConfigError(where + (line >= 0 ? ":" + std::to_string(line + 1) : std::string()) + ": more than " +
+                      std::to_string(kMaxConfigValues) + " values once its aliases are expanded (an alias bomb?)");
   }
+  if (node.IsMap()) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      refuse_alias_bomb(it->first, where, count);
+      refuse_alias_bomb(it->second, where, count);
+    }
+  } else if (node.IsSequence()) {
+    for (auto it = node.begin(); it != node.end(); ++it) refuse_alias_bomb(*it, where, count);
+  }
+}
+
+// One YAML document of `text`, named `where` in errors: a second document would be dropped.
+YAML::Node load_one(const std::string& text, const std::string& where, const std::string& what) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(where + ":" + std::to_string(e.mark.line + 1) + ": " + what + "not valid YAML: " + e.msg);
+  }
+  if (docs.size() > 1)
+    throw ConfigError(where + ":" + std::to_string(docs[1].Mark().line + 1) +
+                      ": a second YAML document (a config is one document: remove the '---' and what follows)");
+  YAML::Node root = docs.empty() ? YAML::Node() : docs.front();
+  std::size_t count = 0;
+  refuse_alias_bomb(root, where, count);
+  return root;
+}
+
+YAML::Node load_file(const std::string& file, std::map<std::string, std::string>& file_of, int depth) {
+  YAML::Node root = load_one(read_text(file), file, "");
   refuse_duplicates(root, "", file);
   if (!root.IsMap()) throw ConfigError(file + ":1: the config must be a YAML map");
   const YAML::Node ext = root["extends"];
@@ -155,14 +216,16 @@ ConfigNode ConfigNode::load(const std::string& file, const std::vector<std::stri
     } catch (const YAML::Exception& e) {
       throw ConfigError("--set " + key + ": value is not valid YAML: " + e.msg);
     }
+    std::size_t count = 0;
+    refuse_alias_bomb(value, "--set " + key, count);
     // Walk the path with fresh handles: yaml-cpp nodes are references, so assigning to a reused
     // handle would overwrite the node it points at instead of moving down.
+    // getline drops a trailing empty part ("camera." would set camera itself): look at the text.
+    if (key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
+      throw ConfigError("--set " + key + ": empty key in path");
     std::vector<std::string> parts;
     std::stringstream ss(key);
-    for (std::string part; std::getline(ss, part, '.');) {
-      if (part.empty()) throw ConfigError("--set " + key + ": empty key in path");
-      parts.push_back(part);
-    }
+    for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
     std::vector<YAML::Node> chain{root};
     for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
       YAML::Node next = chain.back()[parts[i]];
@@ -249,13 +312,51 @@ double ConfigNode::number(const std::string& key, double fallback, const Rule& r
 }
 
 long ConfigNode::integer(const std::string& key, long fallback, const Rule& rule) {
+  return integral<long>(key, fallback, rule);
+}
+
+template <class N>
+N ConfigNode::integral(const std::string& key, N fallback, const Rule& rule) {
   read_->insert(key);
   YAML::Node n = get(key);
   if (!n.IsDefined() || n.IsNull()) return fallback;
-  const double v = to_number(n, key_path(key), true);
-  check(n, key_path(key), v, rule);
-  return static_cast<long>(v);
+  const std::string kp = key_path(key);
+  const double v = to_number(n, kp, true);
+  // Range-checked before narrowing: 4294967616 is no uint32 (it would wrap to 320), 1e23 no
+  // uint64 (it would saturate). Digits are read exactly; "1e3" through the double.
+  const std::string& text = n.Scalar();
+  const bool digits = text.find_first_not_of("+-0123456789") == std::string::npos;
+  using Limits = std::numeric_limits<N>;
+  bool fits = false;
+  N out{};
+  if (digits && text.find('-') != std::string::npos) {
+    errno = 0;
+    const long long x = std::strtoll(text.c_str(), nullptr, 10);
+    fits = errno == 0 && (Limits::is_signed ? x >= static_cast<long long>(Limits::min()) : x >= 0) &&
+           (x < 0 || static_cast<unsigned long long>(x) <= static_cast<unsigned long long>(Limits::max()));
+    out = static_cast<N>(x);
+  } else if (digits) {
+    errno = 0;
+    const unsigned long long x = std::strtoull(text.c_str(), nullptr, 10);
+    fits = errno == 0 && x <= static_cast<unsigned long long>(Limits::max());
+    out = static_cast<N>(x);
+  } else {
+    // Below 2^63 (2^64 unsigned) in magnitude, as a double can say exactly.
+    const double top = Limits::is_signed ? 9223372036854775808.0 : 18446744073709551616.0;
+    fits = v < top && v <= static_cast<double>(Limits::max()) && v >= static_cast<double>(Limits::min());
+    if (fits) out = static_cast<N>(v);
+  }
+  if (!fits)
+    throw ConfigError(where(n, kp) + ": must be an integer in [" + std::to_string(Limits::min()) + ", " +
+                      std::to_string(Limits::max()) + "], got '" + text + "'");
+  check(n, kp, v, rule);
+  return out;
 }
+
+template int ConfigNode::integral<int>(const std::string&, int, const Rule&);
+template std::uint32_t ConfigNode::integral<std::uint32_t>(const std::string&, std::uint32_t, const Rule&);
+template std::uint64_t ConfigNode::integral<std::uint64_t>(const std::string&, std::uint64_t, const Rule&);
+template long ConfigNode::integral<long>(const std::string&, long, const Rule&);
 
 bool ConfigNode::boolean(const std::string& key, bool fallback) {
   read_->insert(key);

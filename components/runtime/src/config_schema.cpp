@@ -56,7 +56,7 @@ void FieldReader::value(const Key& k, ValueRef ref) {
             if (names[i] == chosen) *v.index = i;
         } else {
           using N = std::remove_pointer_t<T>;
-          *v = static_cast<N>(node_.integer(k.name, static_cast<long>(*v), k.rule));
+          *v = node_.integral<N>(k.name, *v, k.rule);
         }
       },
       ref);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "facetrack/app/cli.h"
+#include "facetrack/emulators/pty.h"
 #include "facetrack/emulators/emulator.h"
 
 namespace facetrack::app {
@@ -72,6 +73,9 @@ int emulate_main(const std::vector<std::string>& args) {
         return 1;
       }
     }
+  } catch (const emulators::LinkRefused& e) {
+    std::cerr << "facetrack: emulate " << device << ": --link " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "facetrack: emulate " << device << ": " << e.what() << "\n";
     return 1;

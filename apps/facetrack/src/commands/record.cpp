@@ -9,6 +9,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -67,7 +68,7 @@ bool deserialized(const std::string& bytes, Msg& out) {
 }
 
 const char* kRecordUsage =
-    "usage: facetrack record CONFIG -o FILE [--duration S] [--set KEY=VALUE]...\n"
+    "usage: facetrack record CONFIG -o FILE [--force] [--duration S] [--set KEY=VALUE]...\n"
     "\n"
     "Records every topic of CONFIG's robot, on its domain and profile, into an MCAP file: one\n"
     "channel per topic, the omgidl schema (idl/facetrack.idl) per type, and each sample's CDR\n"
@@ -76,7 +77,8 @@ const char* kRecordUsage =
     "it reads as the components do, so it gets every sample.\n"
     "\n"
     "options:\n"
-    "  -o FILE             the MCAP file to write\n"
+    "  -o FILE             the MCAP file to write (a file there is refused unless --force)\n"
+    "  --force             replace FILE\n"
     "  --duration S        stop after S seconds\n"
     "  --set KEY=VALUE     override a config value (VALUE is YAML)\n"
     "  --keystore DIR      a secure deployment's keystore, for its tools identity (default: with\n"
@@ -86,15 +88,25 @@ const char* kRecordUsage =
 int record(const std::vector<std::string>& args) {
   std::string config, out, duration_text, keystore;
   std::vector<std::string> overrides;
+  bool force = false;
   if (!Options("record", kRecordUsage, args)
            .positional("CONFIG", config)
            .value("-o", out)
+           .flag("--force", force)
            .value("--duration", duration_text)
            .value("--keystore", keystore)
            .repeated("--set", overrides)
            .parse())
     return 0;
   if (out.empty()) throw UsageError{"record: -o FILE is required (see facetrack record --help)"};
+  {
+    // An earlier recording is never lost to a new one by accident; a device (/dev/null) is no file.
+    std::error_code ec;
+    const auto status = std::filesystem::status(out, ec);
+    if (std::filesystem::is_directory(status)) throw UsageError{"-o " + out + ": is a folder"};
+    if (std::filesystem::is_regular_file(status) && !force)
+      throw UsageError{"-o " + out + ": the file exists (an earlier recording?); give --force to replace it"};
+  }
   double duration = 0.0;
   if (!duration_text.empty()) {
     char* end = nullptr;
@@ -116,6 +128,18 @@ int record(const std::vector<std::string>& args) {
   std::unique_ptr<mcap::Writer> file;
   try {
     file = std::make_unique<mcap::Writer>(out, "facetrack record");
+    // The schemas and channels first: a file that cannot take them (a full disk, /dev/full) is
+    // refused before anything is read.
+    std::uint16_t id = 0;
+    runtime::for_each_topic([&](const auto& sample) {
+      using T = runtime::Topic<std::decay_t<decltype(sample)>>;
+      ++id;
+      typename T::PubSubType type;
+      file->schema({id, type.getName(), "omgidl", kFacetrackIdl});
+      file->channel({id, id, runtime::topic_name(d.robot, T::spec.suffix), "cdr",
+                     {{"qos_kind", runtime::topic_kind_name(T::spec.kind)}}});
+    });
+    file->flush();
   } catch (const mcap::Error& e) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
@@ -137,10 +161,7 @@ int record(const std::vector<std::string>& args) {
     using Msg = std::decay_t<decltype(sample)>;
     using T = runtime::Topic<Msg>;
     ++id;
-    typename T::PubSubType type;
     const std::string topic = runtime::topic_name(d.robot, T::spec.suffix);
-    file->schema({id, type.getName(), "omgidl", kFacetrackIdl});
-    file->channel({id, id, topic, "cdr", {{"qos_kind", runtime::topic_kind_name(T::spec.kind)}}});
     const std::uint16_t channel = id;
     auto reader = std::make_shared<runtime::Reader<Msg>>(
         participant,
@@ -170,9 +191,19 @@ int record(const std::vector<std::string>& args) {
       duration > 0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(duration))
                    : Clock::time_point::max();
   // A signal has no event to wait on here: the flag is looked at ten times a second.
+  auto next_flush = Clock::now() + std::chrono::seconds(1);
   while (!interrupt_requested() && Clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::lock_guard<std::mutex> lock(mutex);
+    // Once a second to the disk: a write that fails is reported within a second, not at the end.
+    if (failure.empty() && Clock::now() >= next_flush) {
+      next_flush = Clock::now() + std::chrono::seconds(1);
+      try {
+        file->flush();
+      } catch (const mcap::Error& e) {
+        failure = e.what();
+      }
+    }
     if (!failure.empty()) break;
   }
   readers.clear();
@@ -184,8 +215,8 @@ int record(const std::vector<std::string>& args) {
   }
   file.reset();
   if (!failure.empty()) {
-    std::cerr << "facetrack: " << failure << "\n";
-    return 1;
+    std::cerr << "facetrack: " << failure << "; the recording is incomplete\n";
+    return kExitDataLost;
   }
   std::uint64_t total = 0;
   for (const auto& [t, n] : counts) total += n;
@@ -212,7 +243,7 @@ const char* kReplayUsage =
     "  --profile FILE      the Fast DDS XML profiles file (default: config/fastdds_loopback.xml)\n"
     "  --robot NAME        publish as this robot (default: the recorded one)\n"
     "  --topics A,B        only these topics\n"
-    "  --rate X            X times the recorded pace (default 1)\n"
+    "  --rate X            X times the recorded pace, 0.001 to 1000 (default 1)\n"
     "  --fast              no pacing: each sample once the last is acknowledged\n"
     "  --lockstep          into a lockstep deployment, paced by its answers\n"
     "  --answers A,B       the topics that answer each frame (lockstep; 'none': each sample once\n"
@@ -222,7 +253,9 @@ const char* kReplayUsage =
 // One message ready to publish.
 struct Prepared {
   std::uint64_t log_time;
-  std::function<void()> publish;     // writes, and with --fast waits for the acknowledgements
+  // Writes, and waits for the acknowledgements with --fast or when `behind` the recorded pace:
+  // a writer never outruns its reliable readers, whose missed samples it could not tell.
+  std::function<void(bool behind)> publish;
   std::optional<std::uint32_t> seq;  // the frame it belongs to; none: a status
   bool observation = false;          // a face_observation, which a controller answers
 };
@@ -263,6 +296,9 @@ class Answers {
   std::vector<std::int64_t> newest_;
 };
 
+constexpr double kMinRate = 1e-3, kMaxRate = 1e3;
+constexpr auto kReaderWait = std::chrono::seconds(20);
+
 int replay(const std::vector<std::string>& args) {
   std::string path, domain_text = "0", profile, robot_arg, topics_arg, rate_text = "1", answers_arg;
   bool fast = false, lockstep = false;
@@ -280,12 +316,12 @@ int replay(const std::vector<std::string>& args) {
     return 0;
   char* end = nullptr;
   const double rate = std::strtod(rate_text.c_str(), &end);
-  if (end == rate_text.c_str() || *end != '\0' || !(rate > 0) || !std::isfinite(rate))
-    throw UsageError{"--rate: must be a number above 0, got '" + rate_text + "'"};
+  if (end == rate_text.c_str() || *end != '\0' || !(rate >= kMinRate && rate <= kMaxRate))
+    throw UsageError{"--rate: must be a number from 0.001 to 1000, got '" + rate_text + "'"};
+  if (fast && rate_text != "1") throw UsageError{"--rate and --fast: give one (--fast does not pace)"};
   std::set<std::string> only;
-  {
-    std::istringstream list(topics_arg);
-    for (std::string t; std::getline(list, t, ',');) {
+  if (!topics_arg.empty()) {
+    for (const std::string& t : split_list("--topics", topics_arg)) {
       bool known = false;
       for (const auto& row : runtime::topic_table()) known = known || row.suffix == t;
       if (!known) throw UsageError{"--topics: unknown topic '" + t + "'"};
@@ -297,12 +333,9 @@ int replay(const std::vector<std::string>& args) {
   if (!answers_arg.empty() && !lockstep) throw UsageError{"--answers: only with --lockstep"};
   std::vector<std::string> answer_topics;
   if (!answers_arg.empty() && answers_arg != "none") {
-    std::istringstream list(answers_arg);
-    for (std::string t; std::getline(list, t, ',');) {
+    for (const std::string& t : split_list("--answers", answers_arg)) {
       if (t != kTracking && t != kWheel)
         throw UsageError{"--answers: must be tracking_command, wheel_command or both, got '" + t + "'"};
-      if (std::find(answer_topics.begin(), answer_topics.end(), t) != answer_topics.end())
-        throw UsageError{"--answers: " + t + " is named twice"};
       answer_topics.push_back(t);
     }
   }
@@ -361,7 +394,9 @@ int replay(const std::vector<std::string>& args) {
   struct Route {
     std::function<bool(const std::string&, Prepared&)> prepare;
     std::function<void(runtime::Participant&)> open;  // its writer, once the file is good
-    std::function<void()> close, wait_for_readers;
+    std::function<void()> close;
+    std::function<bool()> has_reader;
+    std::function<bool(std::chrono::milliseconds)> acknowledged;
   };
   std::map<std::string, Route> routes;
   runtime::for_each_topic([&](const auto& sample) {
@@ -376,15 +411,16 @@ int replay(const std::vector<std::string>& args) {
       if (!deserialized(bytes, *msg)) return false;
       if constexpr (HasSeq<Msg>::value) p.seq = msg->seq();
       p.observation = suffix == runtime::Topic<msg::FaceObservation>::spec.suffix;
-      p.publish = [slot, msg, &fast] {
+      p.publish = [slot, msg, &fast](bool behind) {
         (*slot)->write(*msg);
-        if (fast) (*slot)->wait_acknowledged(std::chrono::milliseconds(1000));
+        if (fast || behind) (*slot)->wait_acknowledged(std::chrono::milliseconds(1000));
       };
       return true;
     };
     r.open = [slot](runtime::Participant& participant) { *slot = std::make_unique<runtime::Writer<Msg>>(participant); };
     r.close = [slot] { slot->reset(); };
-    r.wait_for_readers = [slot] { (*slot)->wait_for_readers(1, std::chrono::seconds(20)); };
+    r.has_reader = [slot] { return (*slot)->wait_for_readers(1, std::chrono::milliseconds(0)); };
+    r.acknowledged = [slot](std::chrono::milliseconds timeout) { return (*slot)->wait_acknowledged(timeout); };
     routes[suffix] = std::move(r);
   });
   std::vector<Prepared> queue;
@@ -453,8 +489,28 @@ int replay(const std::vector<std::string>& args) {
     return false;
   };
   // Every topic has a reader before the first sample goes: real-time readers get nothing that was
-  // written before they matched.
-  for (const auto& s : used) routes[s].wait_for_readers();
+  // written before they matched. One deadline for all of them, and a signal ends the wait.
+  {
+    const auto until = Clock::now() + kReaderWait;
+    std::string missing;
+    while (!interrupt_requested()) {
+      missing.clear();
+      for (const auto& s : used)
+        if (!routes[s].has_reader()) missing += (missing.empty() ? "" : ", ") + s;
+      if (missing.empty() || Clock::now() >= until) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));  // discovery has no event to wait on here
+    }
+    if (interrupt_requested()) {
+      std::cerr << "facetrack: replay: interrupted before anything was published\n";
+      return 1;
+    }
+    if (!missing.empty()) {
+      std::cerr << "facetrack: replay: no reader of " << missing << " (robot " << robot << ", domain " << domain
+                << ") within " << std::chrono::duration_cast<std::chrono::seconds>(kReaderWait).count()
+                << " s; nothing was published\n";
+      return 1;
+    }
+  }
   std::cout << "replay: " << queue.size() << " messages on " << used.size() << " topics as robot " << robot
             << " on domain " << domain << "\n"
             << std::flush;
@@ -464,6 +520,7 @@ int replay(const std::vector<std::string>& args) {
   bool stalled = false;
   for (const auto& p : queue) {
     if (interrupt_requested()) break;
+    bool behind = false;
     if (paced_by_answers) {
       if (asked && *p.seq != *asked) {  // a new frame: once the last one is answered
         stalled = !answered();
@@ -473,16 +530,31 @@ int replay(const std::vector<std::string>& args) {
       if (p.observation) asked = *p.seq;
     } else if (!fast) {
       const double at = static_cast<double>(p.log_time - first) * 1e-9 / rate;
-      std::this_thread::sleep_until(t0 +
-                                    std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(at)));
+      const auto when = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(at));
+      // In slices, so a signal is heard however slow the rate.
+      while (!interrupt_requested() && Clock::now() < when)
+        std::this_thread::sleep_until(std::min(when, Clock::now() + std::chrono::milliseconds(100)));
+      if (interrupt_requested()) break;
+      behind = Clock::now() > when + std::chrono::milliseconds(1);
     }
-    p.publish();
+    p.publish(behind);
     ++sent;
   }
+  // Real time: what the reliable readers have not acknowledged was not delivered. (Lockstep's
+  // answers prove delivery, and its stages leave after the last frame.)
+  bool delivered = true;
+  if (!lockstep)
+    for (const auto& s : used) delivered = routes[s].acknowledged(std::chrono::milliseconds(2000)) && delivered;
   if (!stalled && paced_by_answers) stalled = !answered();  // the last frame's answer too
   for (const auto& s : used) routes[s].close();  // each waits for its readers to acknowledge what is in flight
-  std::cout << "replay: published " << sent << " messages\n";
-  return stalled ? 1 : 0;
+  std::cout << "replay: published " << sent << " of " << queue.size() << " messages\n" << std::flush;
+  if (!delivered) {
+    std::cerr << "facetrack: replay: a reader did not acknowledge every sample within 2 s (it may have missed some: "
+                 "try a lower --rate, or --fast)\n";
+    return 1;
+  }
+  if (sent == 0 && !queue.empty()) return 1;
+  return stalled || interrupt_requested() ? 1 : 0;
 }
 
 }  // namespace

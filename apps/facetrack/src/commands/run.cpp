@@ -98,14 +98,12 @@ bool parse(const char* command, const std::vector<std::string>& args, RunArgs& a
   if (!o.parse()) return false;
   if (a.view) a.overrides.push_back("components.camera_face_detector.view=true");
   if (a.only) {
-    std::istringstream list(*a.only);
-    for (std::string name; std::getline(list, name, ',');) {
+    for (const std::string& name : split_list("--only", *a.only)) {
       const auto& known = component_names();
       if (std::find(known.begin(), known.end(), name) == known.end())
         throw UsageError{"--only: unknown component '" + name + "' (" + component_list() + ")"};
       a.names.push_back(name);
     }
-    if (a.names.empty()) throw UsageError{"--only: no component named (" + component_list() + ")"};
   }
   if (a.append && (a.run_dir.empty() || a.force)) throw UsageError{"--append: needs --run-dir, and not --force"};
   return true;
@@ -129,12 +127,30 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
   }
-  // A run never overwrites an earlier one's files unless asked to.
-  if (!a.run_dir.empty() && !a.force && !a.append) {
-    for (const std::string& f : files_written(a.names)) {
-      if (!std::filesystem::exists(std::filesystem::path(a.run_dir) / f)) continue;
-      std::cerr << "facetrack: " << a.run_dir << ": holds a run already (" << f << "); give --force to overwrite it\n";
-      return 2;
+  // A run never overwrites an earlier one's files unless asked to; a rotated file (record_cap) is
+  // a run's too. --force removes the rotated ones, which the new run would not replace: its
+  // summary would count the old run's rows.
+  if (!a.run_dir.empty() && !a.append) {
+    for (const std::string& written : files_written(a.names)) {
+      for (const std::string& f : {written, written + ".1"}) {
+        const std::filesystem::path path = std::filesystem::path(a.run_dir) / f;
+        std::error_code ec;
+        const bool there = std::filesystem::exists(path, ec);
+        if (ec) {
+          std::cerr << "facetrack: --run-dir " << a.run_dir << ": cannot look into it: " << ec.message() << "\n";
+          return 2;
+        }
+        if (!there) continue;
+        if (!a.force) {
+          std::cerr << "facetrack: " << a.run_dir << ": holds a run already (" << f
+                    << "); give --force to overwrite it\n";
+          return 2;
+        }
+        if (f != written && !std::filesystem::remove(path, ec)) {
+          std::cerr << "facetrack: " << path.string() << ": cannot remove it (--force): " << ec.message() << "\n";
+          return 2;
+        }
+      }
     }
   }
   try {

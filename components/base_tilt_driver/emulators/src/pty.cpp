@@ -40,13 +40,22 @@ void Pty::open_locked() {
   slave_ = name;
   if (!link_.empty()) {
     std::error_code ec;
+    // Only a link is ever replaced: a file or a folder at that path is someone's data.
+    const auto status = std::filesystem::symlink_status(link_, ec);
+    if (!ec && std::filesystem::exists(status) && !std::filesystem::is_symlink(status)) {
+      ::close(master_);
+      master_ = -1;
+      throw LinkRefused(link_ + ": is a " +
+                               (std::filesystem::is_directory(status) ? std::string("folder") : std::string("file")) +
+                               ", not a link: the emulator replaces only a link; give another --link");
+    }
     const std::filesystem::path target = std::filesystem::read_symlink(link_, ec);
     // A link to a live pty that is not ours (a replug replaces our own) belongs to another
     // emulator: taking it over would cut that one's device away from its driver.
     if (!ec && target != previous && std::filesystem::exists(target)) {
       ::close(master_);
       master_ = -1;
-      throw std::runtime_error(link_ + ": already the port of another emulator (" + target.string() +
+      throw LinkRefused(link_ + ": already the port of another emulator (" + target.string() +
                                "); stop that one first, or give another --link");
     }
     std::filesystem::remove(link_, ec);

@@ -1,7 +1,8 @@
 // The command line: one table of subcommands (commands.cpp), and the option parser each
 // subcommand uses for its own options. Every refusal is one line and exit code 2.
 //
-// Inputs:  argv. Outputs: the exit code (0 done, 1 a component failed, 2 bad command line or config).
+// Inputs:  argv. Outputs: the exit code (0 done, 1 a component failed, 2 bad command line or
+// config, 3 data lost: kExitDataLost).
 #pragma once
 
 #include <optional>
@@ -9,6 +10,10 @@
 #include <vector>
 
 namespace facetrack::app {
+
+// A write failed (a full disk, EIO, a read-only filesystem): the run went on, or the recording
+// ended, but the files named on stderr (and in summary.json's incomplete_files) are incomplete.
+constexpr int kExitDataLost = 3;
 
 struct UsageError {
   std::string message;
@@ -22,8 +27,9 @@ struct Command {
 };
 const std::vector<Command>& commands();
 
-// Options of one command: declare them, then parse(). Refuses unknown options, missing values,
-// extra and missing positional arguments with the messages the tests read.
+// Options of one command: declare them, then parse(). Refuses unknown options, missing or empty
+// values (`--run-dir ""` would silently mean the default), extra and missing positional arguments
+// with the messages the tests read.
 class Options {
  public:
   // `usage` is printed for -h or --help.
@@ -64,6 +70,10 @@ int emulate_main(const std::vector<std::string>& args);
 int detect_main(const std::vector<std::string>& args);
 int config_main(const std::vector<std::string>& args);
 int keystore_main(const std::vector<std::string>& args);
+
+// The items of a comma-separated list given to `option` ("--only"): refused (UsageError) when one
+// is empty ("a,", ",a", "a,,b") or named twice, since either would be taken as something else.
+std::vector<std::string> split_list(const std::string& option, const std::string& text);
 
 // The path of this program (for launch's children).
 std::string self_exe();

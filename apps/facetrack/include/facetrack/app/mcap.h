@@ -4,10 +4,11 @@
 // Inputs:  schemas (name, encoding, text), channels (topic, message encoding, schema) and
 //          messages (channel, sequence, log and publish time in ns, payload bytes).
 // Outputs: <Magic><Header><Schema|Channel|Message ...><DataEnd><Footer><Magic>, unchunked, with no
-//          summary section (readers stream it); all integers little-endian.
+//          summary section (readers stream it); all integers little-endian. DataEnd holds the
+//          CRC-32 of every byte before it, so a flipped bit anywhere in the data is caught.
 // Reading checks every record's framing and refuses, at the first bad byte, with where it is:
 // a file that is not MCAP, a truncated file, a record that overruns the file or its own length,
-// a message on a channel never declared.
+// a message on a channel never declared, a data section whose CRC does not match (0: none given).
 #pragma once
 
 #include <cstdint>
@@ -58,6 +59,8 @@ class Writer {
   void schema(const Schema& s);
   void channel(const Channel& c);
   void message(const Message& m);
+  // Pushes what is buffered to the file, so a write that fails (a full disk) is seen now. Throws Error.
+  void flush();
   // DataEnd, Footer and the closing magic; the file is complete after this. Throws Error.
   void finish();
 
@@ -65,6 +68,7 @@ class Writer {
   void record(std::uint8_t op, const std::string& body);
   std::string path_;
   std::FILE* file_ = nullptr;
+  std::uint32_t crc_ = 0;  // of every byte written so far
   std::string scratch_;  // a message's body: reused, so a steady stream allocates nothing
 };
 
@@ -75,6 +79,9 @@ struct Contents {
   const Channel* channel(std::uint16_t id) const;
   const Schema* schema(std::uint16_t id) const;
 };
+
+// CRC-32 (zlib's) of `size` bytes, going on from `crc` (0 to start).
+std::uint32_t crc32_update(std::uint32_t crc, const char* data, std::size_t size);
 
 // Reads and checks a whole file. Throws Error "<path>: record <n> at byte <offset>: <why>".
 Contents read(const std::string& path);

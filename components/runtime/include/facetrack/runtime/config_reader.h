@@ -3,6 +3,8 @@
 // Inputs:  a YAML file, plus optional `--set key.path=value` overrides (the value is YAML).
 // A file may start with `extends: other.yaml` (relative to itself): it is that file with this
 // one's keys merged over it, maps key by key.
+// A config file must be a regular file of at most kMaxConfigBytes, one YAML document, whose tree
+// holds at most kMaxConfigValues values with its aliases expanded.
 // Outputs: typed values via ConfigNode; a ConfigError whose what() is one line,
 //          "<file>:<line>: <key.path>: <rule>", for a missing required key, a wrong type, a value
 //          outside its rule, or (from finish()) a key nobody read.
@@ -24,6 +26,11 @@
 
 namespace facetrack::config {
 
+// sim.yaml is 10 KiB and 400 values: these bounds are far above any real config, and keep a
+// device, a huge file or an alias bomb from hanging the reader or exhausting memory.
+constexpr std::size_t kMaxConfigBytes = 1 << 20;
+constexpr std::size_t kMaxConfigValues = 100000;
+
 struct Source {
   std::string file;                            // as the user named it
   std::set<std::string> overridden;            // key paths set with --set
@@ -41,6 +48,9 @@ class ConfigNode {
 
   double number(const std::string& key, double fallback, const Rule& rule = {});
   long integer(const std::string& key, long fallback, const Rule& rule = {});
+  // An integer that must fit N (int, std::uint32_t, std::uint64_t, long): refused, never wrapped.
+  template <class N>
+  N integral(const std::string& key, N fallback, const Rule& rule = {});
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key, const std::string& fallback);
   // A string that must be one of `choices`.

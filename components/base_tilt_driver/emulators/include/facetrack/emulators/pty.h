@@ -5,9 +5,17 @@
 #include <cstddef>
 #include <cstdint>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 
 namespace facetrack::emulators {
+
+// The link path cannot be the port: it is another emulator's link, or a file or folder that is
+// not a link (replacing it would delete someone's data).
+class LinkRefused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 class Pty {
  public:
