@@ -8,6 +8,7 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
@@ -113,9 +114,81 @@ TEST(TrackingControllerNode, RefusesImplausibleOrMistimedObservationsInRealTime)
   }
   const std::string why = status.samples.back().last_error().c_str();
   EXPECT_NE(why.find("dropped FaceObservation seq 2"), std::string::npos) << why;
-  EXPECT_NE(why.find("captured -9.9"), std::string::npos) << why;  // about -10 s: from the future
+  // About -10 s: from the future (-9.9996 prints as -10.000 when the answer came quickly).
+  const auto at = why.find("captured -");
+  ASSERT_NE(at, std::string::npos) << why;
+  const double age = std::stod(why.substr(at + 9));
+  EXPECT_LE(age, -9.5) << why;
+  EXPECT_GE(age, -10.0) << why;
   node->request_stop();
   node->join();
+}
+
+// Real time: when RobotState stops (a stalled driver), the controller no longer knows the pose.
+// Past max_state_age every frame is answered with zero, at once (no ramp), so no WheelCommand
+// moves the robot; the controller is DEGRADED and says why, and RUNNING again with its error
+// cleared once a fresh state comes.
+TEST(TrackingControllerNode, StaleRobotStateIsAnsweredWithZeroWheelsAtOnceUntilAFreshOneComes) {
+  const rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Realtime, 0);
+  facetrack::tracking_controller::TrackingControllerConfig config;
+  auto controller = rt::make_component<facetrack::tracking_controller::TrackingControllerNode>(ctx, config);
+  auto quantizer = rt::make_component<facetrack::quantizer_robust_law::QuantizerNode>(
+      ctx, facetrack::quantizer_robust_law::QuantizerConfig{});
+  controller->start();
+  quantizer->start();
+  rt::Participant test(ctx.dds, "test", ctx.lockstep());
+  Probe<msg::WheelCommand> wheels(test);
+  Probe<msg::ComponentStatus> status(test);
+  rt::Writer<msg::FaceObservation> obs(test);
+  rt::Writer<msg::RobotState> states(test);
+  ASSERT_TRUE(obs.wait_for_readers(1, std::chrono::milliseconds(20000)));
+  ASSERT_TRUE(states.wait_for_readers(1, std::chrono::milliseconds(20000)));
+  // 30 frames a second, a face off centre; the state stops after 1 s and comes back after 2 s.
+  std::uint32_t seq = 0;
+  std::int64_t stopped_ns = 0, resumed_ns = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto next = t0; next < t0 + std::chrono::milliseconds(2600); next += std::chrono::milliseconds(33)) {
+    std::this_thread::sleep_until(next);  // a camera's pace, not a wait for an event
+    const std::int64_t now = rt::system_now_ns();
+    const bool state_stopped = next >= t0 + std::chrono::seconds(1) && next < t0 + std::chrono::seconds(2);
+    if (state_stopped && stopped_ns == 0) stopped_ns = now;
+    if (!state_stopped && stopped_ns != 0 && resumed_ns == 0) resumed_ns = now;
+    if (!state_stopped) states.write(state_at(seq, now));
+    obs.write(observation(seq++, now, 40.0, 0.0, 30.0));
+  }
+  ASSERT_TRUE(wheels.wait([&](const auto& s) { return !s.empty() && s.back().seq() + 1 == seq; }));
+  const std::int64_t bound_ns = static_cast<std::int64_t>(config.max_state_age * 1e9);
+  std::size_t moving_before = 0, after_bound = 0, moving_after_bound = 0;
+  for (const auto& w : wheels.samples) {
+    const bool moving = w.v_left() != 0.0 || w.v_right() != 0.0;
+    if (w.stamp_ns() < stopped_ns) moving_before += moving ? 1 : 0;
+    // A frame captured past the bound (its state is older than max_state_age when it is answered).
+    if (w.stamp_ns() > stopped_ns + bound_ns && w.stamp_ns() < resumed_ns) {
+      ++after_bound;
+      if (moving) {
+        ++moving_after_bound;
+        ADD_FAILURE() << "WheelCommand seq " << w.seq() << " moves (" << w.v_left() << ", " << w.v_right() << ") "
+                      << static_cast<double>(w.stamp_ns() - stopped_ns) * 1e-9 << " s after the last RobotState";
+      }
+    }
+  }
+  EXPECT_GT(moving_before, 10u) << "the robot moved while the state was fresh";
+  EXPECT_GT(after_bound, 15u);
+  EXPECT_EQ(moving_after_bound, 0u);
+  EXPECT_TRUE(wheels.samples.back().v_left() != 0.0 || wheels.samples.back().v_right() != 0.0)
+      << "moving again once the state is fresh";
+  bool degraded = false;
+  for (const auto& st : status.samples)
+    if (std::string(st.name().c_str()) == "tracking_controller" && st.state() == msg::COMPONENT_DEGRADED &&
+        std::string(st.last_error().c_str()).find("no RobotState newer than max_state_age (0.25 s)") !=
+            std::string::npos)
+      degraded = true;
+  EXPECT_TRUE(degraded) << "DEGRADED, saying why";
+  ASSERT_TRUE(status.wait([](const auto& s) {
+    return !s.empty() && std::string(s.back().name().c_str()) == "tracking_controller" &&
+           s.back().state() == msg::COMPONENT_RUNNING;
+  }));
+  EXPECT_STREQ(status.samples.back().last_error().c_str(), "") << "the cleared fault is no longer the last error";
 }
 
 TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {

@@ -202,4 +202,58 @@ TEST(Supervisor, AClosedStdoutAndASighupEndWithAZeroDriveAndASummary) {
   }
 }
 
+// Alive but stuck (SIGSTOP): the process's heartbeat stops, and the supervisor reports it, kills
+// it and restarts it like a crashed one. A frozen controller: the driver's watchdog stops the
+// base meanwhile. A frozen driver can stop nothing itself: within its command_timeout the
+// supervisor finds it hung, kills it and writes the zero Drive Direct, and the deployment
+// converges again.
+TEST(Supervisor, AFrozenProcessIsCaughtKilledAndRestartedAndAFrozenDriverStopsTheBase) {
+  const std::string run = ft::fresh_dir("frozen");
+  Devices devices(ft::fresh_dir("dev"));
+  constexpr double kSettle = 8.0, kEvery = 6.0, kLast = 15.0;
+  ft::Spawned launcher(launch_args(run, devices, kSettle + kEvery + kLast));
+  ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
+  const auto started = Clock::now();
+  const double command_timeout = 0.3;  // scenarios/emulated.yaml's, from sim.yaml
+  std::map<std::string, double> frozen_ns;
+  const std::vector<std::string> victims{"tracking_controller", "base_tilt_driver"};
+  for (std::size_t k = 0; k < victims.size(); ++k) {
+    const std::string& victim = victims[k];
+    while (since(started) < kSettle + kEvery * static_cast<double>(k))
+      ASSERT_TRUE(launcher.read_until("\n")) << launcher.output();
+    const pid_t pid = pid_of(victim, run);
+    ASSERT_GT(pid, 0) << victim;
+    const auto stopped = Clock::now();
+    frozen_ns[victim] = static_cast<double>(facetrack::runtime::system_now_ns());
+    kill(pid, SIGSTOP);
+    ASSERT_TRUE(launcher.read_until("launch: " + victim + ": " + victim + " hung: its loop has not turned for "))
+        << launcher.output();
+    const double caught = since(stopped);
+    ASSERT_TRUE(launcher.read_until("launch: " + victim + " restarted (pid ")) << launcher.output();
+    EXPECT_NE(pid_of(victim, run), pid) << victim << " was not replaced";
+    RecordProperty(victim + "_caught_s", std::to_string(caught));
+    const auto zero = devices.first_drive_after(stopped, true);
+    ASSERT_TRUE(zero.has_value()) << "no zero Drive Direct after " << victim << " froze";
+    const double zero_s = std::chrono::duration<double>(zero->at - stopped).count();
+    RecordProperty(victim + "_zero_drive_after_s", std::to_string(zero_s));
+    if (victim == "base_tilt_driver") {
+      EXPECT_LE(caught, command_timeout + 0.5);
+      EXPECT_LE(zero_s, command_timeout + 0.5) << "the base kept its last Drive Direct for " << zero_s << " s";
+    } else {
+      EXPECT_LE(caught, 2.0 + 0.5) << "launch.liveness_timeout, 2 s";
+      EXPECT_LE(zero_s, command_timeout + 0.05) << "the driver's watchdog";
+    }
+  }
+  EXPECT_EQ(launcher.finish(), 0) << launcher.output();
+  EXPECT_NE(launcher.output().find("last error: base_tilt_driver hung: its loop has not turned for"),
+            std::string::npos)
+      << "the status line names the hang\n"
+      << launcher.output();
+  const ft::Csv cmd = ft::read_csv(run + "/tracking_command.csv");
+  const double back = reconverged_after(cmd, frozen_ns["base_tilt_driver"], 1e30);
+  ASSERT_GE(back, 0.0) << "no convergence after the driver froze\n" << launcher.output();
+  EXPECT_LT(back, kLast - 1.0);
+  RecordProperty("base_tilt_driver_reconverged_s", std::to_string(back));
+}
+
 }  // namespace

@@ -21,12 +21,14 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
 
 #include "facetrack/app/runner.h"
 #include "facetrack/runtime/component.h"
+#include "facetrack/runtime/heartbeat.h"
 
 namespace facetrack::app {
 
@@ -152,6 +154,8 @@ struct Child {
   std::optional<Clock::time_point> restart_at;
   std::string last_error = "-";
   std::set<std::string> shm;
+  std::unique_ptr<runtime::HeartbeatPage> heartbeat;  // components only
+  bool hung = false;                                  // killed for a heartbeat that stopped
 };
 
 class Supervisor {
@@ -191,8 +195,10 @@ class Supervisor {
     auto next_status = Clock::now() + period(d_.launch.status_period);
     auto next_sample = Clock::now();
     while (!finished()) {
-      poll_once(std::chrono::milliseconds(100));
+      // 50 ms: a hung driver is found within its command_timeout and this.
+      poll_once(std::chrono::milliseconds(50));
       reap();
+      check_heartbeats();
       const auto now = Clock::now();
       if (components_finished())
         for (auto& c : children_)
@@ -284,6 +290,31 @@ class Supervisor {
     return true;
   }
 
+  // A child alive but stuck (SIGSTOP, a deadlock, a write that never returns) keeps its devices
+  // as they were, and no waitpid says so: its heartbeat does. Killed here, it is then a crash
+  // like any other: the driver's devices zeroed, restarted within the budget.
+  void check_heartbeats() {
+    if (stopping_) return;
+    const std::int64_t now = runtime::monotonic_now_ns();
+    for (auto& c : children_) {
+      if (!c.running || c.hung || !c.heartbeat) continue;
+      for (std::size_t i = 0; i < c.group.size(); ++i) {
+        const std::int64_t beat = c.heartbeat->beat(i);
+        if (beat == 0 || beat == INT64_MAX) continue;  // not started yet, or done
+        const double deadline =
+            c.group[i] == "base_tilt_driver" ? d_.driver.command_timeout : d_.launch.liveness_timeout;
+        const double late = static_cast<double>(now - beat) * 1e-9;
+        if (late <= deadline) continue;
+        c.hung = true;
+        c.last_error = c.group[i] + " hung: its loop has not turned for " + fixed(late) + " s (deadline " +
+                       config::exact_number(deadline) + " s); killed";
+        say(c.name + ": " + c.last_error + " (pid " + std::to_string(c.pid) + ")");
+        signal_child(c, SIGKILL);
+        break;
+      }
+    }
+  }
+
   static bool is_local_address(const std::string& address) {
     in_addr want{};
     if (inet_pton(AF_INET, address.c_str(), &want) != 1) return false;
@@ -314,11 +345,18 @@ class Supervisor {
     args.push_back("start_time=" + config::exact_number(start_time_));
     if (!c.command.empty()) args = c.command;
     const bool is_server = !c.command.empty();
+    // A successor starts unwatched, until its loop first turns.
+    if (!is_server && !c.heartbeat) c.heartbeat = std::make_unique<runtime::HeartbeatPage>(c.group);
+    if (c.heartbeat) c.heartbeat->clear();
+    c.hung = false;
+    const int heartbeat_fd = c.heartbeat ? c.heartbeat->fd() : -1;
+    if (c.heartbeat) ::setenv(runtime::HeartbeatPage::kEnv, c.heartbeat->env_value().c_str(), 1);
     std::vector<char*> argv;  // built before fork: the child only calls async-signal-safe functions
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     const pid_t parent = ::getpid();
     const pid_t pid = fork();
+    if (pid != 0) ::unsetenv(runtime::HeartbeatPage::kEnv);  // the child has its copy; no other child gets it
     if (pid < 0) throw std::runtime_error("fork failed");
     if (pid == 0) {
       // A child never outlives its launcher, even one killed with SIGKILL (and one that died
@@ -333,6 +371,7 @@ class Supervisor {
       sigprocmask(SIG_SETMASK, &none, nullptr);
       dup2(fds[1], STDOUT_FILENO);
       dup2(fds[1], STDERR_FILENO);
+      if (heartbeat_fd >= 0) fcntl(heartbeat_fd, F_SETFD, 0);  // its own page only, across exec
       execvp(argv[0], argv.data());
       _exit(127);
     }
@@ -376,6 +415,8 @@ class Supervisor {
       if (at != std::string::npos) c.last_error = line.substr(at + std::strlen(level));
     }
     if (line.rfind("facetrack: ", 0) == 0) c.last_error = line.substr(11);  // why it would not start
+    // An error that has cleared is not the process's last error any more.
+    if (line.find("] [info] device fault cleared") != std::string::npos) c.last_error = "-";
   }
 
   void poll_once(std::chrono::milliseconds timeout) {
@@ -445,7 +486,7 @@ class Supervisor {
     const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (!clean && WIFSIGNALED(status)) zero_devices(c);
     if (!clean) {
-      if (!(WIFEXITED(status) && WEXITSTATUS(status) == 2)) c.last_error = exit_text(status);
+      if (!(WIFEXITED(status) && WEXITSTATUS(status) == 2) && !c.hung) c.last_error = exit_text(status);
       if (const std::size_t n = remove_dead_shm(c.shm))
         say(c.name + ": removed " + std::to_string(n) + " shared-memory files it left");
       c.shm.clear();

@@ -113,7 +113,10 @@ bool BaseTiltDriverNode::check_writers(std::chrono::steady_clock::time_point now
     if (now - last_writer_check_ < std::chrono::milliseconds(100)) return true;
   }
   last_writer_check_ = now;
-  const auto live = commands_.live_writers();
+  // A writer that has sent nothing for command_timeout commands nothing: a stranger that stopped
+  // writing releases the robot then, not when its participant's lease ends.
+  const auto live = commands_.live_writers(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(config_.command_timeout)));
   if (live.size() > 1 && !second_writer_) {
     second_writer_ = true;
     core_.stop(now_ns_);
@@ -211,7 +214,9 @@ void BaseTiltDriverNode::run_realtime() {
     }
     const bool tick = now_tp >= next, watchdog = now_tp >= watchdog_at;
     if (!tick && !watchdog) continue;  // woken for a command that waited out the gap
-    if (tick) next += period;
+    // A stall (SIGSTOP, a slow device) is not made up for: one fresh RobotState on waking, never
+    // a backlog of stale ones.
+    if (tick) next = next + period > now_tp ? next + period : now_tp + period;
     if (watchdog) watchdog_at = std::chrono::steady_clock::time_point::max();
     if (faulted) {
       msg::WheelCommand ignored;

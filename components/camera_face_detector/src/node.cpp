@@ -144,7 +144,7 @@ void CameraFaceDetectorNode::run() {
       wait_for_input(next - now);
       continue;
     }
-    next += period;
+    next = next + period > now ? next + period : now + period;  // after a stall, one frame: no burst
     msg::RobotState st;
     while (states_.pop(st)) {
       ++samples_in_;

@@ -1,6 +1,7 @@
 #include "facetrack/runtime/component.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <stdexcept>
 
 namespace facetrack::runtime {
@@ -15,7 +16,8 @@ Component::Component(const std::string& name, const RunContext& ctx)
       ctx_(ctx),
       log_(component_logger(name)),
       participant_(ctx.dds, name, ctx.lockstep()),
-      status_(participant_, ctx.run_dir, ctx.record, nullptr, "component_status_" + name) {}
+      status_(participant_, ctx.run_dir, ctx.record, nullptr, "component_status_" + name),
+      beat_(heartbeat_slot(name)) {}
 
 void Component::check_port(const char* suffix, bool publishes) const {
   const auto& pipeline = pipeline_components();
@@ -60,9 +62,12 @@ void Component::thread_main() {
   // Nothing may escape this thread: an exception here would terminate every component of a
   // composed process, with the robot possibly still moving.
   try {
+    beat();  // watched from here: construction (devices, models) is not
     set_state(msg::COMPONENT_RUNNING);
     progress();
     run();
+    // Done: what follows (discovery's last wait, the devices' zero) waits on purpose.
+    if (beat_ != nullptr) beat_->store(INT64_MAX, std::memory_order_relaxed);
     // A lockstep run is over in about a second: a reader whose discovery is still under way
     // (a recorder on a loaded host) would miss the whole run. Its writers keep every sample; this
     // lets such a reader match, and the writers then wait for it to acknowledge them all.
@@ -77,6 +82,7 @@ void Component::thread_main() {
     report_error("unknown exception");
     set_state(msg::COMPONENT_FAULT);
   }
+  if (beat_ != nullptr) beat_->store(INT64_MAX, std::memory_order_relaxed);  // however run() ended
   try {
     on_exit();
   } catch (const std::exception& e) {
@@ -93,6 +99,7 @@ void Component::thread_main() {
 }
 
 bool Component::wait_for_input(std::chrono::nanoseconds timeout) {
+  beat();
   wakeup_.wait(wake_seen_, timeout);
   publish_status_if_due();
   return !stopping();
@@ -146,6 +153,11 @@ void Component::set_device_fault(const std::string& why) {
 void Component::clear_device_fault() {
   if (state_.load() != msg::COMPONENT_DEGRADED) return;
   log_->info("device fault cleared");
+  {
+    // ComponentStatus says what is wrong now: a fault that has cleared is not its last_error.
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    last_error_.clear();
+  }
   set_state(msg::COMPONENT_RUNNING);
 }
 

@@ -29,6 +29,7 @@ std::string PeerWriter::describe() const {
   std::string s = participant.empty() ? "an unnamed participant" : participant;
   if (!host.empty()) s += " on " + host;
   if (pid != 0) s += ", pid " + std::to_string(pid);
+  if (!note.empty()) s += " (" + note + ")";
   return s;
 }
 

@@ -45,6 +45,12 @@ Eigen::Vector3d TrackingController::pid(const Eigen::Vector3d& x_e, double dt) {
   return {e.z(), e.x(), -e.y()};  // (v from d_e, w from x_e, w_t against y_e)
 }
 
+void TrackingController::halt() {
+  u_prev_.setZero();
+  pid_integral_.setZero();
+  pid_prev_error_.setZero();
+}
+
 ControllerOutput TrackingController::step(const ControllerInput& in) {
   // A stamp from the future or from too long ago: refused before it can touch dt or the estimator.
   if (in.received_ns != 0) {

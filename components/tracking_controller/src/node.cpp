@@ -49,6 +49,10 @@ void TrackingControllerNode::run() {
       state = state_history_.latest();
       person = truth ? person_history_.latest() : nullptr;
     }
+    if (refuse_stale_state(pending, state)) {
+      have_pending = false;
+      continue;
+    }
     model::RobotPose pose;
     const bool have_pose = state != nullptr;
     if (have_pose) {
@@ -81,6 +85,32 @@ bool TrackingControllerNode::pose_at(std::int64_t stamp_ns, model::RobotPose& po
   const model::RobotPose p0 = pose_of(*before), p1 = pose_of(*after);
   pose = {p0.z + a * (p1.z - p0.z), p0.x + a * (p1.x - p0.x), p0.theta + a * (p1.theta - p0.theta),
           p0.phi + a * (p1.phi - p0.phi)};
+  return true;
+}
+
+bool TrackingControllerNode::refuse_stale_state(const msg::FaceObservation& obs, const msg::RobotState* state) {
+  if (ctx_.lockstep() || state == nullptr) return false;
+  const double age = seconds_between(state->stamp_ns(), runtime::system_now_ns());
+  const double bound = core_.config().max_state_age;
+  if (age <= bound) {
+    if (stale_) {
+      stale_ = false;
+      clear_device_fault();
+    }
+    return false;
+  }
+  if (!stale_) {
+    stale_ = true;
+    core_.halt();
+    set_device_fault(fmt::format("no RobotState newer than max_state_age ({} s): the pose is unknown; commanding zero "
+                                 "until a fresh one comes",
+                                 bound));
+  }
+  warn_throttled(stale_throttle_, "FaceObservation seq {} answered with zero: the newest RobotState is {:.3f} s old",
+                 obs.seq(), age);
+  ControllerOutput out;
+  out.mode = Mode::Stopped;
+  commands_.publish(to_msg(out, obs.stamp_ns(), obs.seq(), runtime::system_now_ns()));
   return true;
 }
 

@@ -5,7 +5,9 @@
 // before any part of the component is destroyed.
 //
 // Inputs:  RunContext (DDS settings, run folder, clock mode, camera period and frame count).
-// Outputs: ComponentStatus at 1 Hz and on every state change; <run_dir>/component_status_<name>.csv.
+// Outputs: ComponentStatus at 1 Hz and on every state change; <run_dir>/component_status_<name>.csv;
+//          under `launch`, a heartbeat on every turn of the loop (heartbeat.h), so a loop that
+//          stops turning is seen by the supervisor.
 #pragma once
 
 #include <atomic>
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "facetrack/runtime/dds.h"
+#include "facetrack/runtime/heartbeat.h"
 #include "facetrack/runtime/inbox.h"
 #include "facetrack/runtime/log.h"
 #include "facetrack/runtime/ports.h"
@@ -88,8 +91,13 @@ class Component {
   virtual void on_exit() {}
 
   bool stopping() const { return stop_.load(); }
-  // Waits for input or the timeout; true while the component should keep going.
+  // Waits for input or the timeout; true while the component should keep going. Each call is a
+  // heartbeat: a loop must call it (or idle()) at least every few tens of ms.
   bool wait_for_input(std::chrono::nanoseconds timeout);
+  // A sign of life without a wait, for a loop turn that does not wait.
+  void beat() {
+    if (beat_ != nullptr) beat_->store(monotonic_now_ns(), std::memory_order_relaxed);
+  }
 
   // Ports, declared in the derived constructor; the base owns them.
   // `counted`: its samples count in ComponentStatus.samples_out (the camera's ground truth does not).
@@ -181,6 +189,7 @@ class Component {
   std::chrono::steady_clock::time_point last_progress_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last_resend_ = std::chrono::steady_clock::now();
   std::uint64_t wake_seen_ = 0;
+  std::atomic<std::int64_t>* beat_ = nullptr;  // this component's heartbeat slot, when supervised
   std::uint64_t qos_events_seen_[QosEvents::kKinds] = {};  // by QosEvents::Kind
   Throttle qos_throttle_[QosEvents::kKinds];
   Wakeup* finished_signal_ = nullptr;

@@ -305,14 +305,25 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     if (reader_ == nullptr) throw DdsError("cannot create reader for " + name_);
   }
   int matched_writers() const { return matched_count_.load(); }
-  // Changes whenever a writer matches or unmatches.
+  // Changes whenever a writer matches or unmatches, and when a sample comes from another writer
+  // than the one before it (two writers taking turns).
   std::uint64_t writers_generation() const { return generation_.load(); }
-  std::vector<PeerWriter> live_writers() const {
+  // The matched writers that are alive (a dead process's on this host is not) and, when `active`
+  // is given, have matched or sent a sample within it: a writer that went quiet but whose
+  // participant lingers (its lease, 20 s) commands nothing any more.
+  std::vector<PeerWriter> live_writers(
+      std::chrono::steady_clock::duration active = std::chrono::steady_clock::duration::max()) const {
     std::vector<PeerWriter> live;
+    const auto now = std::chrono::steady_clock::now();
     std::lock_guard<std::mutex> lock(matched_mutex_);
-    for (const auto& guid : matched_) {
+    for (const auto& [guid, seen] : matched_) {
+      if (active != std::chrono::steady_clock::duration::max() && now - seen.last > active) continue;
       PeerWriter w;
-      if (participant_.discovery().describe_writer(guid, w)) live.push_back(w);
+      if (!participant_.discovery().describe_writer(guid, w)) continue;
+      if (seen.undecodable > 0 && seen.decoded == 0)
+        w.note = "none of its " + std::to_string(seen.undecodable) + " samples decode: a type of the same name "
+                 "with another layout?";
+      live.push_back(w);
     }
     return live;
   }
@@ -331,11 +342,26 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     std::lock_guard<std::mutex> lock(matched_mutex_);
     const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(st.last_publication_handle);
     if (st.current_count_change > 0)
-      matched_.insert(guid);
+      matched_[guid] = Seen{std::chrono::steady_clock::now(), 0, 0};
     else if (st.current_count_change < 0)
       matched_.erase(guid);
     matched_count_.store(static_cast<int>(matched_.size()));
     ++generation_;
+  }
+
+  // A sample (or one that did not decode) from `handle`: when it was last heard from.
+  void heard_from(const eprosima::fastrtps::rtps::InstanceHandle_t& handle, bool decoded) {
+    const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(handle);
+    std::lock_guard<std::mutex> lock(matched_mutex_);
+    const auto it = matched_.find(guid);
+    if (it != matched_.end()) {
+      it->second.last = std::chrono::steady_clock::now();
+      ++(decoded ? it->second.decoded : it->second.undecodable);
+    }
+    if (guid != last_sender_) {
+      last_sender_ = guid;
+      ++generation_;
+    }
   }
 
   // Once per spell of silence, as for the writer.
@@ -362,6 +388,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
       if (Checked::refused()) {
         Checked::refused() = false;
         sample_ = Sample{};
+        heard_from(info.publication_handle, false);
         PeerWriter w;
         const bool known = participant_.discovery().describe_writer(
             eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle), w);
@@ -371,6 +398,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
         continue;
       }
       if (!info.valid_data) continue;
+      heard_from(info.publication_handle, true);
       if (late_.load(std::memory_order_relaxed) && late_.exchange(false)) participant_.qos_events().input_late(false);
       on_sample_(sample_, info.source_timestamp.to_ns());
     }
@@ -379,8 +407,13 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   Participant& participant_;
   TimedCallback on_sample_;
   std::string name_;
+  struct Seen {
+    std::chrono::steady_clock::time_point last;  // matched, or its newest sample
+    std::uint64_t decoded, undecodable;
+  };
   mutable std::mutex matched_mutex_;
-  std::set<eprosima::fastrtps::rtps::GUID_t> matched_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, Seen> matched_;
+  eprosima::fastrtps::rtps::GUID_t last_sender_;
   std::atomic<int> matched_count_{0};
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<bool> late_{false};  // a deadline missed, and nothing received since

@@ -32,6 +32,7 @@ struct PeerWriter {
   std::string participant;  // its participant name ("facetrack.<robot>.<component>", or another tool's)
   std::string host;         // "" when the participant did not say
   int pid = 0;              // 0 when the participant did not say
+  std::string note;         // what a reader saw of it (its samples do not decode), or ""
   std::string describe() const;
 };
 
@@ -84,7 +85,7 @@ class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
     int pid = 0;
   };
   bool alive(const Peer& p) const;
-  PeerWriter writer_of(const Peer& p) const { return {p.name, p.host, p.pid}; }
+  PeerWriter writer_of(const Peer& p) const { return {p.name, p.host, p.pid, {}}; }
 
   // Writers of `topic` that are alive and not in this process (mutex_ held).
   std::vector<PeerWriter> foreign_writers_locked(const std::string& topic) const;
