@@ -245,8 +245,7 @@ TEST(Supervisor, AFrozenProcessIsCaughtKilledAndRestartedAndAFrozenDriverStopsTh
     }
   }
   EXPECT_EQ(launcher.finish(), 0) << launcher.output();
-  EXPECT_NE(launcher.output().find("last error: base_tilt_driver hung: its loop has not turned for"),
-            std::string::npos)
+  EXPECT_NE(launcher.output().find("last error: base_tilt_driver hung: its loop has not turned for"), std::string::npos)
       << "the status line names the hang\n"
       << launcher.output();
   const ft::Csv cmd = ft::read_csv(run + "/tracking_command.csv");

@@ -102,9 +102,10 @@ bool TrackingControllerNode::refuse_stale_state(const msg::FaceObservation& obs,
   if (!stale_) {
     stale_ = true;
     core_.halt();
-    set_device_fault(fmt::format("no RobotState newer than max_state_age ({} s): the pose is unknown; commanding zero "
-                                 "until a fresh one comes",
-                                 bound));
+    set_device_fault(
+        fmt::format("no RobotState newer than max_state_age ({} s): the pose is unknown; commanding zero "
+                    "until a fresh one comes",
+                    bound));
   }
   warn_throttled(stale_throttle_, "FaceObservation seq {} answered with zero: the newest RobotState is {:.3f} s old",
                  obs.seq(), age);

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "facetrack/app/cli.h"
-#include "facetrack/emulators/pty.h"
 #include "facetrack/emulators/emulator.h"
+#include "facetrack/emulators/pty.h"
 
 namespace facetrack::app {
 

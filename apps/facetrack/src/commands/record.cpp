@@ -136,7 +136,10 @@ int record(const std::vector<std::string>& args) {
       ++id;
       typename T::PubSubType type;
       file->schema({id, type.getName(), "omgidl", kFacetrackIdl});
-      file->channel({id, id, runtime::topic_name(d.robot, T::spec.suffix), "cdr",
+      file->channel({id,
+                     id,
+                     runtime::topic_name(d.robot, T::spec.suffix),
+                     "cdr",
                      {{"qos_kind", runtime::topic_kind_name(T::spec.kind)}}});
     });
     file->flush();

@@ -46,8 +46,8 @@ void Pty::open_locked() {
       ::close(master_);
       master_ = -1;
       throw LinkRefused(link_ + ": is a " +
-                               (std::filesystem::is_directory(status) ? std::string("folder") : std::string("file")) +
-                               ", not a link: the emulator replaces only a link; give another --link");
+                        (std::filesystem::is_directory(status) ? std::string("folder") : std::string("file")) +
+                        ", not a link: the emulator replaces only a link; give another --link");
     }
     const std::filesystem::path target = std::filesystem::read_symlink(link_, ec);
     // A link to a live pty that is not ours (a replug replaces our own) belongs to another
@@ -56,7 +56,7 @@ void Pty::open_locked() {
       ::close(master_);
       master_ = -1;
       throw LinkRefused(link_ + ": already the port of another emulator (" + target.string() +
-                               "); stop that one first, or give another --link");
+                        "); stop that one first, or give another --link");
     }
     std::filesystem::remove(link_, ec);
     std::filesystem::create_symlink(slave_, link_);

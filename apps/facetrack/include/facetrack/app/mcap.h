@@ -69,7 +69,7 @@ class Writer {
   std::string path_;
   std::FILE* file_ = nullptr;
   std::uint32_t crc_ = 0;  // of every byte written so far
-  std::string scratch_;  // a message's body: reused, so a steady stream allocates nothing
+  std::string scratch_;    // a message's body: reused, so a steady stream allocates nothing
 };
 
 struct Contents {

@@ -189,7 +189,7 @@ class Component {
   std::chrono::steady_clock::time_point last_progress_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last_resend_ = std::chrono::steady_clock::now();
   std::uint64_t wake_seen_ = 0;
-  std::atomic<std::int64_t>* beat_ = nullptr;  // this component's heartbeat slot, when supervised
+  std::atomic<std::int64_t>* beat_ = nullptr;              // this component's heartbeat slot, when supervised
   std::uint64_t qos_events_seen_[QosEvents::kKinds] = {};  // by QosEvents::Kind
   Throttle qos_throttle_[QosEvents::kKinds];
   Wakeup* finished_signal_ = nullptr;

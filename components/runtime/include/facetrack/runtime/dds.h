@@ -321,7 +321,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
       PeerWriter w;
       if (!participant_.discovery().describe_writer(guid, w)) continue;
       if (seen.undecodable > 0 && seen.decoded == 0)
-        w.note = "none of its " + std::to_string(seen.undecodable) + " samples decode: a type of the same name "
+        w.note = "none of its " + std::to_string(seen.undecodable) +
+                 " samples decode: a type of the same name "
                  "with another layout?";
       live.push_back(w);
     }
