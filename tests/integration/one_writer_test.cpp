@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <memory>
+#include <thread>
 
 #include "dds_support.h"
 #include "facetrack/app/deployment.h"
@@ -118,6 +119,57 @@ TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {
       [&](const auto& s) { return s.size() > seen + 5 && s.back().v_left() == 0.0 && s.back().v_right() == 0.0; }));
   writer.reset();
   ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING), std::chrono::seconds(5))) << "one writer again";
+  kill(running.pid(), SIGTERM);
+  EXPECT_EQ(running.finish(), 0) << running.output();
+}
+
+// Plain mode: a stranger's WheelCommand writer whose participant stays on the domain (its lease
+// far off) stops the robot within 50 ms of matching, and releases it within command_timeout +
+// 0.2 s of its last sample: a writer that sends nothing commands nothing.
+TEST(OneRobotOneWriter, AStrangerThatStopsWritingReleasesTheRobotWithinTheCommandTimeout) {
+  const int domain = ft::test_domain();
+  const std::string dir = ft::fresh_dir("quiet_stranger");
+  ft::Spawned running({"run", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
+                       "domain=" + std::to_string(domain), "--set", "clock=realtime", "--set", "duration=60"});
+  ASSERT_TRUE(running.read_until("mode=TRACKING")) << running.output();
+  rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
+  ctx.dds.robot = "sim_robot";
+  rt::Participant test(ctx.dds, "stranger", false);
+  ft::Probe<msg::ComponentStatus> status(test);
+  auto is_driver = [](const msg::ComponentStatus& s) { return std::string(s.name().c_str()) == "base_tilt_driver"; };
+  auto driver_state = [&](msg::ComponentState want) {
+    return [&, want](const std::vector<msg::ComponentStatus>& all) {
+      for (auto it = all.rbegin(); it != all.rend(); ++it)
+        if (is_driver(*it)) return it->state() == want;
+      return false;
+    };
+  };
+  ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING)));
+  rt::Writer<msg::WheelCommand> writer(test);
+  ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));
+  const auto matched = Clock::now();
+  ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_DEGRADED), std::chrono::seconds(5)));
+  const double stopped_s = std::chrono::duration<double>(Clock::now() - matched).count();
+  EXPECT_LT(stopped_s, 0.05 * ft::kTimingSlack);
+  RecordProperty("stopped_after_s", std::to_string(stopped_s));
+  // A second of zero commands at 30 Hz, then silence; the participant and its writer stay.
+  const auto t0 = Clock::now();
+  std::uint32_t seq = 0;
+  for (auto next = t0; next < t0 + std::chrono::seconds(1); next += std::chrono::milliseconds(33)) {
+    std::this_thread::sleep_until(next);  // a writer's pace
+    msg::WheelCommand c;
+    c.seq(seq++);
+    c.stamp_ns(rt::system_now_ns());
+    writer.write(c);
+  }
+  const auto last = Clock::now();
+  ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING), std::chrono::seconds(5)))
+      << "a quiet stranger still holds the robot";
+  const double released_s = std::chrono::duration<double>(Clock::now() - last).count();
+  const double command_timeout = 0.3;  // sim.yaml's
+  EXPECT_LT(released_s, command_timeout + 0.2 * ft::kTimingSlack);
+  EXPECT_GT(released_s, command_timeout - 0.1) << "released by the stranger's silence, not at once";
+  RecordProperty("released_after_last_sample_s", std::to_string(released_s));
   kill(running.pid(), SIGTERM);
   EXPECT_EQ(running.finish(), 0) << running.output();
 }

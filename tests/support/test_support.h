@@ -8,6 +8,21 @@
 
 namespace facetrack::test {
 
+// Built with AddressSanitizer or ThreadSanitizer (scripts/test --sanitizers): everything runs
+// several times slower, so a real-time bound that a test states for the plain build is scaled by
+// kTimingSlack there. The plain build, which CI runs first, holds the bound itself.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr double kTimingSlack = 4.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr double kTimingSlack = 4.0;
+#else
+constexpr double kTimingSlack = 1.0;
+#endif
+#else
+constexpr double kTimingSlack = 1.0;
+#endif
+
 struct ProcessResult {
   int exit_code = -1;
   std::string output;  // stdout and stderr together
