@@ -78,7 +78,7 @@ facetrack_test(emulated_test slow SERIAL
 
 facetrack_test(supervisor_test slow SERIAL
   SOURCES integration/supervisor_test.cpp
-  LIBS facetrack_app facetrack::emulators)
+  LIBS facetrack_app facetrack::emulators facetrack_dds_test_support)
 
 facetrack_test(security_test integration
   SOURCES integration/security_test.cpp

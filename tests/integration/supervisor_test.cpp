@@ -14,9 +14,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <optional>
+#include <sstream>
 #include <thread>
 
+#include "dds_support.h"
 #include "emulated_devices.h"
 #include "facetrack/app/supervisor.h"
 #include "facetrack/runtime/component.h"
@@ -253,6 +256,95 @@ TEST(Supervisor, AFrozenProcessIsCaughtKilledAndRestartedAndAFrozenDriverStopsTh
   ASSERT_GE(back, 0.0) << "no convergence after the driver froze\n" << launcher.output();
   EXPECT_LT(back, kLast - 1.0);
   RecordProperty("base_tilt_driver_reconverged_s", std::to_string(back));
+}
+
+// A full disk (a small tmpfs the test mounts, then fills while the run goes on): the failed
+// write is reported within a second, once per file, on ComponentStatus and in the log; control
+// goes on and the devices end at zero; summary.json is whole JSON naming the incomplete files,
+// whose rows are whole; launch exits with the data-lost code, 3.
+TEST(DiskFull, IsReportedWithinASecondTheSummaryNamesTheIncompleteFilesAndTheExitCodeSaysSo) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const std::string mnt = ft::fresh_dir("disk_full") + "/mnt";
+  std::filesystem::create_directories(mnt);
+  ASSERT_EQ(std::system(("mount -t tmpfs -o size=2m tmpfs '" + mnt + "'").c_str()), 0);
+  struct Unmount {
+    std::string at;
+    ~Unmount() { (void)std::system(("umount -l '" + at + "'").c_str()); }
+  } unmount{mnt};
+  Devices devices(ft::fresh_dir("dev"));
+  const std::string run = mnt + "/run";
+  const int domain = ft::test_domain();  // launch_args' domain
+  const auto args = launch_args(run, devices, 8.0);
+  // A probe on the deployment's domain reads every ComponentStatus.
+  facetrack::runtime::RunContext ctx = ft::test_context(domain, facetrack::runtime::ClockMode::Realtime, 0);
+  ctx.dds.robot = "emulated";  // scenarios/emulated.yaml's
+  facetrack::runtime::Participant probe(ctx.dds, "probe", false);
+  std::mutex m;
+  std::vector<std::pair<Clock::time_point, msg::ComponentStatus>> statuses;
+  facetrack::runtime::Reader<msg::ComponentStatus> reader(probe, [&](const msg::ComponentStatus& st) {
+    std::lock_guard<std::mutex> lock(m);
+    statuses.emplace_back(Clock::now(), st);
+  });
+  ft::Spawned launcher(args);
+  ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
+  // Fill what is left of the disk, as another program would.
+  const auto full = Clock::now();
+  {
+    std::FILE* filler = std::fopen((mnt + "/filler").c_str(), "wb");
+    ASSERT_NE(filler, nullptr);
+    const std::string block(4096, 'x');
+    while (std::fwrite(block.data(), 1, block.size(), filler) == block.size() && std::fflush(filler) == 0) {
+    }
+    std::fclose(filler);
+  }
+  const int code = launcher.finish();
+  EXPECT_EQ(code, 3) << launcher.output();
+  // Reported: the first DEGRADED status naming a file and ENOSPC, within a second of the disk
+  // filling (rows reach the disk once a second) and a little more for the report.
+  std::optional<double> reported_s;
+  std::size_t reports = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    for (const auto& [at, st] : statuses) {
+      const std::string why = st.last_error().c_str();
+      if (st.state() != msg::COMPONENT_DEGRADED || why.find("No space left on device") == std::string::npos) continue;
+      if (!reported_s) reported_s = std::chrono::duration<double>(at - full).count();
+    }
+  }
+  ASSERT_TRUE(reported_s.has_value()) << launcher.output();
+  EXPECT_LT(*reported_s, (1.0 + 0.5) * ft::kTimingSlack);
+  RecordProperty("reported_after_s", std::to_string(*reported_s));
+  {
+    std::istringstream lines(launcher.output());
+    for (std::string line; std::getline(lines, line);)  // the log's lines, not launch's status lines
+      if (line.find("] [error] ") != std::string::npos &&
+          line.find(".csv: recording ended: No space left on device") != std::string::npos)
+        ++reports;
+  }
+  // summary.json: whole JSON, naming the incomplete files, and each named file ends with a row.
+  const std::string summary = ft::read_file(run + "/summary.json");
+  ASSERT_EQ(summary.substr(summary.size() - 2), "}\n") << summary;
+  ASSERT_NE(summary.find("\"incomplete_files\": [{\"file\": \""), std::string::npos) << summary << launcher.output();
+  std::size_t named = 0;
+  for (std::size_t at = summary.find("{\"file\": \""); at != std::string::npos;
+       at = summary.find("{\"file\": \"", at + 1)) {
+    const std::size_t from = at + 10, to = summary.find('"', from);
+    const std::string file = summary.substr(from, to - from);
+    EXPECT_NE(summary.find("\"error\": \"No space left on device\"", to), std::string::npos) << file;
+    const std::string text = ft::read_file(run + "/" + file);
+    ASSERT_FALSE(text.empty()) << file;
+    EXPECT_EQ(text.back(), '\n') << file << " ends mid-row";
+    ++named;
+  }
+  EXPECT_GE(named, 3u);
+  EXPECT_EQ(reports, named) << "each file reported once, in the log\n" << launcher.output();
+  EXPECT_NE(launcher.output().find("launch: status: "), std::string::npos);
+  // Control went on to the end, and the devices end at zero.
+  EXPECT_NE(launcher.output().find("stopped: zero speeds written to"), std::string::npos) << launcher.output();
+  const auto drives = devices.base.drives();
+  ASSERT_FALSE(drives.empty());
+  EXPECT_EQ(drives.back().left_mm_s, 0);
+  EXPECT_EQ(drives.back().right_mm_s, 0);
 }
 
 }  // namespace

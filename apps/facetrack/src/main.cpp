@@ -1,5 +1,6 @@
 // facetrack: the face-tracking robot program. `facetrack help` lists the commands (commands.cpp).
-// Exit codes: 0 done, 1 a component failed, 2 bad command line or config.
+// Exit codes: 0 done, 1 a component failed, 2 bad input (command line, config, files), 3 data lost
+// (a write failed: the files named are incomplete; cli.h, kExitDataLost).
 #include <csignal>
 #include <iostream>
 #include <string>

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -19,6 +20,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+
+#include "facetrack/runtime/recorder.h"
 
 namespace facetrack::app {
 namespace {
@@ -217,8 +220,70 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::v
   return code;
 }
 
+LastWords::LastWords(const std::string& run_dir)
+    : run_dir_(run_dir), reserve_(run_dir + "/.reserve-" + std::to_string(::getpid())) {
+  const int fd = ::open(reserve_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return;  // no room even now: the first row's write will say so
+  const std::string zeros(kBytes, '\0');
+  if (::write(fd, zeros.data(), zeros.size()) < 0) {
+    // As above: a folder that is full already is reported by the recording itself.
+  }
+  ::close(fd);
+}
+
+LastWords::~LastWords() { ::unlink(reserve_.c_str()); }
+
+void LastWords::release() {
+  ::unlink(reserve_.c_str());
+  const auto failures = runtime::WriteFailures::all();
+  if (failures.empty()) return;
+  std::string text;
+  for (const auto& f : failures) text += f.path.substr(f.path.rfind('/') + 1) + "\t" + f.why + "\n";
+  const std::string path = run_dir_ + "/.incomplete-" + std::to_string(::getpid());
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0 || ::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
+    std::cerr << "facetrack: " << path << ": cannot write the list of incomplete files: " << std::strerror(errno)
+              << "\n";
+  if (fd >= 0) ::close(fd);
+}
+
+std::vector<IncompleteFile> incomplete_files(const std::string& run_dir) {
+  std::vector<IncompleteFile> out;
+  auto add = [&out](const std::string& file, const std::string& error) {
+    for (const auto& f : out)
+      if (f.file == file) return;
+    out.push_back({file, error});
+  };
+  for (const auto& f : runtime::WriteFailures::all()) add(f.path.substr(f.path.rfind('/') + 1), f.why);
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(run_dir, ec)) {
+    if (entry.path().filename().string().rfind(".incomplete-", 0) != 0) continue;
+    std::ifstream in(entry.path());
+    for (std::string line; std::getline(in, line);) {
+      const auto tab = line.find('\t');
+      if (tab != std::string::npos) add(line.substr(0, tab), line.substr(tab + 1));
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.file < b.file; });
+  return out;
+}
+
+namespace {
+
+std::string json_string(const std::string& v) {
+  std::string out = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
 Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time) {
   Summary s;
+  s.incomplete = incomplete_files(run_dir);
   s.wall_time = wall_time;
   s.min_si = INFINITY;
   int mode = 0;
@@ -271,10 +336,29 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
       << d.controller.rho.y() * d.controller.beta.y() << ", " << d.controller.rho.z() * d.controller.beta.z() << "],\n"
       << "  \"si_threshold_px\": " << d.controller.si_threshold << ",\n"
       << "  \"sim_time_s\": " << s.sim_time << ",\n"
-      << "  \"wall_time_s\": " << s.wall_time << "\n"
-      << "}\n";
+      << "  \"wall_time_s\": " << s.wall_time;
+  // Only when some are: a run with every file whole has the summary it always had.
+  if (!s.incomplete.empty()) {
+    out << ",\n  \"incomplete_files\": [";
+    for (std::size_t i = 0; i < s.incomplete.size(); ++i)
+      out << (i ? ", " : "") << "{\"file\": " << json_string(s.incomplete[i].file)
+          << ", \"error\": " << json_string(s.incomplete[i].error) << "}";
+    out << "]";
+  }
+  out << "\n}\n";
   out.close();
-  std::filesystem::rename(tmp, run_dir + "/summary.json");
+  const std::string final_path = run_dir + "/summary.json";
+  if (!out) {
+    const std::string why = std::strerror(errno != 0 ? errno : EIO);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(final_path + ": cannot write: " + why + " (no summary.json was left)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, final_path, ec);
+  if (ec) {
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(final_path + ": cannot write: " + ec.message() + " (no summary.json was left)");
+  }
   return s;
 }
 

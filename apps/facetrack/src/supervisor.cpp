@@ -26,6 +26,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "facetrack/app/cli.h"
 #include "facetrack/app/runner.h"
 #include "facetrack/runtime/component.h"
 #include "facetrack/runtime/heartbeat.h"
@@ -242,7 +243,7 @@ class Supervisor {
       }
     }
     close(sfd_);
-    return code_;
+    return code_ != 0 ? code_ : data_lost_ ? kExitDataLost : 0;
   }
 
  private:
@@ -483,7 +484,14 @@ class Supervisor {
       on_server_exit(c, status);
       return;
     }
-    const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    // Exit code 3: the process ran to its end, but a write of its failed (kExitDataLost): it is
+    // not restarted, and launch says so in its own exit code.
+    const bool lost = WIFEXITED(status) && WEXITSTATUS(status) == kExitDataLost;
+    if (lost) {
+      data_lost_ = true;
+      c.last_error = "data lost (a write failed: summary.json names the incomplete files)";
+    }
+    const bool clean = WIFEXITED(status) && (WEXITSTATUS(status) == 0 || lost);
     if (!clean && WIFSIGNALED(status)) zero_devices(c);
     if (!clean) {
       if (!(WIFEXITED(status) && WEXITSTATUS(status) == 2) && !c.hung) c.last_error = exit_text(status);
@@ -546,6 +554,7 @@ class Supervisor {
   bool stopping_ = false;
   Clock::time_point kill_at_;
   int code_ = 0;
+  bool data_lost_ = false;  // a process ended with kExitDataLost
 };
 
 }  // namespace

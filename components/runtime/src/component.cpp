@@ -154,11 +154,12 @@ void Component::clear_device_fault() {
   if (state_.load() != msg::COMPONENT_DEGRADED) return;
   log_->info("device fault cleared");
   {
-    // ComponentStatus says what is wrong now: a fault that has cleared is not its last_error.
+    // ComponentStatus says what is wrong now: a fault that has cleared is not its last_error. A
+    // recording that ended stays ended: DEGRADED for that.
     std::lock_guard<std::mutex> lock(error_mutex_);
-    last_error_.clear();
+    last_error_ = data_lost_;
   }
-  set_state(msg::COMPONENT_RUNNING);
+  set_state(data_lost_.empty() ? msg::COMPONENT_RUNNING : msg::COMPONENT_DEGRADED);
 }
 
 void Component::check_qos_events() {
@@ -181,8 +182,35 @@ void Component::check_qos_events() {
   }
 }
 
+void Component::check_write_failures() {
+  if (WriteFailures::count() == write_failures_seen_) return;
+  // Which files are this component's: its status, the topics it publishes, what it received.
+  auto mine = [this](const std::string& path) {
+    std::string stem = path.substr(path.rfind('/') + 1);
+    stem = stem.substr(0, stem.find(".csv"));
+    if (stem == "component_status_" + name_) return true;
+    const std::string by = "_by_" + name_;
+    if (stem.rfind("received_", 0) == 0 && stem.size() > by.size() &&
+        stem.compare(stem.size() - by.size(), by.size(), by) == 0)
+      return true;
+    for (const auto& t : topic_table())
+      if (t.publisher == name_ && t.suffix == stem) return true;
+    return false;
+  };
+  const auto all = WriteFailures::all();  // allocates: only once a write has failed
+  for (std::size_t i = write_failures_seen_; i < all.size(); ++i) {
+    const auto& f = all[i];
+    if (!mine(f.path)) continue;
+    data_lost_ = f.path + ": recording ended: " + f.why + " (the file ends at its last whole row; control goes on)";
+    report_error(data_lost_);
+    set_state(msg::COMPONENT_DEGRADED);
+  }
+  write_failures_seen_ = all.size();
+}
+
 void Component::publish_status_if_due() {
   check_qos_events();
+  check_write_failures();
   const auto now = std::chrono::steady_clock::now();
   if (now - last_status_ >= std::chrono::seconds(1)) publish_status();
 }

@@ -4,7 +4,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <cstring>
+#include <mutex>
 #include <stdexcept>
 #include <utility>
 
@@ -12,7 +15,30 @@ namespace facetrack::runtime {
 
 namespace {
 constexpr std::size_t kFlushBytes = 1 << 16;
+
+std::mutex& failures_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<WriteFailures::Failure>& failures() {
+  static std::vector<WriteFailures::Failure> f;
+  return f;
+}
+std::atomic<std::uint64_t> failure_count{0};
 }  // namespace
+
+void WriteFailures::note(const std::string& path, const std::string& why) {
+  std::lock_guard<std::mutex> lock(failures_mutex());
+  failures().push_back({path, why});
+  failure_count.store(failures().size());
+}
+
+std::uint64_t WriteFailures::count() { return failure_count.load(std::memory_order_relaxed); }
+
+std::vector<WriteFailures::Failure> WriteFailures::all() {
+  std::lock_guard<std::mutex> lock(failures_mutex());
+  return failures();
+}
 
 CsvFile::CsvFile(const std::string& run_dir, const std::string& file_stem, std::string header,
                  const RecordOptions& options)
@@ -30,8 +56,23 @@ bool CsvFile::open_file(bool keep) {
   struct stat st {};
   size_ = ::fstat(fd_, &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
   if (size_ > 0) return true;  // a restarted process goes on after its predecessor's rows
-  if (::write(fd_, header_.data(), header_.size()) == static_cast<ssize_t>(header_.size())) size_ = header_.size();
+  if (::write(fd_, header_.data(), header_.size()) == static_cast<ssize_t>(header_.size()))
+    size_ = header_.size();
+  else
+    fail(errno != 0 ? errno : ENOSPC, 0);
   return true;
+}
+
+void CsvFile::fail(int error, std::uint64_t whole) {
+  // A half-written row would read as a bad one: the file ends at its last whole row instead.
+  if (::ftruncate(fd_, static_cast<off_t>(whole)) != 0) {
+    // A file that cannot even be cut is left as it is; it is named incomplete all the same.
+  }
+  ::close(fd_);
+  fd_ = -1;
+  size_ = whole;
+  buffer_.clear();
+  WriteFailures::note(path_, std::strerror(error));
 }
 
 void CsvFile::rotate() {
@@ -39,7 +80,10 @@ void CsvFile::rotate() {
   // new file (a full disk, no descriptors) ends the recording, never the component.
   ::close(fd_);
   fd_ = -1;
-  if (::rename(path_.c_str(), (path_ + ".1").c_str()) != 0 || !open_file(false)) fd_ = -1;
+  if (::rename(path_.c_str(), (path_ + ".1").c_str()) != 0 || !open_file(false)) {
+    fd_ = -1;
+    WriteFailures::note(path_, std::string("cannot rotate: ") + std::strerror(errno));
+  }
 }
 
 CsvFile::~CsvFile() {
@@ -70,7 +114,14 @@ void CsvFile::flush() {
   while (done < buffer_.size()) {
     const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // a full disk: the rows are lost, the robot is not stopped for it
+    if (n <= 0) {
+      // A full disk, an I/O error, a read-only filesystem: this file's recording ends here; the
+      // robot is not stopped for it.
+      const int error = n < 0 ? errno : ENOSPC;
+      const std::size_t last_row = done == 0 ? std::string::npos : buffer_.rfind('\n', done - 1);
+      fail(error, size_ + (last_row == std::string::npos ? 0 : last_row + 1));
+      return;
+    }
     done += static_cast<std::size_t>(n);
   }
   size_ += done;

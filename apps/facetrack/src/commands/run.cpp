@@ -12,6 +12,7 @@
 #include "facetrack/app/runner.h"
 #include "facetrack/base_tilt_driver/serial.h"
 #include "facetrack/runtime/config_reader.h"
+#include "facetrack/runtime/recorder.h"
 #include "facetrack/runtime/security.h"
 #include "facetrack/runtime/topics.h"
 
@@ -131,6 +132,12 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
   // a run's too. --force removes the rotated ones, which the new run would not replace: its
   // summary would count the old run's rows.
   if (!a.run_dir.empty() && !a.append) {
+    // An earlier run's lists of incomplete files (LastWords) go with --force; they are no run.
+    std::error_code listing;
+    if (a.force)
+      for (const auto& entry : std::filesystem::directory_iterator(a.run_dir, listing))
+        if (entry.path().filename().string().rfind(".incomplete-", 0) == 0)
+          std::filesystem::remove(entry.path(), listing);
     for (const std::string& written : files_written(a.names)) {
       for (const std::string& f : {written, written + ".1"}) {
         const std::filesystem::path path = std::filesystem::path(a.run_dir) / f;
@@ -146,7 +153,7 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
                     << "); give --force to overwrite it\n";
           return 2;
         }
-        if (f != written && !std::filesystem::remove(path, ec)) {
+        if (f != written && !std::filesystem::remove(path, ec) && ec) {
           std::cerr << "facetrack: " << path.string() << ": cannot remove it (--force): " << ec.message() << "\n";
           return 2;
         }
@@ -166,8 +173,18 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
       code = launch(d, run_dir, self_exe(), a.names);
     } else {
       Presence presence(run_dir, a.names.empty() ? component_names() : a.names);
+      LastWords last_words(run_dir);
       code = run_components(d, run_dir, a.names, a.append);
+      // Before the presence lock goes: the last process reads this one's list of incomplete files.
+      last_words.release();
       last = presence.last_standing();
+      // Each failure was logged when it happened; the summary names them all.
+      if (runtime::WriteFailures::count() > 0) {
+        if (!last)
+          std::cerr << "facetrack: data lost: " << runtime::WriteFailures::count()
+                    << " files of this process are incomplete (the run's summary.json names them)\n";
+        if (code == 0) code = kExitDataLost;
+      }
     }
     if (last) {
       // A distributed run's summary comes from its last process, from the files present.
@@ -177,13 +194,25 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
                                    (d.start_time > 0.0 ? static_cast<std::int64_t>(d.start_time * 1e9) : start_ns)) *
                1e-9;
       const std::string run_mode = top ? mode : "distributed";
-      const Summary s = write_summary(d, run_dir, run_mode, wall);
+      Summary s;
+      try {
+        s = write_summary(d, run_dir, run_mode, wall);
+      } catch (const std::runtime_error& e) {
+        std::cerr << "facetrack: " << e.what() << "\n";
+        return code == 0 || code == kExitDataLost ? kExitDataLost : code;
+      }
+      if (!s.incomplete.empty() && code == 0) code = kExitDataLost;
       std::printf(
           "summary: %s, %llu frames, %.2f s simulated in %.2f s wall; final |x_e| %.4f "
           "|y_e| %.4f |d_e| %.4f px; min SI %.1f px; final mode %s\n",
           run_mode.c_str(), static_cast<unsigned long long>(s.frames), s.sim_time, s.wall_time, s.x_e, s.y_e, s.d_e,
           s.min_si, s.final_mode.c_str());
       std::printf("summary file: %s/summary.json\n", run_dir.c_str());
+      if (!s.incomplete.empty()) {
+        std::fflush(stdout);
+        std::cerr << "facetrack: data lost: " << s.incomplete.size()
+                  << " files of the run are incomplete (summary.json's incomplete_files names them)\n";
+      }
     }
     return code;
   } catch (const RobotInUse& e) {

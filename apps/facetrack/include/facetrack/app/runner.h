@@ -70,6 +70,33 @@ class Presence {
   std::vector<int> fds_;
 };
 
+// Room kept in the run folder for a process's last words: on a full disk its summary.json, and
+// the list of its incomplete files, still fit. A file of real (not sparse) bytes, written when the
+// run starts and removed just before those last writes.
+class LastWords {
+ public:
+  static constexpr std::size_t kBytes = 64 * 1024;
+  explicit LastWords(const std::string& run_dir);
+  ~LastWords();
+  LastWords(const LastWords&) = delete;
+  LastWords& operator=(const LastWords&) = delete;
+  // Frees the reserve and, when a write of this process failed (runtime::WriteFailures), writes
+  // <run_dir>/.incomplete-<pid> naming each such file: the process that writes the summary reads
+  // it. The lists stay (a launch's top process writes the summary once more); --force removes them.
+  void release();
+
+ private:
+  std::string run_dir_, reserve_;
+};
+
+// A file of the run folder whose recording ended on a failed write, and why.
+struct IncompleteFile {
+  std::string file;  // its name in the run folder
+  std::string error;
+};
+// Every process's (.incomplete-*, LastWords::release) and this process's own.
+std::vector<IncompleteFile> incomplete_files(const std::string& run_dir);
+
 struct Summary {
   std::uint64_t frames = 0;
   double x_e = 0, y_e = 0, d_e = 0;  // px, final absolute errors
@@ -77,9 +104,12 @@ struct Summary {
   double sim_time = 0;               // s
   double wall_time = 0;              // s
   std::string final_mode;
+  std::vector<IncompleteFile> incomplete;  // named in summary.json (incomplete_files) when any
 };
 
 // Reads <run_dir>/tracking_command.csv; writes <run_dir>/summary.json and returns the figures.
+// summary.json is whole or absent: written to a temporary file, checked, then renamed. Throws
+// std::runtime_error naming the file when it cannot be written.
 Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time);
 
 }  // namespace facetrack::app

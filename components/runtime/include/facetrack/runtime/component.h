@@ -152,6 +152,9 @@ class Component {
   void clear_device_fault();
   void publish_status_if_due();
   void publish_status();
+  // A failed write of one of this component's files (WriteFailures): DEGRADED, naming the file,
+  // once. The run goes on: recording is not what keeps the robot safe.
+  void check_write_failures();
 
   std::atomic<std::uint64_t> samples_in_{0};
   std::atomic<std::uint64_t> samples_out_{0};
@@ -189,7 +192,9 @@ class Component {
   std::chrono::steady_clock::time_point last_progress_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last_resend_ = std::chrono::steady_clock::now();
   std::uint64_t wake_seen_ = 0;
-  std::atomic<std::int64_t>* beat_ = nullptr;              // this component's heartbeat slot, when supervised
+  std::atomic<std::int64_t>* beat_ = nullptr;  // this component's heartbeat slot, when supervised
+  std::uint64_t write_failures_seen_ = 0;
+  std::string data_lost_;  // the last failed write of this component's files: DEGRADED for it
   std::uint64_t qos_events_seen_[QosEvents::kKinds] = {};  // by QosEvents::Kind
   Throttle qos_throttle_[QosEvents::kKinds];
   Wakeup* finished_signal_ = nullptr;

@@ -7,6 +7,11 @@
 // at least once a second and whenever 64 KiB are waiting. A process killed with SIGKILL leaves
 // complete rows only, and loses at most the last second.
 //
+// A write that fails (ENOSPC, EIO, EROFS) ends that file's recording: the file is cut back to its
+// last whole row, closed, and the failure noted in the process's WriteFailures, which the
+// component reports (DEGRADED, naming the file), summary.json lists (incomplete_files) and the
+// exit code says (data lost). Control never waits on it.
+//
 // A process restarted into its run folder appends (RecordOptions::append). A file with a size
 // cap rotates when a row would take it past the cap: it becomes <stem>.csv.1 (replacing the older
 // one) and a new <stem>.csv starts with the header, so a run that lasts for days keeps the newest
@@ -18,10 +23,24 @@
 #include <cstdio>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "facetrack/runtime/topics.h"
 
 namespace facetrack::runtime {
+
+// Every file of this process whose recording ended on a failed write. Process-wide: a component
+// polls count() on its loop (one atomic load) and names the new ones.
+class WriteFailures {
+ public:
+  struct Failure {
+    std::string path;
+    std::string why;  // strerror
+  };
+  static void note(const std::string& path, const std::string& why);
+  static std::uint64_t count();
+  static std::vector<Failure> all();
+};
 
 struct RecordOptions {
   bool append = false;               // keep what the file holds (a restarted process)
@@ -46,6 +65,8 @@ class CsvFile {
  private:
   bool open_file(bool keep);
   void rotate();
+  // Ends the recording: cut back to `whole` bytes (the last whole row), closed, noted.
+  void fail(int error, std::uint64_t whole);
 
   int fd_ = -1;
   std::string path_;
