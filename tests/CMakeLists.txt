@@ -57,6 +57,9 @@ facetrack_test(allocation_test unit
 facetrack_test(config_errors_test integration
   SOURCES integration/config_errors_test.cpp)
 
+facetrack_test(hostile_input_test integration
+  SOURCES integration/hostile_input_test.cpp)
+
 facetrack_test(nodes_test integration THREADED
   SOURCES integration/nodes_test.cpp
   LIBS facetrack_tracking_controller facetrack_quantizer_robust_law facetrack_base_tilt_driver

@@ -98,7 +98,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadToolInput{"echo_without_topic", {"echo"}, "facetrack: missing TOPIC (see facetrack echo --help)"},
         BadToolInput{"replay_rate_zero",
                      {"replay", "run.mcap", "--rate", "0"},
-                     "facetrack: --rate: must be a number above 0, got '0'"},
+                     "facetrack: --rate: must be a number from 0.001 to 1000, got '0'"},
         BadToolInput{"replay_unknown_topic",
                      {"replay", "run.mcap", "--topics", "face_observation,faces"},
                      "facetrack: --topics: unknown topic 'faces'"},
@@ -110,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(
                      "facetrack: --answers: must be tracking_command, wheel_command or both, got 'robot_state'"},
         BadToolInput{"replay_answers_twice",
                      {"replay", "run.mcap", "--lockstep", "--answers", "wheel_command,wheel_command"},
-                     "facetrack: --answers: wheel_command is named twice"},
+                     "facetrack: --answers: 'wheel_command' is named twice"},
         BadToolInput{
             "emulate_log_unwritable",
             {"emulate", "create2", "--link", "/tmp/facetrack-tools-test-create2", "--log", "/nonexistent/create2.csv"},

@@ -104,3 +104,42 @@ TEST(McapRefused, ARecordLongerThanItsBody) {
   write_bytes(path, b);
   EXPECT_EQ(refusal(path), path + ": record 2 at byte 29: schema name runs past the end of its record");
 }
+
+// DataEnd carries the CRC-32 of every byte before it (zlib's CRC, the spec's): a flipped bit
+// anywhere in the data is refused, naming the record; a writer that left the CRC out (0) is read.
+TEST(Mcap, TheDataSectionCrcCatchesOneFlippedBit) {
+  EXPECT_EQ(mcap::crc32_update(0, "123456789", 9), 0xCBF43926u) << "the check value of CRC-32/ISO-HDLC";
+  const std::string path = written("crc.mcap", 3);
+  std::string bytes = bytes_of(path);
+  // DataEnd: opcode 0x0F, length 4, then the CRC; Footer (0x02, length 20) and the magic follow.
+  const std::size_t data_end = bytes.size() - 8 - (1 + 8 + 20) - (1 + 8 + 4);
+  ASSERT_EQ(bytes[data_end], '\x0F');
+  const std::string crc_bytes = bytes.substr(data_end + 9, 4);
+  std::uint32_t crc = 0;
+  for (int i = 3; i >= 0; --i) crc = (crc << 8) | static_cast<unsigned char>(crc_bytes[static_cast<std::size_t>(i)]);
+  EXPECT_EQ(crc, mcap::crc32_update(0, bytes.data(), data_end));
+  EXPECT_NO_THROW(mcap::read(path));
+
+  // The third message's payload, one bit: 'c' (0x63) becomes 's' (0x73), still a valid record.
+  const std::size_t payload = bytes.rfind(std::string(40, 'c'));
+  ASSERT_NE(payload, std::string::npos);
+  std::string flipped = bytes;
+  flipped[payload + 7] = static_cast<char>(flipped[payload + 7] ^ 0x10);
+  write_bytes(path, flipped);
+  const std::string why = refusal(path);
+  EXPECT_NE(why.find(path + ": record "), std::string::npos) << why;
+  EXPECT_NE(why.find(": the data section's CRC does not match (recorded "), std::string::npos) << why;
+  EXPECT_NE(why.find("the file was damaged after it was written"), std::string::npos) << why;
+
+  // A CRC of 0 says "not computed": the same damaged bytes are then read as they are.
+  std::string no_crc = flipped;
+  for (std::size_t i = 0; i < 4; ++i) no_crc[data_end + 9 + i] = '\0';
+  write_bytes(path, no_crc);
+  EXPECT_NO_THROW(mcap::read(path));
+}
+
+TEST(Mcap, AFolderOrADeviceIsNoMcapFile) {
+  const std::string dir = ft::fresh_dir("mcap_folder");
+  EXPECT_EQ(refusal(dir), dir + ": is a folder, not an MCAP file");
+  EXPECT_EQ(refusal("/dev/zero"), "/dev/zero: not a regular file (a device, a pipe or a socket), not an MCAP file");
+}

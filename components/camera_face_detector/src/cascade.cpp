@@ -1,16 +1,72 @@
 #include "facetrack/camera_face_detector/cascade.h"
 #include "facetrack/camera_face_detector/detector.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <sstream>
 
 namespace facetrack::camera_face_detector {
+
+namespace {
+
+// OpenCV and its video backends (FFmpeg, GStreamer) print their own complaints on stderr when a
+// file is not an image or video they read; the refusal is ours, in one line. While a file is
+// opened and probed, stderr goes nowhere (one opening at a time: the descriptor is the process's).
+class QuietStderr {
+ public:
+  QuietStderr() : lock_(mutex()) {
+    std::fflush(stderr);
+    saved_ = ::dup(STDERR_FILENO);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+    if (null >= 0) ::close(null);
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDERR_FILENO);
+      ::close(saved_);
+    }
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  int saved_ = -1;
+};
+
+}  // namespace
+
+cv::Mat read_image(const std::string& path, const std::string& what) {
+  const std::string why = what.empty() ? "" : " (" + what + ")";
+  cv::Mat img;
+  try {
+    const QuietStderr quiet;  // OpenCV's warning would be a second line
+    img = cv::imread(path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    // OpenCV's text of the rule its header broke, on one line.
+    std::string rule = e.err;
+    std::replace(rule.begin(), rule.end(), '\n', ' ');
+    throw FrameError(path + ": not a readable image" + why + ": OpenCV refuses its header (" + rule + ")");
+  }
+  if (img.empty()) throw FrameError(path + ": not a readable image" + why);
+  return img;
+}
 
 std::string cascade_path(const std::string& kind, const std::string& override_path) {
   if (!override_path.empty()) return override_path;
@@ -79,16 +135,21 @@ FileSource::FileSource(const std::string& path, bool loop_images) : path_(path),
   const std::string ext = std::filesystem::path(first).extension().string();
   const bool video = ext == ".avi" || ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".webm";
   if (video) {
-    if (!video_.open(first) || !video_.isOpened()) throw FrameError(first + ": cannot open as video");
     cv::Mat probe;
-    if (!video_.read(probe) || probe.empty()) throw FrameError(first + ": no readable frame (corrupt video?)");
+    bool opened = false, read = false;
+    {
+      const QuietStderr quiet;
+      opened = video_.open(first) && video_.isOpened();
+      read = opened && video_.read(probe) && !probe.empty();
+    }
+    if (!opened) throw FrameError(first + ": cannot open as video");
+    if (!read) throw FrameError(first + ": no readable frame (corrupt video?)");
     check_size(first, probe);
     video_.set(cv::CAP_PROP_POS_FRAMES, 0);
     return;
   }
   for (const auto& p : parts) {
-    cv::Mat img = cv::imread(p, cv::IMREAD_COLOR);  // gray and BGRA files come as BGR
-    if (img.empty()) throw FrameError(p + ": not a readable image");
+    cv::Mat img = read_image(p);
     check_size(p, img);
     images_.push_back(img);
   }

@@ -118,8 +118,7 @@ RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry
       config_(render),
       pipeline_(detector, camera),
       rng_(render.seed) {
-  cv::Mat bg = cv::imread(render.background, cv::IMREAD_COLOR);
-  if (bg.empty()) throw FrameError(render.background + ": not a readable image (render background)");
+  cv::Mat bg = read_image(render.background, "render background");
   const auto& r = render.background_crop;
   if (r[2] > 0 && r[3] > 0) {
     const cv::Rect crop(r[0], r[1], r[2], r[3]);
@@ -129,8 +128,7 @@ RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry
     bg = bg(crop);
   }
   cv::resize(bg, background_, cv::Size(camera.width, camera.height));
-  cv::Mat face = cv::imread(render.face, cv::IMREAD_COLOR);
-  if (face.empty()) throw FrameError(render.face + ": not a readable image (render face)");
+  cv::Mat face = read_image(render.face, "render face");
   // The billboard shows the face with a margin; it is sized so the face box itself is F wide.
   const double margin = 0.35;
   cv::Rect crop(static_cast<int>(render.face_left - margin * render.face_width),
@@ -140,8 +138,7 @@ RenderSource::RenderSource(const CameraModel& camera, const model::RobotGeometry
   crop &= cv::Rect(0, 0, face.cols, face.rows);
   face_ = face(crop).clone();
   if (!render.companion.empty()) {
-    companion_ = cv::imread(render.companion, cv::IMREAD_COLOR);
-    if (companion_.empty()) throw FrameError(render.companion + ": not a readable image (render companion)");
+    companion_ = read_image(render.companion, "render companion");
   }
   const double m_per_px = camera.intrinsics.face_width / render.face_width;
   extent_w_ = crop.width * m_per_px;

@@ -122,43 +122,54 @@ std::string read_text(const std::string& file) {
   return s;
 }
 
-// Counts the values of a tree as a reader walks it, aliases expanded: an alias bomb (each level a
-// list of aliases of the one before) is a few hundred bytes of text and 10^9 values once walked.
-void refuse_alias_bomb(const YAML::Node& node, const std::string& where, std::size_t& count) {
-  if (++count > kMaxConfigValues) {
-    const int line = node.Mark().line;
-    throw ConfigError(where + (line >= 0 ? ":" + std::to_string(line + 1) : std::string()) + ": more than " +
-                      std::to_string(kMaxConfigValues) + " values once its aliases are expanded (an alias bomb?)");
-  }
+// Counts the values of a tree as a reader walks it, aliases expanded, up to `cap`: an alias bomb
+// (each level a list of aliases of the one before) is a few hundred bytes of text and 10^9 values
+// once walked. False once the count passes the cap.
+bool within(const YAML::Node& node, std::size_t& count, std::size_t cap) {
+  if (++count > cap) return false;
   if (node.IsMap()) {
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      refuse_alias_bomb(it->first, where, count);
-      refuse_alias_bomb(it->second, where, count);
-    }
+    for (auto it = node.begin(); it != node.end(); ++it)
+      if (!within(it->first, count, cap) || !within(it->second, count, cap)) return false;
   } else if (node.IsSequence()) {
-    for (auto it = node.begin(); it != node.end(); ++it) refuse_alias_bomb(*it, where, count);
+    for (auto it = node.begin(); it != node.end(); ++it)
+      if (!within(*it, count, cap)) return false;
   }
+  return true;
+}
+
+// Refuses a tree of more than kMaxConfigValues values; in a file (`in_file`), naming the line and
+// the top-level key it blew up in.
+void refuse_alias_bomb(const YAML::Node& root, const std::string& where, bool in_file) {
+  const std::string rule =
+      ": more than " + std::to_string(kMaxConfigValues) + " values once its aliases are expanded (an alias bomb?)";
+  std::size_t count = 0;
+  if (!root.IsMap() || !in_file) {
+    if (!within(root, count, kMaxConfigValues)) throw ConfigError(where + rule);
+    return;
+  }
+  for (auto it = root.begin(); it != root.end(); ++it)
+    if (!within(it->first, count, kMaxConfigValues) || !within(it->second, count, kMaxConfigValues))
+      throw ConfigError(where + ":" + std::to_string(it->first.Mark().line + 1) + ": " + it->first.Scalar() + rule);
 }
 
 // One YAML document of `text`, named `where` in errors: a second document would be dropped.
-YAML::Node load_one(const std::string& text, const std::string& where, const std::string& what) {
+YAML::Node load_one(const std::string& text, const std::string& where) {
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(where + ":" + std::to_string(e.mark.line + 1) + ": " + what + "not valid YAML: " + e.msg);
+    throw ConfigError(where + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
   if (docs.size() > 1)
     throw ConfigError(where + ":" + std::to_string(docs[1].Mark().line + 1) +
                       ": a second YAML document (a config is one document: remove the '---' and what follows)");
   YAML::Node root = docs.empty() ? YAML::Node() : docs.front();
-  std::size_t count = 0;
-  refuse_alias_bomb(root, where, count);
+  refuse_alias_bomb(root, where, true);
   return root;
 }
 
 YAML::Node load_file(const std::string& file, std::map<std::string, std::string>& file_of, int depth) {
-  YAML::Node root = load_one(read_text(file), file, "");
+  YAML::Node root = load_one(read_text(file), file);
   refuse_duplicates(root, "", file);
   if (!root.IsMap()) throw ConfigError(file + ":1: the config must be a YAML map");
   const YAML::Node ext = root["extends"];
@@ -216,8 +227,7 @@ ConfigNode ConfigNode::load(const std::string& file, const std::vector<std::stri
     } catch (const YAML::Exception& e) {
       throw ConfigError("--set " + key + ": value is not valid YAML: " + e.msg);
     }
-    std::size_t count = 0;
-    refuse_alias_bomb(value, "--set " + key, count);
+    refuse_alias_bomb(value, "--set " + key, false);
     // Walk the path with fresh handles: yaml-cpp nodes are references, so assigning to a reused
     // handle would overwrite the node it points at instead of moving down.
     // getline drops a trailing empty part ("camera." would set camera itself): look at the text.

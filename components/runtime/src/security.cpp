@@ -15,6 +15,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
@@ -238,7 +239,20 @@ std::string verified_text(const std::string& signed_file, const std::string& ca_
   return std::string(data, n > 0 ? static_cast<std::size_t>(n) : 0);
 }
 
-std::vector<std::string> check(const std::string& keystore, const std::string& identity, Mode mode) {
+namespace {
+
+// The number after the first "<domains><id>" of a signed document's text; -1 when there is none.
+int domain_in(const std::string& text) {
+  const std::string tag = "<domains><id>";
+  const auto at = text.find(tag);
+  if (at == std::string::npos) return -1;
+  return std::atoi(text.c_str() + at + tag.size());
+}
+
+}  // namespace
+
+std::vector<std::string> check(const std::string& keystore, const std::string& identity, Mode mode,
+                               const Scope& scope) {
   std::vector<std::string> warnings;
   if (mode == Mode::Off) return warnings;
   std::error_code ec;
@@ -271,11 +285,29 @@ std::vector<std::string> check(const std::string& keystore, const std::string& i
     if (mode == Mode::Strict) throw SecurityError(why + " (refused: secure is strict)");
     warnings.push_back(why);
   }
-  (void)verified_text(f.governance, f.permissions_ca);
+  const std::string governance = verified_text(f.governance, f.permissions_ca);
   const std::string grants = verified_text(f.permissions, f.permissions_ca);
   if (grants.find("<subject_name>" + subject_of(identity) + "</subject_name>") == std::string::npos)
     throw SecurityError(f.permissions + ": grants nothing to " + subject_of(identity) + ", the subject of " +
                         f.certificate);
+  const std::string remake = " (facetrack keystore permissions " + keystore + " CONFIG makes them for CONFIG)";
+  for (const auto& [file, text] : {std::pair{f.governance, governance}, std::pair{f.permissions, grants}}) {
+    const int made_for = domain_in(text);
+    if (scope.domain >= 0 && made_for != scope.domain)
+      throw SecurityError(file + ": made for domain " + std::to_string(made_for) + ", not domain " +
+                          std::to_string(scope.domain) + remake);
+  }
+  if (!scope.robot.empty()) {
+    const std::string prefix = "<topic>facetrack/";
+    const auto at = grants.find(prefix);
+    const std::string robot =
+        at == std::string::npos
+            ? ""
+            : grants.substr(at + prefix.size(), grants.find('/', at + prefix.size()) - at - prefix.size());
+    if (robot != scope.robot)
+      throw SecurityError(f.permissions + ": grants robot '" + robot + "' its topics, not robot '" + scope.robot + "'" +
+                          remake);
+  }
   return warnings;
 }
 

@@ -123,7 +123,7 @@ int record(const std::vector<std::string>& args) {
   }
   if (keystore.empty() && d.secure != runtime::security::Mode::Off) keystore = d.keystore;
   runtime::RunContext ctx = d.context("");
-  if (!keystore.empty()) use_keystore(ctx.dds, keystore);
+  if (!keystore.empty()) use_keystore(ctx.dds, keystore, d.robot);
   catch_interrupts();
   std::unique_ptr<mcap::Writer> file;
   try {
@@ -229,7 +229,7 @@ int record(const std::vector<std::string>& args) {
 
 const char* kReplayUsage =
     "usage: facetrack replay FILE [--domain N] [--profile FILE] [--robot NAME] [--topics A,B]\n"
-    "                             [--rate X | --fast] [--lockstep [--answers A,B]]\n"
+    "                             [--rate X | --fast] [--lockstep [--answers A,B]] [--timeout S]\n"
     "\n"
     "Publishes an MCAP file that facetrack record wrote, at the recorded pace (--rate 2: twice as\n"
     "fast; --fast: as fast as the readers take it), on the recorded robot's topics or --robot's,\n"
@@ -251,6 +251,7 @@ const char* kReplayUsage =
     "  --lockstep          into a lockstep deployment, paced by its answers\n"
     "  --answers A,B       the topics that answer each frame (lockstep; 'none': each sample once\n"
     "                      the readers have acknowledged the last)\n"
+    "  --timeout S         how long to wait for a reader of each topic (default 20); none: exit 1\n"
     "  -h, --help          show this text\n";
 
 // One message ready to publish.
@@ -300,10 +301,10 @@ class Answers {
 };
 
 constexpr double kMinRate = 1e-3, kMaxRate = 1e3;
-constexpr auto kReaderWait = std::chrono::seconds(20);
 
 int replay(const std::vector<std::string>& args) {
-  std::string path, domain_text = "0", profile, robot_arg, topics_arg, rate_text = "1", answers_arg;
+  std::string path, domain_text = "0", profile, robot_arg, topics_arg, answers_arg, timeout_text = "20";
+  std::optional<std::string> rate_given;
   bool fast = false, lockstep = false;
   if (!Options("replay", kReplayUsage, args)
            .positional("FILE", path)
@@ -311,17 +312,24 @@ int replay(const std::vector<std::string>& args) {
            .value("--profile", profile)
            .value("--robot", robot_arg)
            .value("--topics", topics_arg)
-           .value("--rate", rate_text)
+           .value("--rate", rate_given)
            .flag("--fast", fast)
            .flag("--lockstep", lockstep)
            .value("--answers", answers_arg)
+           .value("--timeout", timeout_text)
            .parse())
     return 0;
+  char* timeout_end = nullptr;
+  const double reader_wait_s = std::strtod(timeout_text.c_str(), &timeout_end);
+  if (timeout_end == timeout_text.c_str() || *timeout_end != '\0' || !(reader_wait_s > 0 && reader_wait_s <= 3600))
+    throw UsageError{"--timeout: must be a number of seconds above 0, at most 3600, got '" + timeout_text + "'"};
+  const auto reader_wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(reader_wait_s));
+  const std::string rate_text = rate_given.value_or("1");
   char* end = nullptr;
   const double rate = std::strtod(rate_text.c_str(), &end);
   if (end == rate_text.c_str() || *end != '\0' || !(rate >= kMinRate && rate <= kMaxRate))
     throw UsageError{"--rate: must be a number from 0.001 to 1000, got '" + rate_text + "'"};
-  if (fast && rate_text != "1") throw UsageError{"--rate and --fast: give one (--fast does not pace)"};
+  if (fast && rate_given) throw UsageError{"--rate and --fast: give one (--fast does not pace)"};
   std::set<std::string> only;
   if (!topics_arg.empty()) {
     for (const std::string& t : split_list("--topics", topics_arg)) {
@@ -468,6 +476,14 @@ int replay(const std::vector<std::string>& args) {
   dds.lockstep_history = static_cast<std::uint32_t>(std::min<std::size_t>(queue.size(), UINT32_MAX));
   runtime::Participant participant(dds, "replay", lockstep);
   for (const auto& s : used) routes[s].open(participant);
+  // Every writer goes before the participant, however replay ends (each waits for its readers to
+  // acknowledge what is in flight).
+  struct CloseRoutes {
+    std::map<std::string, Route>& routes;
+    ~CloseRoutes() {
+      for (auto& [suffix, r] : routes) r.close();
+    }
+  } close_routes{routes};
   Answers answers(answer_topics.size());
   std::unique_ptr<runtime::Reader<msg::TrackingCommand>> tracking_answers;
   std::unique_ptr<runtime::Reader<msg::WheelCommand>> wheel_answers;
@@ -494,7 +510,8 @@ int replay(const std::vector<std::string>& args) {
   // Every topic has a reader before the first sample goes: real-time readers get nothing that was
   // written before they matched. One deadline for all of them, and a signal ends the wait.
   {
-    const auto until = Clock::now() + kReaderWait;
+    std::cout << "replay: waiting up to " << timeout_text << " s for a reader of each topic\n" << std::flush;
+    const auto until = Clock::now() + reader_wait;
     std::string missing;
     while (!interrupt_requested()) {
       missing.clear();
@@ -509,8 +526,7 @@ int replay(const std::vector<std::string>& args) {
     }
     if (!missing.empty()) {
       std::cerr << "facetrack: replay: no reader of " << missing << " (robot " << robot << ", domain " << domain
-                << ") within " << std::chrono::duration_cast<std::chrono::seconds>(kReaderWait).count()
-                << " s; nothing was published\n";
+                << ") within " << timeout_text << " s (--timeout); nothing was published\n";
       return 1;
     }
   }
@@ -549,7 +565,6 @@ int replay(const std::vector<std::string>& args) {
   if (!lockstep)
     for (const auto& s : used) delivered = routes[s].acknowledged(std::chrono::milliseconds(2000)) && delivered;
   if (!stalled && paced_by_answers) stalled = !answered();  // the last frame's answer too
-  for (const auto& s : used) routes[s].close();  // each waits for its readers to acknowledge what is in flight
   std::cout << "replay: published " << sent << " of " << queue.size() << " messages\n" << std::flush;
   if (!delivered) {
     std::cerr << "facetrack: replay: a reader did not acknowledge every sample within 2 s (it may have missed some: "

@@ -122,7 +122,7 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
   // would only fail to make the participant, without saying which file is wrong.
   try {
     for (const auto& name : a.names.empty() ? component_names() : a.names)
-      for (const auto& warning : runtime::security::check(d.keystore, name, d.secure))
+      for (const auto& warning : runtime::security::check(d.keystore, name, d.secure, {d.domain, d.robot}))
         std::cerr << "facetrack: warning: " << warning << "\n";
   } catch (const runtime::security::SecurityError& e) {
     std::cerr << "facetrack: " << e.what() << "\n";

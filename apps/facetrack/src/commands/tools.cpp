@@ -75,9 +75,10 @@ double seconds_of(const std::string& option, const std::string& text, double low
 
 }  // namespace
 
-void use_keystore(runtime::DdsSettings& dds, const std::string& keystore) {
+void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const std::string& robot) {
   try {
-    for (const auto& warning : runtime::security::check(keystore, kToolsIdentity, runtime::security::Mode::On))
+    for (const auto& warning :
+         runtime::security::check(keystore, kToolsIdentity, runtime::security::Mode::On, {dds.domain, robot}))
       std::cerr << "facetrack: warning: " << warning << "\n";
   } catch (const runtime::security::SecurityError& e) {
     throw UsageError{std::string("--keystore ") + e.what()};
@@ -117,7 +118,7 @@ Watch open_watch(const std::string& command, const Common& c) {
   w.dds.robot = c.robot.empty() ? "observer" : c.robot;
   w.dds.announcement_period = 0.25;
   w.robot = c.robot;
-  if (!c.keystore.empty()) use_keystore(w.dds, c.keystore);
+  if (!c.keystore.empty()) use_keystore(w.dds, c.keystore, c.robot);
   try {
     w.participant = std::make_unique<runtime::Participant>(w.dds, command, false);
   } catch (const runtime::DdsError& e) {

@@ -29,8 +29,9 @@ bool interrupt_requested();
 std::string default_profile_file();
 
 // A tool joins a secure deployment with the keystore's "tools" identity, which may only read.
-// Checks it first (security::check); throws UsageError naming --keystore and the file.
-void use_keystore(runtime::DdsSettings& dds, const std::string& keystore);
+// Checks it first (security::check), for dds.domain and `robot` ("": any); throws UsageError
+// naming --keystore and the file.
+void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const std::string& robot);
 
 int topics_main(const std::vector<std::string>& args);
 int echo_main(const std::vector<std::string>& args);

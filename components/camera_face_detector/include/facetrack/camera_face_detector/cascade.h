@@ -26,6 +26,11 @@ class FrameError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A still image as BGR8 (gray and BGRA files come as BGR). FrameError "<path>: not a readable
+// image (<what>)" when OpenCV cannot read it, and also when it refuses the file's header (one that
+// claims more pixels than it will allocate): one line naming the file, never OpenCV's assertion.
+cv::Mat read_image(const std::string& path, const std::string& what = "");
+
 // The installed cascade for "haar" or "lbp", or the override when not empty.
 std::string cascade_path(const std::string& kind, const std::string& override_path);
 

@@ -59,8 +59,15 @@ void sign_document(const std::string& ca_cert_file, const std::string& ca_key_fi
 // say clearly: each file is there; the CAs are two; the certificate is signed by the identity CA,
 // is within its validity and matches its key; governance and permissions verify against the
 // permissions CA; the key is not readable by others (a warning, or a SecurityError when strict).
-// Returns the warnings.
-std::vector<std::string> check(const std::string& keystore, const std::string& identity, Mode mode);
+// With a `scope`, also that governance and permissions were made for that domain and robot (a
+// keystore of another deployment would only make Fast DDS refuse the participant, in colour and
+// many lines). Returns the warnings.
+struct Scope {
+  int domain = -1;    // -1: any
+  std::string robot;  // "": any
+};
+std::vector<std::string> check(const std::string& keystore, const std::string& identity, Mode mode,
+                               const Scope& scope = {});
 
 // A signed document's clear text once its signature verifies against the CA; throws otherwise.
 std::string verified_text(const std::string& signed_file, const std::string& ca_cert_file);
