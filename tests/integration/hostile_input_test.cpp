@@ -80,7 +80,8 @@ struct Hostile {
 void PrintTo(const Hostile& c, std::ostream* os) { *os << c.name; }
 
 std::string replaced(std::string s, const std::string& from, const std::string& to) {
-  for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+  for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+    s.replace(at, from.size(), to);
   return s;
 }
 
@@ -115,10 +116,14 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         // ---- configs that would hang or exhaust memory ----
         Hostile{"config_is_dev_zero",
-                [](const std::string&) { return std::vector<std::string>{"run", "/dev/zero"}; },
+                [](const std::string&) {
+                  return std::vector<std::string>{"run", "/dev/zero"};
+                },
                 "/dev/zero: not a regular file (a device, a pipe or a socket), not a config file"},
         Hostile{"config_is_dev_urandom",
-                [](const std::string&) { return std::vector<std::string>{"config", "show", "/dev/urandom"}; },
+                [](const std::string&) {
+                  return std::vector<std::string>{"config", "show", "/dev/urandom"};
+                },
                 "/dev/urandom: not a regular file (a device, a pipe or a socket), not a config file"},
         Hostile{"config_of_2_mib",
                 [](const std::string& dir) {
@@ -158,19 +163,23 @@ INSTANTIATE_TEST_SUITE_P(
                 },
                 "DIR/wide.yaml:LINE: camera.width: must be an integer in [-2147483648, 2147483647], got '4294967296'",
                 "wide.yaml", "  width:"},
-        Hostile{"seed_of_1e23",
-                [](const std::string&) {
-                  return std::vector<std::string>{"run", "CONFIG", "--set",
-                                                  "components.camera_face_detector.seed=1e23"};
-                },
-                "--set components.camera_face_detector.seed: must be an integer in [0, 18446744073709551615], got "
-                "'1e23'"},
+        Hostile{
+            "seed_of_1e23",
+            [](const std::string&) {
+              return std::vector<std::string>{"run", "CONFIG", "--set", "components.camera_face_detector.seed=1e23"};
+            },
+            "--set components.camera_face_detector.seed: must be an integer in [0, 18446744073709551615], got "
+            "'1e23'"},
         Hostile{"set_with_a_trailing_dot",
-                [](const std::string&) { return std::vector<std::string>{"run", "CONFIG", "--set", "camera.=1"}; },
+                [](const std::string&) {
+                  return std::vector<std::string>{"run", "CONFIG", "--set", "camera.=1"};
+                },
                 "--set camera.: empty key in path"},
         // ---- the command line ----
         Hostile{"run_dir_empty",
-                [](const std::string&) { return std::vector<std::string>{"run", "CONFIG", "--run-dir", ""}; },
+                [](const std::string&) {
+                  return std::vector<std::string>{"run", "CONFIG", "--run-dir", ""};
+                },
                 "--run-dir: the value is empty (see facetrack run --help)"},
         Hostile{"only_twice",
                 [](const std::string&) {
@@ -188,7 +197,9 @@ INSTANTIATE_TEST_SUITE_P(
                 },
                 "--only: 'base_tilt_driver' is named twice"},
         Hostile{"replay_of_a_folder",
-                [](const std::string& dir) { return std::vector<std::string>{"replay", dir}; },
+                [](const std::string& dir) {
+                  return std::vector<std::string>{"replay", dir};
+                },
                 "DIR: is a folder, not an MCAP file"},
         Hostile{"replay_rate_and_fast",
                 [](const std::string& dir) {
@@ -201,7 +212,9 @@ INSTANTIATE_TEST_SUITE_P(
                 },
                 "--rate: must be a number from 0.001 to 1000, got '1e9'"},
         Hostile{"replay_topics_empty",
-                [](const std::string& dir) { return std::vector<std::string>{"replay", dir + "/x.mcap", "--topics", ""}; },
+                [](const std::string& dir) {
+                  return std::vector<std::string>{"replay", dir + "/x.mcap", "--topics", ""};
+                },
                 "--topics: the value is empty (see facetrack replay --help)"},
         // ---- files that would be destroyed ----
         Hostile{"record_over_an_earlier_recording",
@@ -264,8 +277,8 @@ TEST(HostileRunFolder, RotatedFilesCountAsARunAndGoWithForce) {
   const std::string run = ft::fresh_dir("rotated") + "/run";
   std::filesystem::create_directories(run);
   ft::write_file(run, "tracking_command.csv.1", "an earlier run's rows\n");
-  const std::vector<std::string> args{"run",   ft::config_path("sim.yaml"), "--run-dir", run, "--set",
-                                      ft::domain_setting(), "--set", "duration=1"};
+  const std::vector<std::string> args{"run",   ft::config_path("sim.yaml"), "--run-dir", run,
+                                      "--set", ft::domain_setting(),        "--set",     "duration=1"};
   const ft::ProcessResult refused = ft::run_facetrack(args, 60);
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_EQ(refused.output,

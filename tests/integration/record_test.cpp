@@ -113,6 +113,23 @@ std::string record_a_run(const std::string& file, const std::string& duration) {
 
 }  // namespace
 
+// A recorder started before a composed lockstep run (one process, the run over in about a second)
+// gets every sample of every topic, as it does of a launched one: its readers ask what the
+// lockstep writers offer (transient-local, reliable), and the run's end waits for them to match.
+TEST(Record, GetsEveryTopicOfAComposedLockstepRunStartedAfterIt) {
+  const std::string file = ft::fresh_dir("record_composed") + "/run.mcap";
+  ft::Spawned recorder({"record", ft::config_path("sim.yaml"), "-o", file, "--set", ft::domain_setting()});
+  ASSERT_TRUE(recorder.read_until("recording 6 topics")) << recorder.output();
+  ft::run_config("run", ft::config_path("sim.yaml"), "composed_run", {"duration=3"});
+  ::kill(recorder.pid(), SIGINT);
+  ASSERT_EQ(recorder.finish(), 0) << recorder.output();
+  const std::string counts = messages_per_topic(file);
+  for (const char* topic : {"face_observation", "person_state", "tracking_command", "wheel_command"})
+    EXPECT_NE(counts.find(std::string("facetrack/sim_robot/") + topic + ": 90;"), std::string::npos)
+        << topic << ": " << counts;
+  EXPECT_NE(counts.find("facetrack/sim_robot/robot_state: 91;"), std::string::npos) << counts;
+}
+
 // Foxglove's libraries (@mcap/core, @foxglove/omgidl-parser and -serialization, installed from
 // tests/outside/mcap_reader's lockfile) decode every message of every topic from the file's own
 // schema, and each is a row of the run's CSV log.

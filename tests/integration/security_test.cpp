@@ -405,6 +405,26 @@ INSTANTIATE_TEST_SUITE_P(
         BadKeystore{"key_readable_by_others_strict",
                     [](const std::string& ks) { ::chmod((ks + "/" + kDriverKey).c_str(), 0644); }, "strict", kDriverKey,
                     "readable by others (mode 0644); chmod 600 it (refused: secure is strict)"},
+        BadKeystore{"permissions_for_another_domain",
+                    [](const std::string& ks) {
+                      // Made anew, as the README says, for a config of another domain.
+                      const std::string dir = ft::fresh_dir("other_domain");
+                      const std::string other = secure_config(dir, 231, "", "off");
+                      const ft::ProcessResult r = ft::run_facetrack({"keystore", "permissions", ks, other});
+                      EXPECT_EQ(r.exit_code, 0) << r.output;
+                    },
+                    "on", "governance.p7s", "made for domain 231, not domain "},
+        BadKeystore{"permissions_for_another_robot",
+                    [](const std::string& ks) {
+                      const std::string dir = ft::fresh_dir("other_robot");
+                      const std::string other = ft::write_file(
+                          dir, "other.yaml",
+                          file_text(secure_config(dir, ft::test_domain(), "", "off")) + "robot: other_robot\n");
+                      const ft::ProcessResult r = ft::run_facetrack({"keystore", "permissions", ks, other});
+                      EXPECT_EQ(r.exit_code, 0) << r.output;
+                    },
+                    "on", "enclaves/base_tilt_driver/permissions.p7s",
+                    "grants robot 'other_robot' its topics, not robot 'sim_robot'"},
         BadKeystore{"key_readable_by_others_warns",
                     [](const std::string& ks) { ::chmod((ks + "/" + kDriverKey).c_str(), 0644); }, "on", kDriverKey,
                     "readable by others (mode 0644); chmod 600 it", 0}),
