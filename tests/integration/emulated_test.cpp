@@ -297,6 +297,7 @@ TEST(EmulatedHardware, UnpluggedBaseFaultsReconnectsAndWaitsForAFreshCommand) {
   ASSERT_TRUE(devices.base.wait_for_mode(2, std::chrono::seconds(10))) << "the driver did not reconnect";
   ASSERT_TRUE(states.wait([](const auto& s) { return !s.empty() && s.back().status() == msg::DRIVER_IDLE; }));
   EXPECT_EQ(node->state(), msg::COMPONENT_RUNNING) << "the device is back";
+  EXPECT_EQ(node->last_error(), "") << "a fault that has cleared is no longer the last error";
   // Half a second of RobotState after the reconnection: nothing moves on the old command.
   const std::size_t seen = states.samples.size();
   ASSERT_TRUE(states.wait([&](const auto& s) { return s.size() >= seen + 25; }));

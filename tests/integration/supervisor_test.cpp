@@ -347,4 +347,65 @@ TEST(DiskFull, IsReportedWithinASecondTheSummaryNamesTheIncompleteFilesAndTheExi
   EXPECT_EQ(drives.back().right_mm_s, 0);
 }
 
+// launch's status line says what is wrong now: an unplugged base is the driver's last error
+// while it lasts, and "-" again once the driver has reconnected.
+TEST(Supervisor, AStatusLineClearsAnErrorOnceItHasCleared) {
+  const std::string run = ft::fresh_dir("cleared");
+  Devices devices(ft::fresh_dir("dev"));
+  ft::Spawned launcher(launch_args(run, devices, 12.0));
+  ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
+  devices.base.unplug();
+  ASSERT_TRUE(launcher.read_until("launch: status: base_tilt_driver up (pid ")) << launcher.output();
+  ASSERT_TRUE(launcher.read_until("restarts 0, last error: Create 2 on ")) << launcher.output();
+  devices.base.replug();
+  ASSERT_TRUE(launcher.read_until("device fault cleared")) << launcher.output();
+  // The next status line of the driver.
+  ASSERT_TRUE(launcher.read_until("launch: status: base_tilt_driver up (pid ")) << launcher.output();
+  const std::string& out = launcher.output();
+  const std::size_t line = out.rfind("launch: status: base_tilt_driver up (pid ");
+  const std::string status = out.substr(line, out.find('\n', line) - line);
+  EXPECT_NE(status.find(", restarts 0, last error: -"), std::string::npos) << status;
+  EXPECT_EQ(launcher.finish(), 0) << launcher.output();
+}
+
+// A driver that wakes from a stall (SIGSTOP, then SIGCONT, shorter than its deadline) publishes
+// one fresh RobotState, not the backlog of the ticks it slept through.
+TEST(Stall, ADriverWakingFromAStallPublishesOneFreshStateNotABacklog) {
+  const int domain = ft::test_domain();
+  const std::string dir = ft::fresh_dir("stall");
+  ft::Spawned driver({"run", ft::config_path("sim.yaml"), "--only", "base_tilt_driver", "--run-dir", dir, "--set",
+                      "domain=" + std::to_string(domain), "--set", "clock=realtime", "--set", "duration=30"});
+  facetrack::runtime::RunContext ctx = ft::test_context(domain, facetrack::runtime::ClockMode::Realtime, 0);
+  ctx.dds.robot = "sim_robot";
+  facetrack::runtime::Participant probe(ctx.dds, "probe", false);
+  std::mutex m;
+  std::vector<Clock::time_point> received;
+  facetrack::runtime::Reader<msg::RobotState> reader(probe, [&](const msg::RobotState&) {
+    std::lock_guard<std::mutex> lock(m);
+    received.push_back(Clock::now());
+  });
+  auto count = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return received.size();
+  };
+  for (const auto until = Clock::now() + std::chrono::seconds(20); count() < 50 && Clock::now() < until;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the driver's own pace: 50 Hz
+  ASSERT_GE(count(), 50u) << driver.output();
+  kill(driver.pid(), SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(250));  // the stall: 12 ticks of 20 ms
+  const auto resumed = Clock::now();
+  kill(driver.pid(), SIGCONT);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::size_t burst = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    for (const auto& t : received)
+      if (t >= resumed && t < resumed + std::chrono::milliseconds(15)) ++burst;
+  }
+  EXPECT_LE(burst, 2u) << "RobotStates within 15 ms of waking (50 Hz: one is due)";
+  RecordProperty("states_within_15_ms_of_waking", std::to_string(burst));
+  kill(driver.pid(), SIGTERM);
+  EXPECT_EQ(driver.finish(), 0) << driver.output();
+}
+
 }  // namespace

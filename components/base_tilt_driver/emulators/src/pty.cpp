@@ -36,6 +36,9 @@ void Pty::open_locked() {
   tcsetattr(slave, TCSANOW, &tio);
   ::close(slave);  // the driver opens it; until then the master reports a hang-up
   fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
+  // A process this one starts (a test's launch) must not hold the device open: unplug() closes
+  // the only master, so the driver's end sees the hang-up.
+  fcntl(master_, F_SETFD, FD_CLOEXEC);
   const std::string previous = slave_;
   slave_ = name;
   if (!link_.empty()) {
