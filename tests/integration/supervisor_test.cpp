@@ -285,6 +285,11 @@ TEST(DiskFull, IsReportedWithinASecondTheSummaryNamesTheIncompleteFilesAndTheExi
     std::lock_guard<std::mutex> lock(m);
     statuses.emplace_back(Clock::now(), st);
   });
+  // A recording on the same disk: it ends at the failed write, says so in one line, exit 3.
+  const std::string recording = mnt + "/run.mcap";
+  ft::Spawned recorder({"record", ft::config_path("scenarios/emulated.yaml"), "-o", recording, "--set",
+                        "domain=" + std::to_string(domain), "--set", "clock=realtime"});
+  ASSERT_TRUE(recorder.read_until("recording 6 topics")) << recorder.output();
   ft::Spawned launcher(args);
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
   // Fill what is left of the disk, as another program would.
@@ -299,6 +304,11 @@ TEST(DiskFull, IsReportedWithinASecondTheSummaryNamesTheIncompleteFilesAndTheExi
   }
   const int code = launcher.finish();
   EXPECT_EQ(code, 3) << launcher.output();
+  EXPECT_EQ(recorder.finish(), 3) << recorder.output();
+  EXPECT_NE(recorder.output().find("facetrack: " + recording +
+                                   ": cannot write: No space left on device; the recording is incomplete\n"),
+            std::string::npos)
+      << recorder.output();
   // Reported: the first DEGRADED status naming a file and ENOSPC, within a second of the disk
   // filling (rows reach the disk once a second) and a little more for the report.
   std::optional<double> reported_s;
@@ -331,9 +341,8 @@ TEST(DiskFull, IsReportedWithinASecondTheSummaryNamesTheIncompleteFilesAndTheExi
     const std::size_t from = at + 10, to = summary.find('"', from);
     const std::string file = summary.substr(from, to - from);
     EXPECT_NE(summary.find("\"error\": \"No space left on device\"", to), std::string::npos) << file;
-    const std::string text = ft::read_file(run + "/" + file);
-    ASSERT_FALSE(text.empty()) << file;
-    EXPECT_EQ(text.back(), '\n') << file << " ends mid-row";
+    const std::string text = ft::read_file(run + "/" + file);  // empty when its header never fitted
+    EXPECT_TRUE(text.empty() || text.back() == '\n') << file << " ends mid-row";
     ++named;
   }
   EXPECT_GE(named, 3u);
