@@ -111,8 +111,8 @@ components:
     interpolate_capture_time: true  # model evaluated with the pose at the frame's capture time
     max_observation_age: 0.5        # s; real time: an observation captured longer ago is refused
     max_observation_lead: 0.1       # s; real time: one stamped further ahead (clock skew) is refused
-    max_state_age: 0.25             # s; real time: with no newer RobotState the pose is unknown: zero
-                                    # command at once, DEGRADED, until a fresh one comes
+    max_state_age: 0.25             # s; real time: with no RobotState for this long the pose is unknown:
+                                    # zero command at once, DEGRADED, until a fresh one comes
     limits:
       v_max: 0.45               # m/s; at most quantizer wheel_speed_max - wheel_step
       w_max: 1.5                # rad/s
@@ -187,7 +187,7 @@ launch:                     # the supervisor of facetrack launch
   stop_timeout: 3.0         # s from SIGTERM to SIGKILL when stopping a process
   status_period: 5.0        # s between status lines, one per process (0: none)
   liveness_timeout: 2.0     # s a component's loop may not turn before its process is hung: reported,
-                            # killed, restarted (the driver's deadline is its command_timeout)
+                            # killed, restarted (the driver's deadline: its command_timeout + 0.2 s)
   groups: ""                # processes: space-separated groups of comma-separated components, e.g.
                             # "camera_face_detector,tracking_controller quantizer_robust_law,base_tilt_driver"
                             # ("": one process per component)

@@ -28,16 +28,7 @@ std::string refused(const std::vector<std::string>& args) {
   return r.output;
 }
 
-// 1-based number of the first line of `text` starting with `marker`.
-int line_of(const std::string& text, const std::string& marker) {
-  std::istringstream in(text);
-  int n = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++n;
-    if (line.rfind(marker, 0) == 0) return n;
-  }
-  return -1;
-}
+using ft::line_of;
 
 class ConfigRefused : public ::testing::TestWithParam<BadConfig> {};
 

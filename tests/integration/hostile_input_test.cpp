@@ -85,16 +85,6 @@ std::string replaced(std::string s, const std::string& from, const std::string& 
   return s;
 }
 
-int line_of(const std::string& path, const std::string& marker) {
-  std::ifstream in(path);
-  int n = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++n;
-    if (line.rfind(marker, 0) == 0) return n;
-  }
-  return -1;
-}
-
 class HostileInput : public ::testing::TestWithParam<Hostile> {};
 
 TEST_P(HostileInput, GetsOneLineNamingWhatAndWhereAndItsExitCode) {
@@ -106,7 +96,8 @@ TEST_P(HostileInput, GetsOneLineNamingWhatAndWhereAndItsExitCode) {
   EXPECT_EQ(r.exit_code, GetParam().code) << r.output;
   std::string expected = replaced(GetParam().expected, "DIR", dir);
   if (GetParam().marker != nullptr)
-    expected = replaced(expected, "LINE", std::to_string(line_of(dir + "/" + GetParam().file, GetParam().marker)));
+    expected = replaced(expected, "LINE",
+                        std::to_string(ft::line_of(ft::read_file(dir + "/" + GetParam().file), GetParam().marker)));
   EXPECT_EQ(r.output, "facetrack: " + expected + "\n");
   if (GetParam().after) GetParam().after(dir);
 }

@@ -158,8 +158,14 @@ TEST(TrackingControllerNode, StaleRobotStateIsAnsweredWithZeroWheelsAtOnceUntilA
   }
   ASSERT_TRUE(wheels.wait([&](const auto& s) { return !s.empty() && s.back().seq() + 1 == seq; }));
   const std::int64_t bound_ns = static_cast<std::int64_t>(config.max_state_age * 1e9);
+  // Copies, under the probes' locks: status samples keep coming.
+  auto copy = [](auto& probe) {
+    std::lock_guard<std::mutex> lock(probe.m);
+    return probe.samples;
+  };
+  const auto got = copy(wheels);
   std::size_t moving_before = 0, after_bound = 0, moving_after_bound = 0;
-  for (const auto& w : wheels.samples) {
+  for (const auto& w : got) {
     const bool moving = w.v_left() != 0.0 || w.v_right() != 0.0;
     if (w.stamp_ns() < stopped_ns) moving_before += moving ? 1 : 0;
     // A frame captured past the bound (its state is older than max_state_age when it is answered).
@@ -175,12 +181,11 @@ TEST(TrackingControllerNode, StaleRobotStateIsAnsweredWithZeroWheelsAtOnceUntilA
   EXPECT_GT(moving_before, 10u) << "the robot moved while the state was fresh";
   EXPECT_GT(after_bound, 15u);
   EXPECT_EQ(moving_after_bound, 0u);
-  EXPECT_TRUE(wheels.samples.back().v_left() != 0.0 || wheels.samples.back().v_right() != 0.0)
-      << "moving again once the state is fresh";
+  EXPECT_TRUE(got.back().v_left() != 0.0 || got.back().v_right() != 0.0) << "moving again once the state is fresh";
   bool degraded = false;
-  for (const auto& st : status.samples)
+  for (const auto& st : copy(status))
     if (std::string(st.name().c_str()) == "tracking_controller" && st.state() == msg::COMPONENT_DEGRADED &&
-        std::string(st.last_error().c_str()).find("no RobotState newer than max_state_age (0.25 s)") !=
+        std::string(st.last_error().c_str()).find("no RobotState for more than max_state_age (0.25 s)") !=
             std::string::npos)
       degraded = true;
   EXPECT_TRUE(degraded) << "DEGRADED, saying why";
@@ -188,7 +193,12 @@ TEST(TrackingControllerNode, StaleRobotStateIsAnsweredWithZeroWheelsAtOnceUntilA
     return !s.empty() && std::string(s.back().name().c_str()) == "tracking_controller" &&
            s.back().state() == msg::COMPONENT_RUNNING;
   }));
-  EXPECT_STREQ(status.samples.back().last_error().c_str(), "") << "the cleared fault is no longer the last error";
+  const auto statuses = copy(status);
+  for (auto it = statuses.rbegin(); it != statuses.rend(); ++it) {
+    if (std::string(it->name().c_str()) != "tracking_controller") continue;
+    EXPECT_STREQ(it->last_error().c_str(), "") << "the cleared fault is no longer the last error";
+    break;
+  }
 }
 
 TEST(QuantizerNode, NonFiniteCommandBecomesZeroSpeedsWithAReason) {

@@ -76,25 +76,42 @@ TEST(OneRobotOneWriter, DiscoveryFindsTheRobotInUseByAnotherProcess) {
   EXPECT_EQ(driver.finish(), 0) << driver.output();
 }
 
-TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {
-  const int domain = ft::test_domain();
-  const std::string dir = ft::fresh_dir("second_writer");
-  ft::Spawned running({"run", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
-                       "domain=" + std::to_string(domain), "--set", "clock=realtime", "--set", "duration=60"});
-  ASSERT_TRUE(running.read_until("mode=TRACKING")) << running.output();
-  rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
-  ctx.dds.robot = "sim_robot";
-  rt::Participant test(ctx.dds, "stranger", false);
-  ft::Probe<msg::ComponentStatus> status(test);
-  ft::Probe<msg::RobotState> states(test);
-  auto is_driver = [](const msg::ComponentStatus& s) { return std::string(s.name().c_str()) == "base_tilt_driver"; };
-  auto driver_state = [&](msg::ComponentState want) {
-    return [&, want](const std::vector<msg::ComponentStatus>& all) {
+// A composed real-time run of sim.yaml on its own domain, tracking, and a stranger's participant
+// on that domain that reads the components' status.
+struct WatchedRun {
+  explicit WatchedRun(const std::string& name)
+      : domain(ft::test_domain()),
+        running({"run", ft::config_path("sim.yaml"), "--run-dir", ft::fresh_dir(name), "--set",
+                 "domain=" + std::to_string(domain), "--set", "clock=realtime", "--set", "duration=60"}),
+        test(context(domain), "stranger", false),
+        status(test) {}
+  static rt::DdsSettings context(int domain) {
+    rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
+    ctx.dds.robot = "sim_robot";
+    return ctx.dds;
+  }
+  // A predicate on the status samples: the driver's latest is `want`.
+  static auto driver_is(msg::ComponentState want) {
+    return [want](const std::vector<msg::ComponentStatus>& all) {
       for (auto it = all.rbegin(); it != all.rend(); ++it)
-        if (is_driver(*it)) return it->state() == want;
+        if (std::string(it->name().c_str()) == "base_tilt_driver") return it->state() == want;
       return false;
     };
-  };
+  }
+  int domain;
+  ft::Spawned running;
+  rt::Participant test;
+  ft::Probe<msg::ComponentStatus> status;
+};
+
+TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {
+  WatchedRun w("second_writer");
+  ASSERT_TRUE(w.running.read_until("mode=TRACKING")) << w.running.output();
+  auto& status = w.status;
+  auto& test = w.test;
+  ft::Probe<msg::RobotState> states(test);
+  auto is_driver = [](const msg::ComponentStatus& s) { return std::string(s.name().c_str()) == "base_tilt_driver"; };
+  const auto driver_state = WatchedRun::driver_is;
   ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING)));
   auto writer = std::make_unique<rt::Writer<msg::WheelCommand>>(test);
   const auto joined = Clock::now();
@@ -119,33 +136,20 @@ TEST(OneRobotOneWriter, ASecondWheelCommandWriterStopsTheDriverUntilItGoes) {
       [&](const auto& s) { return s.size() > seen + 5 && s.back().v_left() == 0.0 && s.back().v_right() == 0.0; }));
   writer.reset();
   ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING), std::chrono::seconds(5))) << "one writer again";
-  kill(running.pid(), SIGTERM);
-  EXPECT_EQ(running.finish(), 0) << running.output();
+  kill(w.running.pid(), SIGTERM);
+  EXPECT_EQ(w.running.finish(), 0) << w.running.output();
 }
 
 // Plain mode: a stranger's WheelCommand writer whose participant stays on the domain (its lease
 // far off) stops the robot within 50 ms of matching, and releases it within command_timeout +
 // 0.2 s of its last sample: a writer that sends nothing commands nothing.
 TEST(OneRobotOneWriter, AStrangerThatStopsWritingReleasesTheRobotWithinTheCommandTimeout) {
-  const int domain = ft::test_domain();
-  const std::string dir = ft::fresh_dir("quiet_stranger");
-  ft::Spawned running({"run", ft::config_path("sim.yaml"), "--run-dir", dir, "--set",
-                       "domain=" + std::to_string(domain), "--set", "clock=realtime", "--set", "duration=60"});
-  ASSERT_TRUE(running.read_until("mode=TRACKING")) << running.output();
-  rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
-  ctx.dds.robot = "sim_robot";
-  rt::Participant test(ctx.dds, "stranger", false);
-  ft::Probe<msg::ComponentStatus> status(test);
-  auto is_driver = [](const msg::ComponentStatus& s) { return std::string(s.name().c_str()) == "base_tilt_driver"; };
-  auto driver_state = [&](msg::ComponentState want) {
-    return [&, want](const std::vector<msg::ComponentStatus>& all) {
-      for (auto it = all.rbegin(); it != all.rend(); ++it)
-        if (is_driver(*it)) return it->state() == want;
-      return false;
-    };
-  };
+  WatchedRun w("quiet_stranger");
+  ASSERT_TRUE(w.running.read_until("mode=TRACKING")) << w.running.output();
+  auto& status = w.status;
+  const auto driver_state = WatchedRun::driver_is;
   ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_RUNNING)));
-  rt::Writer<msg::WheelCommand> writer(test);
+  rt::Writer<msg::WheelCommand> writer(w.test);
   ASSERT_TRUE(writer.wait_for_readers(1, std::chrono::milliseconds(20000)));
   const auto matched = Clock::now();
   ASSERT_TRUE(status.wait(driver_state(msg::COMPONENT_DEGRADED), std::chrono::seconds(5)));
@@ -170,8 +174,8 @@ TEST(OneRobotOneWriter, AStrangerThatStopsWritingReleasesTheRobotWithinTheComman
   EXPECT_LT(released_s, command_timeout + 0.2 * ft::kTimingSlack);
   EXPECT_GT(released_s, command_timeout - 0.1) << "released by the stranger's silence, not at once";
   RecordProperty("released_after_last_sample_s", std::to_string(released_s));
-  kill(running.pid(), SIGTERM);
-  EXPECT_EQ(running.finish(), 0) << running.output();
+  kill(w.running.pid(), SIGTERM);
+  EXPECT_EQ(w.running.finish(), 0) << w.running.output();
 }
 
 }  // namespace

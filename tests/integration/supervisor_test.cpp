@@ -327,7 +327,8 @@ TEST(DiskFull, IsReportedWithinASecondTheSummaryNamesTheIncompleteFilesAndTheExi
   {
     std::istringstream lines(launcher.output());
     for (std::string line; std::getline(lines, line);)  // the log's lines, not launch's status lines
-      if (line.find("] [error] ") != std::string::npos &&
+      // Its component's line, or the process's own at the end for a failure in the last flush.
+      if ((line.find("] [error] ") != std::string::npos || line.find("| facetrack: ") != std::string::npos) &&
           line.find(".csv: recording ended: No space left on device") != std::string::npos)
         ++reports;
   }

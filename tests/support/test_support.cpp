@@ -176,6 +176,16 @@ int test_domain(int slot) {
   throw std::runtime_error("no free DDS domain id for a test (all 232 held)");
 }
 
+int line_of(const std::string& text, const std::string& marker) {
+  std::istringstream in(text);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (line.rfind(marker, 0) == 0) return n;
+  }
+  return -1;
+}
+
 std::string domain_setting() { return "domain=" + std::to_string(test_domain()); }
 
 std::string run_config(const std::string& command, const std::string& config, const std::string& name,

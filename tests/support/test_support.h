@@ -44,6 +44,8 @@ std::string fresh_dir(const std::string& name);
 // Writes `text` to a file in a fresh folder and returns its path.
 std::string write_file(const std::string& dir, const std::string& name, const std::string& text);
 std::string read_file(const std::string& path);
+// 1-based number of the first line of `text` that starts with `marker`; -1 when none does.
+int line_of(const std::string& text, const std::string& marker);
 // What `f` throws (its what()), or "no error".
 std::string error_of(const std::function<void()>& f);
 

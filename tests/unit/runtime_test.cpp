@@ -8,11 +8,13 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/inotify.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <memory>
 #include <set>
@@ -187,6 +189,49 @@ TEST(CsvRecorder, AKilledWriterLeavesWholeRowsAndLosesAtMostASecond) {
 namespace {
 
 // A restarted process goes on after its predecessor's rows, with no second header.
+// A write that fails part-way (the file size limit here, as a full disk would) leaves the file at
+// its last whole row, ends its recording and is noted once in WriteFailures; later rows go
+// nowhere. In a child process: the limit is the process's.
+TEST(CsvRecorder, AFailedWriteCutsTheFileBackToItsLastWholeRowAndIsNotedOnce) {
+  const std::string dir = facetrack::test::fresh_dir("failed_csv");
+  const std::string path = dir + "/wheel_command.csv";
+  constexpr rlim_t kLimit = 5000;  // bytes: the second flush crosses it
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails (EFBIG) instead of killing
+    const rlimit limit{kLimit, kLimit};
+    if (setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(10);
+    rt::CsvRecorder<facetrack::msg::WheelCommand> csv(dir);
+    for (std::uint32_t k = 0; k < 200; ++k) {
+      facetrack::msg::WheelCommand c;
+      c.seq(k);
+      c.v_left(0.125);
+      csv.write(c);
+      if (k % 40 == 39) csv.flush();
+    }
+    csv.flush();
+    const auto failures = rt::WriteFailures::all();
+    if (failures.size() != 1) _exit(11);
+    if (failures[0].path != path || failures[0].why != "File too large") _exit(12);
+    _exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "10: no limit; 11: not noted once; 12: the wrong file or reason";
+  const std::string text = facetrack::test::read_file(path);
+  ASSERT_FALSE(text.empty());
+  EXPECT_LE(text.size(), kLimit);
+  EXPECT_EQ(text.back(), '\n') << "cut back to a whole row";
+  const facetrack::test::Csv rows = facetrack::test::read_csv(path);
+  ASSERT_GT(rows.rows, 40u) << "the first flush's rows are kept";
+  // Every row the write reached whole is kept: the cut is at the last newline the limit let through.
+  const std::size_t row_bytes = (text.size() - text.find('\n') - 1) / rows.rows;
+  EXPECT_GT(text.size() + row_bytes, kLimit) << "cut back further than the last whole row";
+  for (std::size_t i = 0; i < rows.rows; ++i) EXPECT_EQ(rows["seq"][i], static_cast<double>(i));
+}
+
 TEST(CsvRecorder, AppendingGoesOnAfterThePredecessorsRows) {
   const std::string dir = facetrack::test::fresh_dir("append_csv");
   for (bool append : {false, true}) {

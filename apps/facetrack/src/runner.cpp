@@ -19,6 +19,7 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "facetrack/runtime/recorder.h"
@@ -220,31 +221,74 @@ int run_components(const Deployment& d, const std::string& run_dir, const std::v
   return code;
 }
 
-LastWords::LastWords(const std::string& run_dir)
-    : run_dir_(run_dir), reserve_(run_dir + "/.reserve-" + std::to_string(::getpid())) {
-  const int fd = ::open(reserve_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return;  // no room even now: the first row's write will say so
-  const std::string zeros(kBytes, '\0');
-  if (::write(fd, zeros.data(), zeros.size()) < 0) {
-    // As above: a folder that is full already is reported by the recording itself.
+LastWords::LastWords(const std::string& run_dir) : run_dir_(run_dir) {
+  for (int n = 0; n < 2; ++n) {
+    const std::string path = run_dir + "/.reserve-" + std::to_string(::getpid()) + "-" + std::to_string(n);
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) continue;  // no room even now: the first row's write will say so
+    // Blocks the filesystem really sets aside (zeros written would be stored as nothing by a
+    // compressing one); written, where it cannot.
+    bool kept = ::posix_fallocate(fd, 0, static_cast<off_t>(kBytes)) == 0;
+    if (!kept) {
+      const std::string zeros(kBytes, '\0');
+      kept = ::write(fd, zeros.data(), zeros.size()) == static_cast<ssize_t>(zeros.size());
+    }
+    ::close(fd);
+    if (kept)
+      reserves_.push_back(path);
+    else
+      ::unlink(path.c_str());
   }
-  ::close(fd);
 }
 
-LastWords::~LastWords() { ::unlink(reserve_.c_str()); }
+LastWords::~LastWords() {
+  for (const auto& r : reserves_) ::unlink(r.c_str());
+}
+
+namespace {
+
+// `text` into `file` (a reserve, or a new one), cut to its length, then renamed to `target`.
+void write_whole(const std::string& file, const std::string& target, const std::string& text) {
+  errno = 0;
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  bool ok = fd >= 0;
+  std::size_t done = 0;
+  while (ok && done < text.size()) {
+    const ssize_t n = ::pwrite(fd, text.data() + done, text.size() - done, static_cast<off_t>(done));
+    if (n < 0 && errno == EINTR) continue;
+    ok = n > 0;
+    if (ok) done += static_cast<std::size_t>(n);
+  }
+  ok = ok && ::ftruncate(fd, static_cast<off_t>(text.size())) == 0;
+  const std::string why = ok ? "" : std::generic_category().message(errno != 0 ? errno : ENOSPC);
+  if (fd >= 0) ::close(fd);
+  if (ok && ::rename(file.c_str(), target.c_str()) == 0) return;
+  const std::string failed = why.empty() ? std::generic_category().message(errno) : why;
+  ::unlink(file.c_str());
+  throw std::runtime_error(target + ": cannot write: " + failed);
+}
+
+}  // namespace
+
+void LastWords::write(const std::string& name, const std::string& text) {
+  std::string file = run_dir_ + "/." + name + "." + std::to_string(::getpid());
+  if (!reserves_.empty()) {
+    file = reserves_.back();
+    reserves_.pop_back();
+  }
+  write_whole(file, run_dir_ + "/" + name, text);
+}
 
 void LastWords::release() {
-  ::unlink(reserve_.c_str());
   const auto failures = runtime::WriteFailures::all();
   if (failures.empty()) return;
   std::string text;
   for (const auto& f : failures) text += f.path.substr(f.path.rfind('/') + 1) + "\t" + f.why + "\n";
-  const std::string path = run_dir_ + "/.incomplete-" + std::to_string(::getpid());
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0 || ::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
-    std::cerr << "facetrack: " << path << ": cannot write the list of incomplete files: " << std::strerror(errno)
-              << "\n";
-  if (fd >= 0) ::close(fd);
+  try {
+    write(".incomplete-" + std::to_string(::getpid()), text);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "facetrack: " << e.what() << " (the list of this process's incomplete files)\n";
+  }
 }
 
 std::vector<IncompleteFile> incomplete_files(const std::string& run_dir) {
@@ -281,7 +325,8 @@ std::string json_string(const std::string& v) {
 
 }  // namespace
 
-Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time) {
+Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time,
+                      LastWords* room) {
   Summary s;
   s.incomplete = incomplete_files(run_dir);
   s.wall_time = wall_time;
@@ -318,9 +363,9 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
   s.sim_time = static_cast<double>(s.frames) * period;
   s.final_mode = s.frames == 0 ? "NONE" : runtime::controller_mode_name(mode);
 
-  // Written whole, then renamed into place: two processes ending together never interleave.
-  const std::string tmp = run_dir + "/.summary.json." + std::to_string(::getpid());
-  std::ofstream out(tmp);
+  // Written whole, then renamed into place: two processes ending together never interleave, and
+  // it is whole or absent.
+  std::ostringstream out;
   out.precision(12);
   out << "{\n"
       << "  \"robot\": \"" << d.robot << "\",\n"
@@ -346,19 +391,10 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
     out << "]";
   }
   out << "\n}\n";
-  out.close();
-  const std::string final_path = run_dir + "/summary.json";
-  if (!out) {
-    const std::string why = std::strerror(errno != 0 ? errno : EIO);
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(final_path + ": cannot write: " + why + " (no summary.json was left)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, final_path, ec);
-  if (ec) {
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(final_path + ": cannot write: " + ec.message() + " (no summary.json was left)");
-  }
+  if (room != nullptr)
+    room->write("summary.json", out.str());
+  else
+    write_whole(run_dir + "/.summary.json." + std::to_string(::getpid()), run_dir + "/summary.json", out.str());
   return s;
 }
 

@@ -302,8 +302,10 @@ class Supervisor {
       for (std::size_t i = 0; i < c.group.size(); ++i) {
         const std::int64_t beat = c.heartbeat->beat(i);
         if (beat == 0 || beat == INT64_MAX) continue;  // not started yet, or done
+        // The driver's: its command_timeout, and 0.2 s for a loaded machine's scheduling; its
+        // successor's zero then still reaches the base within command_timeout + 0.5 s.
         const double deadline =
-            c.group[i] == "base_tilt_driver" ? d_.driver.command_timeout : d_.launch.liveness_timeout;
+            c.group[i] == "base_tilt_driver" ? d_.driver.command_timeout + 0.2 : d_.launch.liveness_timeout;
         const double late = static_cast<double>(now - beat) * 1e-9;
         if (late <= deadline) continue;
         c.hung = true;
@@ -494,6 +496,8 @@ class Supervisor {
     const bool clean = WIFEXITED(status) && (WEXITSTATUS(status) == 0 || lost);
     if (!clean && WIFSIGNALED(status)) zero_devices(c);
     if (!clean) {
+      // What a killed process could not remove itself: the room it kept for its last words.
+      for (const char* n : {"-0", "-1"}) ::unlink((run_dir_ + "/.reserve-" + std::to_string(c.pid) + n).c_str());
       if (!(WIFEXITED(status) && WEXITSTATUS(status) == 2) && !c.hung) c.last_error = exit_text(status);
       if (const std::size_t n = remove_dead_shm(c.shm))
         say(c.name + ": removed " + std::to_string(n) + " shared-memory files it left");

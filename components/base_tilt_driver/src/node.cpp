@@ -113,18 +113,27 @@ bool BaseTiltDriverNode::check_writers(std::chrono::steady_clock::time_point now
     if (now - last_writer_check_ < std::chrono::milliseconds(100)) return true;
   }
   last_writer_check_ = now;
-  // A writer that has sent nothing for command_timeout commands nothing: a stranger that stopped
-  // writing releases the robot then, not when its participant's lease ends.
-  const auto live = commands_.live_writers(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(config_.command_timeout)));
-  if (live.size() > 1 && !second_writer_) {
+  // A writer commands while it has matched or sent within command_timeout: a stranger that went
+  // quiet releases the robot then, not when its participant's lease ends. The release goes to
+  // our own quantizer only: while it is the quiet one (restarting), a stranger still writing
+  // keeps the robot stopped rather than taking it over.
+  const auto quiet = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(config_.command_timeout));
+  const std::string ours = runtime::participant_name(ctx_.dds.robot, "quantizer_robust_law");
+  std::size_t active = 0, foreign = 0;
+  std::string names;
+  for (const auto& w : commands_.live_writers()) {
+    if (now - w.last > quiet) continue;
+    ++active;
+    if (w.who.participant != ours) ++foreign;
+    names += (names.empty() ? "" : "; ") + w.who.describe();
+  }
+  if (active > 1 && !second_writer_) {
     second_writer_ = true;
     core_.stop(now_ns_);
-    std::string names;
-    for (const auto& w : live) names += (names.empty() ? "" : "; ") + w.describe();
     set_device_fault(
-        fmt::format("{} writers on {} ({}): robot stopped until one remains", live.size(), commands_.topic(), names));
-  } else if (live.size() <= 1 && second_writer_) {
+        fmt::format("{} writers on {} ({}): robot stopped until one remains", active, commands_.topic(), names));
+  } else if (active <= 1 && foreign == 0 && second_writer_) {
     second_writer_ = false;
     writers_seen_ = commands_.writers_generation();
     clear_device_fault();
@@ -158,6 +167,12 @@ bool BaseTiltDriverNode::take_command(std::chrono::steady_clock::time_point now,
   last_command_seq_ = cmd.seq();
   return true;
 }
+
+namespace {
+// The longest a reconnection may block the loop before the supervisor takes it as hung: a
+// device's open and first answer (Create 2: first_frame_timeout, 1 s; Dynamixel: its pings).
+constexpr std::chrono::seconds kReconnectAllowance{5};
+}  // namespace
 
 void BaseTiltDriverNode::run_realtime() {
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.rate));
@@ -224,6 +239,9 @@ void BaseTiltDriverNode::run_realtime() {
       if (now_tp - last_attempt >= reconnect) {
         last_attempt = now_tp;
         try {
+          // Opening waits for the device (a Create 2's first sensor frame: up to a second); the
+          // speeds are zero meanwhile, and the wait is no hang.
+          beat_ahead(kReconnectAllowance);
           core_.reconnect();
           faulted = false;
           reconnected_ns = now_ns_;

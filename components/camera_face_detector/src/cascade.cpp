@@ -26,7 +26,7 @@ class QuietStderr {
  public:
   QuietStderr() : lock_(mutex()) {
     std::fflush(stderr);
-    saved_ = ::dup(STDERR_FILENO);
+    saved_ = ::fcntl(STDERR_FILENO, F_DUPFD_CLOEXEC, 0);  // not into what a backend starts meanwhile
     const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
     if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
     if (null >= 0) ::close(null);

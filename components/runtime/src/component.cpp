@@ -145,13 +145,17 @@ void Component::note_error(const std::string& message) {
 }
 
 void Component::set_device_fault(const std::string& why) {
-  if (state_.load() == msg::COMPONENT_DEGRADED && why == last_error()) return;
+  if (device_fault_ && why == last_error()) return;
+  device_fault_ = true;
   report_error(why);
   set_state(msg::COMPONENT_DEGRADED);
 }
 
 void Component::clear_device_fault() {
-  if (state_.load() != msg::COMPONENT_DEGRADED) return;
+  // Called on every good frame or read: a no-op unless a device fault is set (not for the
+  // DEGRADED of a recording that ended, which stays).
+  if (!device_fault_) return;
+  device_fault_ = false;
   log_->info("device fault cleared");
   {
     // ComponentStatus says what is wrong now: a fault that has cleared is not its last_error. A
@@ -203,6 +207,7 @@ void Component::check_write_failures() {
     if (!mine(f.path)) continue;
     data_lost_ = f.path + ": recording ended: " + f.why + " (the file ends at its last whole row; control goes on)";
     report_error(data_lost_);
+    WriteFailures::reported(i);
     set_state(msg::COMPONENT_DEGRADED);
   }
   write_failures_seen_ = all.size();

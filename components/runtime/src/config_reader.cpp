@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -122,34 +123,45 @@ std::string read_text(const std::string& file) {
   return s;
 }
 
-// Counts the values of a tree as a reader walks it, aliases expanded, up to `cap`: an alias bomb
-// (each level a list of aliases of the one before) is a few hundred bytes of text and 10^9 values
-// once walked. False once the count passes the cap.
-bool within(const YAML::Node& node, std::size_t& count, std::size_t cap) {
-  if (++count > cap) return false;
+// Counts the values of a tree as a reader walks it, aliases expanded, up to kMaxConfigValues: an
+// alias bomb (each level a list of aliases of the one before) is a few hundred bytes of text and
+// 10^9 values once walked. An alias inside its own anchor (`a: &a [*a]`) makes yaml-cpp's tree a
+// cycle, which every walk would follow until the stack overflows: the depth is capped too.
+// The broken rule, or "" when the tree is within both.
+std::string beyond_bounds(const YAML::Node& node, std::size_t& count, std::size_t depth) {
+  if (++count > kMaxConfigValues)
+    return "more than " + std::to_string(kMaxConfigValues) + " values once its aliases are expanded (an alias bomb?)";
+  if (depth > kMaxConfigDepth)
+    return "nested more than " + std::to_string(kMaxConfigDepth) + " deep (an alias inside its own anchor?)";
+  std::string broken;
   if (node.IsMap()) {
-    for (auto it = node.begin(); it != node.end(); ++it)
-      if (!within(it->first, count, cap) || !within(it->second, count, cap)) return false;
+    for (auto it = node.begin(); it != node.end() && broken.empty(); ++it) {
+      broken = beyond_bounds(it->first, count, depth + 1);
+      if (broken.empty()) broken = beyond_bounds(it->second, count, depth + 1);
+    }
   } else if (node.IsSequence()) {
-    for (auto it = node.begin(); it != node.end(); ++it)
-      if (!within(*it, count, cap)) return false;
+    for (auto it = node.begin(); it != node.end() && broken.empty(); ++it)
+      broken = beyond_bounds(*it, count, depth + 1);
   }
-  return true;
+  return broken;
 }
 
-// Refuses a tree of more than kMaxConfigValues values; in a file (`in_file`), naming the line and
-// the top-level key it blew up in.
+// Refuses a tree beyond those bounds; in a file (`in_file`), naming the line and the top-level
+// key where it went beyond them.
 void refuse_alias_bomb(const YAML::Node& root, const std::string& where, bool in_file) {
-  const std::string rule =
-      ": more than " + std::to_string(kMaxConfigValues) + " values once its aliases are expanded (an alias bomb?)";
   std::size_t count = 0;
   if (!root.IsMap() || !in_file) {
-    if (!within(root, count, kMaxConfigValues)) throw ConfigError(where + rule);
+    if (const std::string broken = beyond_bounds(root, count, 0); !broken.empty())
+      throw ConfigError(where + ": " + broken);
     return;
   }
-  for (auto it = root.begin(); it != root.end(); ++it)
-    if (!within(it->first, count, kMaxConfigValues) || !within(it->second, count, kMaxConfigValues))
-      throw ConfigError(where + ":" + std::to_string(it->first.Mark().line + 1) + ": " + it->first.Scalar() + rule);
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    std::string broken = beyond_bounds(it->first, count, 1);
+    if (broken.empty()) broken = beyond_bounds(it->second, count, 1);
+    if (!broken.empty())
+      throw ConfigError(where + ":" + std::to_string(it->first.Mark().line + 1) + ": " + it->first.Scalar() + ": " +
+                        broken);
+  }
 }
 
 // One YAML document of `text`, named `where` in errors: a second document would be dropped.

@@ -6,9 +6,9 @@
 
 #include <atomic>
 #include <cerrno>
-#include <cstring>
 #include <mutex>
 #include <stdexcept>
+#include <system_error>
 #include <utility>
 
 namespace facetrack::runtime {
@@ -29,11 +29,16 @@ std::atomic<std::uint64_t> failure_count{0};
 
 void WriteFailures::note(const std::string& path, const std::string& why) {
   std::lock_guard<std::mutex> lock(failures_mutex());
-  failures().push_back({path, why});
+  failures().push_back({path, why, false});
   failure_count.store(failures().size());
 }
 
 std::uint64_t WriteFailures::count() { return failure_count.load(std::memory_order_relaxed); }
+
+void WriteFailures::reported(std::size_t index) {
+  std::lock_guard<std::mutex> lock(failures_mutex());
+  if (index < failures().size()) failures()[index].reported = true;
+}
 
 std::vector<WriteFailures::Failure> WriteFailures::all() {
   std::lock_guard<std::mutex> lock(failures_mutex());
@@ -56,6 +61,7 @@ bool CsvFile::open_file(bool keep) {
   struct stat st {};
   size_ = ::fstat(fd_, &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
   if (size_ > 0) return true;  // a restarted process goes on after its predecessor's rows
+  errno = 0;                   // a short write sets none: the disk is full
   if (::write(fd_, header_.data(), header_.size()) == static_cast<ssize_t>(header_.size()))
     size_ = header_.size();
   else
@@ -72,7 +78,7 @@ void CsvFile::fail(int error, std::uint64_t whole) {
   fd_ = -1;
   size_ = whole;
   buffer_.clear();
-  WriteFailures::note(path_, std::strerror(error));
+  WriteFailures::note(path_, std::generic_category().message(error));  // strerror is not thread-safe
 }
 
 void CsvFile::rotate() {
@@ -82,7 +88,7 @@ void CsvFile::rotate() {
   fd_ = -1;
   if (::rename(path_.c_str(), (path_ + ".1").c_str()) != 0 || !open_file(false)) {
     fd_ = -1;
-    WriteFailures::note(path_, std::string("cannot rotate: ") + std::strerror(errno));
+    WriteFailures::note(path_, "cannot rotate: " + std::generic_category().message(errno));
   }
 }
 

@@ -292,8 +292,8 @@ std::vector<std::string> check(const std::string& keystore, const std::string& i
                         f.certificate);
   const std::string remake = " (facetrack keystore permissions " + keystore + " CONFIG makes them for CONFIG)";
   for (const auto& [file, text] : {std::pair{f.governance, governance}, std::pair{f.permissions, grants}}) {
-    const int made_for = domain_in(text);
-    if (scope.domain >= 0 && made_for != scope.domain)
+    const int made_for = domain_in(text);  // -1: not as `keystore permissions` writes it; Fast DDS will tell
+    if (scope.domain >= 0 && made_for >= 0 && made_for != scope.domain)
       throw SecurityError(file + ": made for domain " + std::to_string(made_for) + ", not domain " +
                           std::to_string(scope.domain) + remake);
   }
@@ -304,7 +304,7 @@ std::vector<std::string> check(const std::string& keystore, const std::string& i
         at == std::string::npos
             ? ""
             : grants.substr(at + prefix.size(), grants.find('/', at + prefix.size()) - at - prefix.size());
-    if (robot != scope.robot)
+    if (at != std::string::npos && robot != scope.robot)
       throw SecurityError(f.permissions + ": grants robot '" + robot + "' its topics, not robot '" + scope.robot + "'" +
                           remake);
   }

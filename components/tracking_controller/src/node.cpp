@@ -20,7 +20,11 @@ void TrackingControllerNode::run() {
   bool have_pending = false;
   while (!stopping()) {
     msg::RobotState st;
-    while (states_.pop(st)) state_history_.push(st);
+    while (states_.pop(st)) {
+      state_history_.push(st);
+      // When it came, on this host's clock: another host's clock may be off by more than the bound.
+      last_state_at_ = std::chrono::steady_clock::now();
+    }
     msg::PersonState ps;
     while (persons_ != nullptr && persons_->pop(ps)) person_history_.push(ps);
     if (!have_pending && observations_.pop(pending)) {
@@ -90,7 +94,7 @@ bool TrackingControllerNode::pose_at(std::int64_t stamp_ns, model::RobotPose& po
 
 bool TrackingControllerNode::refuse_stale_state(const msg::FaceObservation& obs, const msg::RobotState* state) {
   if (ctx_.lockstep() || state == nullptr) return false;
-  const double age = seconds_between(state->stamp_ns(), runtime::system_now_ns());
+  const double age = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_state_at_).count();
   const double bound = core_.config().max_state_age;
   if (age <= bound) {
     if (stale_) {
@@ -103,12 +107,12 @@ bool TrackingControllerNode::refuse_stale_state(const msg::FaceObservation& obs,
     stale_ = true;
     core_.halt();
     set_device_fault(
-        fmt::format("no RobotState newer than max_state_age ({} s): the pose is unknown; commanding zero "
+        fmt::format("no RobotState for more than max_state_age ({} s): the pose is unknown; commanding zero "
                     "until a fresh one comes",
                     bound));
   }
-  warn_throttled(stale_throttle_, "FaceObservation seq {} answered with zero: the newest RobotState is {:.3f} s old",
-                 obs.seq(), age);
+  warn_throttled(stale_throttle_, "FaceObservation seq {} answered with zero: no RobotState for {:.3f} s", obs.seq(),
+                 age);
   ControllerOutput out;
   out.mode = Mode::Stopped;
   commands_.publish(to_msg(out, obs.stamp_ns(), obs.seq(), runtime::system_now_ns()));

@@ -319,10 +319,7 @@ int replay(const std::vector<std::string>& args) {
            .value("--timeout", timeout_text)
            .parse())
     return 0;
-  char* timeout_end = nullptr;
-  const double reader_wait_s = std::strtod(timeout_text.c_str(), &timeout_end);
-  if (timeout_end == timeout_text.c_str() || *timeout_end != '\0' || !(reader_wait_s > 0 && reader_wait_s <= 3600))
-    throw UsageError{"--timeout: must be a number of seconds above 0, at most 3600, got '" + timeout_text + "'"};
+  const double reader_wait_s = seconds_of("--timeout", timeout_text, 0.01, 3600.0);
   const auto reader_wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(reader_wait_s));
   const std::string rate_text = rate_given.value_or("1");
   char* end = nullptr;
@@ -562,8 +559,9 @@ int replay(const std::vector<std::string>& args) {
   // Real time: what the reliable readers have not acknowledged was not delivered. (Lockstep's
   // answers prove delivery, and its stages leave after the last frame.)
   bool delivered = true;
-  if (!lockstep)
-    for (const auto& s : used) delivered = routes[s].acknowledged(std::chrono::milliseconds(2000)) && delivered;
+  if (!lockstep && !interrupt_requested())
+    for (const auto& s : used)
+      delivered = !interrupt_requested() && routes[s].acknowledged(std::chrono::milliseconds(2000)) && delivered;
   if (!stalled && paced_by_answers) stalled = !answered();  // the last frame's answer too
   std::cout << "replay: published " << sent << " of " << queue.size() << " messages\n" << std::flush;
   if (!delivered) {

@@ -1,8 +1,12 @@
 // facetrack run and facetrack launch: one deployment, composed, --only one component, or one
 // process per component.
+#include <signal.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -132,12 +136,20 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
   // a run's too. --force removes the rotated ones, which the new run would not replace: its
   // summary would count the old run's rows.
   if (!a.run_dir.empty() && !a.append) {
-    // An earlier run's lists of incomplete files (LastWords) go with --force; they are no run.
+    // An earlier run's lists of incomplete files, and the room a killed process kept (LastWords),
+    // go with --force; they are no run. A live process's room is its own (launch starts its
+    // children with --force, one after the other).
     std::error_code listing;
     if (a.force)
-      for (const auto& entry : std::filesystem::directory_iterator(a.run_dir, listing))
-        if (entry.path().filename().string().rfind(".incomplete-", 0) == 0)
-          std::filesystem::remove(entry.path(), listing);
+      for (const auto& entry : std::filesystem::directory_iterator(a.run_dir, listing)) {
+        const std::string name = entry.path().filename().string();
+        const bool reserve = name.rfind(".reserve-", 0) == 0;
+        if (reserve) {
+          const int pid = std::atoi(name.c_str() + 9);
+          if (pid > 0 && (::kill(pid, 0) == 0 || errno == EPERM)) continue;
+        }
+        if (reserve || name.rfind(".incomplete-", 0) == 0) std::filesystem::remove(entry.path(), listing);
+      }
     for (const std::string& written : files_written(a.names)) {
       for (const std::string& f : {written, written + ".1"}) {
         const std::filesystem::path path = std::filesystem::path(a.run_dir) / f;
@@ -168,17 +180,22 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
     const std::int64_t start_ns = runtime::system_now_ns();
     int code = 0;
     bool last = top;
+    LastWords last_words(run_dir);
     if (mode == "launch") {
       // A launch of some components (one host's) leaves the summary to its last child.
       code = launch(d, run_dir, self_exe(), a.names);
     } else {
       Presence presence(run_dir, a.names.empty() ? component_names() : a.names);
-      LastWords last_words(run_dir);
       code = run_components(d, run_dir, a.names, a.append);
       // Before the presence lock goes: the last process reads this one's list of incomplete files.
       last_words.release();
       last = presence.last_standing();
-      // Each failure was logged when it happened; the summary names them all.
+      // Each failure was logged by its component when it happened; one in the last flush, after
+      // the components had ended, is said here. The summary names them all.
+      for (const auto& f : runtime::WriteFailures::all())
+        if (!f.reported)
+          std::cerr << "facetrack: " << f.path << ": recording ended: " << f.why
+                    << " (the file ends at its last whole row)\n";
       if (runtime::WriteFailures::count() > 0) {
         if (!last)
           std::cerr << "facetrack: data lost: " << runtime::WriteFailures::count()
@@ -196,7 +213,7 @@ int run_deployment(const std::string& mode, const RunArgs& a) {
       const std::string run_mode = top ? mode : "distributed";
       Summary s;
       try {
-        s = write_summary(d, run_dir, run_mode, wall);
+        s = write_summary(d, run_dir, run_mode, wall, &last_words);
       } catch (const std::runtime_error& e) {
         std::cerr << "facetrack: " << e.what() << "\n";
         return code == 0 || code == kExitDataLost ? kExitDataLost : code;

@@ -61,6 +61,8 @@ Options& declare(Options& o, Common& c) {
       .value("--keystore", c.keystore);
 }
 
+}  // namespace
+
 double seconds_of(const std::string& option, const std::string& text, double low, double high) {
   try {
     std::size_t used = 0;
@@ -72,8 +74,6 @@ double seconds_of(const std::string& option, const std::string& text, double low
   rule << option << ": must be a number of seconds from " << low << " to " << high << ", got '" << text << "'";
   throw UsageError{rule.str()};
 }
-
-}  // namespace
 
 void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const std::string& robot) {
   try {

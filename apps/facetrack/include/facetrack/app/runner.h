@@ -71,22 +71,28 @@ class Presence {
 };
 
 // Room kept in the run folder for a process's last words: on a full disk its summary.json, and
-// the list of its incomplete files, still fit. A file of real (not sparse) bytes, written when the
-// run starts and removed just before those last writes.
+// the list of its incomplete files, still fit. Two files of blocks set aside when the run starts
+// (`.reserve-<pid>-<n>`); a last word is written into one, cut to its length and renamed into
+// place, so it needs no block the disk no longer has, and is whole or absent. Other writers
+// cannot take the room meanwhile, as they could take freed space.
 class LastWords {
  public:
-  static constexpr std::size_t kBytes = 64 * 1024;
+  static constexpr std::size_t kBytes = 16 * 1024;  // each; a summary is about 1 KiB
   explicit LastWords(const std::string& run_dir);
-  ~LastWords();
+  ~LastWords();  // removes what is left of the reserves
   LastWords(const LastWords&) = delete;
   LastWords& operator=(const LastWords&) = delete;
-  // Frees the reserve and, when a write of this process failed (runtime::WriteFailures), writes
-  // <run_dir>/.incomplete-<pid> naming each such file: the process that writes the summary reads
-  // it. The lists stay (a launch's top process writes the summary once more); --force removes them.
+  // <run_dir>/<name> holding `text`, through a reserve (or a new file when none is left).
+  // Throws std::runtime_error naming the file when it cannot be written.
+  void write(const std::string& name, const std::string& text);
+  // When a write of this process failed (runtime::WriteFailures): <run_dir>/.incomplete-<pid>
+  // naming each such file, for the process that writes the summary. The lists stay (a launch's
+  // top process writes the summary once more); --force removes them.
   void release();
 
  private:
-  std::string run_dir_, reserve_;
+  std::string run_dir_;
+  std::vector<std::string> reserves_;  // not yet used
 };
 
 // A file of the run folder whose recording ended on a failed write, and why.
@@ -110,6 +116,8 @@ struct Summary {
 // Reads <run_dir>/tracking_command.csv; writes <run_dir>/summary.json and returns the figures.
 // summary.json is whole or absent: written to a temporary file, checked, then renamed. Throws
 // std::runtime_error naming the file when it cannot be written.
-Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time);
+// `room`: where a process that kept some writes it (a full disk then still takes it).
+Summary write_summary(const Deployment& d, const std::string& run_dir, const std::string& run_mode, double wall_time,
+                      LastWords* room = nullptr);
 
 }  // namespace facetrack::app

@@ -28,6 +28,10 @@ bool interrupt_requested();
 // config/fastdds_loopback.xml.
 std::string default_profile_file();
 
+// `text` as seconds within [low, high]; UsageError "<option>: must be a number of seconds from
+// <low> to <high>, got '<text>'" otherwise.
+double seconds_of(const std::string& option, const std::string& text, double low, double high);
+
 // A tool joins a secure deployment with the keystore's "tools" identity, which may only read.
 // Checks it first (security::check), for dds.domain and `robot` ("": any); throws UsageError
 // naming --keystore and the file.

@@ -98,6 +98,12 @@ class Component {
   void beat() {
     if (beat_ != nullptr) beat_->store(monotonic_now_ns(), std::memory_order_relaxed);
   }
+  // Before a call that may block for up to `pause` on purpose (opening a device that is slow to
+  // answer): the heartbeat counts as given until then, so the supervisor does not take the wait
+  // for a hang.
+  void beat_ahead(std::chrono::nanoseconds pause) {
+    if (beat_ != nullptr) beat_->store(monotonic_now_ns() + pause.count(), std::memory_order_relaxed);
+  }
 
   // Ports, declared in the derived constructor; the base owns them.
   // `counted`: its samples count in ComponentStatus.samples_out (the camera's ground truth does not).
@@ -194,7 +200,8 @@ class Component {
   std::uint64_t wake_seen_ = 0;
   std::atomic<std::int64_t>* beat_ = nullptr;  // this component's heartbeat slot, when supervised
   std::uint64_t write_failures_seen_ = 0;
-  std::string data_lost_;  // the last failed write of this component's files: DEGRADED for it
+  std::string data_lost_;      // the last failed write of this component's files: DEGRADED for it
+  bool device_fault_ = false;  // set_device_fault() until clear_device_fault(); the loop thread's
   std::uint64_t qos_events_seen_[QosEvents::kKinds] = {};  // by QosEvents::Kind
   Throttle qos_throttle_[QosEvents::kKinds];
   Wakeup* finished_signal_ = nullptr;

@@ -4,7 +4,7 @@
 // A file may start with `extends: other.yaml` (relative to itself): it is that file with this
 // one's keys merged over it, maps key by key.
 // A config file must be a regular file of at most kMaxConfigBytes, one YAML document, whose tree
-// holds at most kMaxConfigValues values with its aliases expanded.
+// holds at most kMaxConfigValues values with its aliases expanded, at most kMaxConfigDepth deep.
 // Outputs: typed values via ConfigNode; a ConfigError whose what() is one line,
 //          "<file>:<line>: <key.path>: <rule>", for a missing required key, a wrong type, a value
 //          outside its rule, or (from finish()) a key nobody read.
@@ -30,6 +30,7 @@ namespace facetrack::config {
 // device, a huge file or an alias bomb from hanging the reader or exhausting memory.
 constexpr std::size_t kMaxConfigBytes = 1 << 20;
 constexpr std::size_t kMaxConfigValues = 100000;
+constexpr std::size_t kMaxConfigDepth = 32;  // sim.yaml nests 5 deep
 
 struct Source {
   std::string file;                            // as the user named it

@@ -27,6 +27,7 @@
 
 #include <fastdds/rtps/common/InstanceHandle.h>
 
+#include <algorithm>
 #include <atomic>
 #include <set>
 #include <vector>
@@ -281,6 +282,13 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   int matched_ = 0;
 };
 
+// A writer of a reader's topic, as the driver's one-writer rule weighs it.
+struct WriterSeen {
+  PeerWriter who;
+  std::chrono::steady_clock::time_point matched;  // when it matched
+  std::chrono::steady_clock::time_point last;     // its newest sample (decoded or not), or `matched`
+};
+
 // Calls `on_sample` on the DDS listener thread for every valid sample. The callback must be quick:
 // components push into a GuardedQueue and return.
 template <class Msg>
@@ -308,24 +316,26 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   // Changes whenever a writer matches or unmatches, and when a sample comes from another writer
   // than the one before it (two writers taking turns).
   std::uint64_t writers_generation() const { return generation_.load(); }
-  // The matched writers that are alive (a dead process's on this host is not) and, when `active`
-  // is given, have matched or sent a sample within it: a writer that went quiet but whose
-  // participant lingers (its lease, 20 s) commands nothing any more.
-  std::vector<PeerWriter> live_writers(
-      std::chrono::steady_clock::duration active = std::chrono::steady_clock::duration::max()) const {
-    std::vector<PeerWriter> live;
-    const auto now = std::chrono::steady_clock::now();
-    std::lock_guard<std::mutex> lock(matched_mutex_);
-    for (const auto& [guid, seen] : matched_) {
-      if (active != std::chrono::steady_clock::duration::max() && now - seen.last > active) continue;
-      PeerWriter w;
-      if (!participant_.discovery().describe_writer(guid, w)) continue;
-      if (seen.undecodable > 0 && seen.decoded == 0)
-        w.note = "none of its " + std::to_string(seen.undecodable) +
-                 " samples decode: a type of the same name "
-                 "with another layout?";
-      live.push_back(w);
+  // The matched writers that are alive (a dead process's on this host is not), the longest
+  // matched first, each with when it matched and when it was last heard from.
+  std::vector<WriterSeen> live_writers() const {
+    std::vector<std::pair<eprosima::fastrtps::rtps::GUID_t, Seen>> matched;
+    {
+      // Copied out: naming a writer asks discovery (a lock of its own, and allocation), and the
+      // listener takes this lock for every sample.
+      std::lock_guard<std::mutex> lock(matched_mutex_);
+      matched.assign(matched_.begin(), matched_.end());
     }
+    std::vector<WriterSeen> live;
+    for (const auto& [guid, seen] : matched) {
+      WriterSeen w{{}, seen.matched, seen.last};
+      if (!participant_.discovery().describe_writer(guid, w.who)) continue;
+      if (seen.undecodable > 0 && seen.decoded == 0)
+        w.who.note = "none of its " + std::to_string(seen.undecodable) +
+                     " samples decode: a type of the same name with another layout?";
+      live.push_back(std::move(w));
+    }
+    std::sort(live.begin(), live.end(), [](const auto& x, const auto& y) { return x.matched < y.matched; });
     return live;
   }
   const std::string& topic() const { return name_; }
@@ -343,7 +353,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     std::lock_guard<std::mutex> lock(matched_mutex_);
     const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(st.last_publication_handle);
     if (st.current_count_change > 0)
-      matched_[guid] = Seen{std::chrono::steady_clock::now(), 0, 0};
+      matched_[guid] = Seen{std::chrono::steady_clock::now(), std::chrono::steady_clock::now(), 0, 0};
     else if (st.current_count_change < 0)
       matched_.erase(guid);
     matched_count_.store(static_cast<int>(matched_.size()));
@@ -409,7 +419,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   TimedCallback on_sample_;
   std::string name_;
   struct Seen {
-    std::chrono::steady_clock::time_point last;  // matched, or its newest sample
+    std::chrono::steady_clock::time_point matched, last;  // last: its newest sample, or `matched`
     std::uint64_t decoded, undecodable;
   };
   mutable std::mutex matched_mutex_;

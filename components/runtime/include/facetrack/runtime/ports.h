@@ -80,11 +80,7 @@ class Input : public Port {
   int matched_writers() const { return reader_.matched_writers(); }
   std::uint64_t writers_generation() const { return reader_.writers_generation(); }
   // Those of them that are alive, named. Allocates: call it only when matched_writers() > 1.
-  // Those that have matched or sent within `active` (default: any), as Reader::live_writers.
-  std::vector<PeerWriter> live_writers(
-      std::chrono::steady_clock::duration active = std::chrono::steady_clock::duration::max()) const {
-    return reader_.live_writers(active);
-  }
+  std::vector<WriterSeen> live_writers() const { return reader_.live_writers(); }
   const std::string& topic() const { return reader_.topic(); }
 
  private:

@@ -35,11 +35,14 @@ class WriteFailures {
  public:
   struct Failure {
     std::string path;
-    std::string why;  // strerror
+    std::string why;        // strerror
+    bool reported = false;  // its component has said so (log, ComponentStatus)
   };
   static void note(const std::string& path, const std::string& why);
   static std::uint64_t count();
   static std::vector<Failure> all();
+  // The component that owns failure `index` has reported it.
+  static void reported(std::size_t index);
 };
 
 struct RecordOptions {

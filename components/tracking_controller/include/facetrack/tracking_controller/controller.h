@@ -110,7 +110,7 @@ struct TrackingControllerConfig {
   // controller's clock than max_observation_lead (clock skew between hosts), is refused.
   double max_observation_age = 0.5;   // s
   double max_observation_lead = 0.1;  // s
-  // Real time: the newest RobotState may be this old at most. Older, the pose is unknown (the
+  // Real time: a RobotState must have come within this. Without one, the pose is unknown (the
   // driver is stalled or gone): the command is zero, at once, until a fresh one comes.
   double max_state_age = 0.25;  // s
   // The adapter evaluates the model with the pose at the frame's capture time (from the
@@ -140,7 +140,7 @@ inline void declare(config::Fields& f, TrackingControllerConfig& c) {
   f.field("max_observation_lead", c.max_observation_lead, "s", config::non_negative(),
           "real time: an observation stamped further in the future (clock skew) is refused");
   f.field("max_state_age", c.max_state_age, "s", config::positive(),
-          "real time: with no RobotState newer than this the pose is unknown: zero command, at once, DEGRADED");
+          "real time: with no RobotState for this long the pose is unknown: zero command, at once, DEGRADED");
   f.section("limits", c.limits, "every command stays inside these");
   f.section("pid", c.pid, "gains for (x_e -> w, y_e -> w_t, d_e -> v)");
   f.section("lost_face", c.lost, "");

@@ -6,9 +6,10 @@
 // In lockstep frame k is answered once RobotState k (the state when the frame is delivered) has
 // arrived, so the run does not depend on which topic's sample arrives first. The pose used is the
 // one at the frame's capture time, interpolated from the RobotState history: with a camera delay
-// the latest pose is not the one the image was taken from. In real time, with no RobotState newer
-// than max_state_age, every frame is answered with zero (STOPPED) and the status is DEGRADED
-// until a fresh state comes: a stalled driver's last pose is never steered by.
+// the latest pose is not the one the image was taken from. In real time, when no RobotState has
+// come for max_state_age (on this host's clock), every frame is answered with zero (STOPPED) and
+// the status is DEGRADED until a fresh state comes: a stalled driver's last pose is never steered
+// by.
 #pragma once
 
 #include "facetrack/runtime/component.h"
@@ -28,7 +29,7 @@ class TrackingControllerNode : public runtime::Component {
   // does not reach back that far.
   bool pose_at(std::int64_t stamp_ns, model::RobotPose& pose) const;
   void log_progress(const msg::FaceObservation& obs, const ControllerOutput& out);
-  // Real time: whether the newest state is older than max_state_age; answers `obs` with zero then.
+  // Real time: whether no state has come for max_state_age; answers `obs` with zero then.
   bool refuse_stale_state(const msg::FaceObservation& obs, const msg::RobotState* state);
 
   TrackingController core_;
@@ -40,7 +41,8 @@ class TrackingControllerNode : public runtime::Component {
   runtime::History<msg::PersonState, 64> person_history_;
   runtime::Throttle invalid_throttle_;
   runtime::Throttle stale_throttle_;
-  bool stale_ = false;  // answering with zero for want of a fresh RobotState
+  bool stale_ = false;                                     // answering with zero for want of a fresh RobotState
+  std::chrono::steady_clock::time_point last_state_at_{};  // when the newest RobotState came
   std::int64_t first_stamp_ns_ = -1;
   std::int64_t last_progress_second_ = -1;
 };
