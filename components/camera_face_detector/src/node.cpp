@@ -74,11 +74,18 @@ void CameraFaceDetectorNode::close_gui() {
   log_->info("view: {} frames shown", shown_);
 }
 
+namespace {
+constexpr std::chrono::seconds kDeviceAllowance{3};  // the longest a capture or a reopen may block
+}  // namespace
+
 void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns, std::int64_t run_time_ns,
                                         const model::RobotPose& pose) {
   // Ground truth exists only where the person is simulated (sim and render sources).
   if (source_->needs_pose()) persons_.publish(to_msg(truth_.person(run_time_ns), stamp_ns, seq));
 
+  // A device source may block in observe(): a capture, or reopening a camera that went away
+  // (OpenCV probes its backends). That is no hang: the heartbeat counts ahead for it.
+  if (!source_->needs_pose()) beat_ahead(kDeviceAllowance);
   FaceMeasurement m = source_->observe(run_time_ns, pose);
   if (!source_->needs_pose()) {
     const std::string& error = source_->error();
