@@ -252,10 +252,15 @@ TEST(HostileRunFolder, AnUnreadableParentIsOneLine) {
   std::filesystem::create_directories(dir + "/locked");
   ::chmod(dir.c_str(), 0755);
   ::chmod((dir + "/locked").c_str(), 0700);
+  // The config where that user can read it: a clone may sit in a folder only its owner can enter.
+  for (const char* f : {"sim.yaml", "fastdds_loopback.xml"}) {
+    std::filesystem::copy_file(ft::config_path(f), dir + "/" + f);
+    ::chmod((dir + "/" + f).c_str(), 0644);
+  }
   for (const char* command : {"run", "launch"}) {
     const ft::ProcessResult r = ft::run_facetrack_under(
         {"setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"},
-        {command, ft::config_path("sim.yaml"), "--run-dir", dir + "/locked/run", "--set", ft::domain_setting()}, 60);
+        {command, dir + "/sim.yaml", "--run-dir", dir + "/locked/run", "--set", ft::domain_setting()}, 60);
     EXPECT_EQ(r.exit_code, 2) << command << r.output;
     EXPECT_EQ(r.output, "facetrack: --run-dir " + dir + "/locked/run: cannot look into it: Permission denied\n")
         << command;
@@ -284,22 +289,21 @@ TEST(HostileRunFolder, RotatedFilesCountAsARunAndGoWithForce) {
 }
 
 // replay hears SIGINT while it waits for readers, and says when nobody read: exit 1, nothing
-// published, in one line.
+// published, in one line. A file with nothing of the topics asked for is refused before any wait.
 TEST(HostileReplay, WaitsForReadersWithinItsTimeoutAndHearsSigint) {
-  const std::string dir = ft::fresh_dir("replay_alone");
-  const std::string file = dir + "/run.mcap";
-  // A recording of a short lockstep run (record waits for its readers to match first).
-  ft::Spawned recorder({"record", ft::config_path("sim.yaml"), "-o", file, "--set", ft::domain_setting()});
-  ASSERT_TRUE(recorder.read_until("record: " + file + ": recording "));
-  ft::run_config("run", ft::config_path("sim.yaml"), "replay_source", {"duration=1"});  // expects exit 0
-  kill(recorder.pid(), SIGINT);
-  ASSERT_EQ(recorder.finish(), 0) << recorder.output();
-
+  // A recording of nine lockstep frames: states, commands and statuses (the fuzzer's seed).
+  const std::string file = ft::source_dir() + "/tests/fuzz/corpus/fuzz_mcap/nine_frames_with_crc.mcap";
   const std::string alone = std::to_string(ft::test_domain(1));  // nobody reads there
+
+  const ft::ProcessResult empty =
+      ft::run_facetrack({"replay", file, "--domain", alone, "--topics", "camera_image"}, 30);
+  EXPECT_EQ(empty.exit_code, 2) << empty.output;
+  EXPECT_EQ(empty.output, "facetrack: replay: " + file + " holds no message of camera_image; nothing was published\n");
+
   const ft::ProcessResult timed_out =
-      ft::run_facetrack({"replay", file, "--domain", alone, "--topics", "face_observation", "--timeout", "1"}, 30);
+      ft::run_facetrack({"replay", file, "--domain", alone, "--topics", "robot_state", "--timeout", "1"}, 30);
   EXPECT_EQ(timed_out.exit_code, 1) << timed_out.output;
-  EXPECT_NE(timed_out.output.find("facetrack: replay: no reader of face_observation (robot sim_robot, domain " + alone +
+  EXPECT_NE(timed_out.output.find("facetrack: replay: no reader of robot_state (robot sim_robot, domain " + alone +
                                   ") within 1 s (--timeout); nothing was published\n"),
             std::string::npos)
       << timed_out.output;

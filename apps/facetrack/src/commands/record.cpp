@@ -148,6 +148,11 @@ int record(const std::vector<std::string>& args) {
     return 2;
   }
   ctx.dds.announcement_period = 0.25;
+  // Every sample by copy, over UDP: a reader of a writer's data-sharing pool (Fast DDS's shared
+  // memory between processes of a host) loses what it has not yet taken when that writer is
+  // deleted, which a composed lockstep run does a moment after its last frame (seen: 85 of 90
+  // face observations on a loaded host). A copy is the recorder's once it is acknowledged.
+  ctx.dds.shared_memory = false;
   runtime::Participant participant(ctx.dds, "record", ctx.lockstep());
   // Lockstep topics are transient-local: reading as the components do gets every sample, even
   // those written before this reader matched. Real-time ones are read with the least any
@@ -446,6 +451,12 @@ int replay(const std::vector<std::string>& args) {
     }
     used.insert(suffix);
     queue.push_back(std::move(p));
+  }
+  if (queue.empty()) {
+    // Waiting for readers of nothing would end in an exit 0 that published nothing.
+    std::cerr << "facetrack: replay: " << path << " holds no message"
+              << (topics_arg.empty() ? std::string() : " of " + topics_arg) << "; nothing was published\n";
+    return 2;
   }
   // Lockstep: frame by frame, in seq order (file order within a frame; a status goes with the
   // message before it), whatever order the recorder received them in.
