@@ -3,7 +3,7 @@ include(GoogleTest)
 
 add_library(facetrack_test_support STATIC support/test_support.cpp support/spawn.cpp)
 target_include_directories(facetrack_test_support PUBLIC support)
-target_link_libraries(facetrack_test_support PUBLIC GTest::gtest)
+target_link_libraries(facetrack_test_support PUBLIC GTest::gtest facetrack_csv)
 target_compile_definitions(facetrack_test_support PUBLIC
   FACETRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FACETRACK_BIN="$<TARGET_FILE:facetrack>")
@@ -119,7 +119,8 @@ facetrack_test(tools_test integration
   SOURCES integration/tools_test.cpp)
 
 facetrack_test(docs_test unit
-  SOURCES integration/docs_test.cpp)
+  SOURCES integration/docs_test.cpp
+  LIBS facetrack_runtime)
 
 # Three hosts in network namespaces (tests/netns/three_hosts.sh; needs root for ip netns). Each
 # variant has a domain of its own, and its traffic never leaves its namespaces.

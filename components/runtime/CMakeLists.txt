@@ -4,6 +4,11 @@ target_include_directories(facetrack_config PUBLIC include)
 target_link_libraries(facetrack_config PUBLIC yaml-cpp Eigen3::Eigen)
 target_link_libraries(facetrack_config PRIVATE facetrack_warnings)
 
+# Run-folder CSV files read back by column name (runner, report, tests): no DDS.
+add_library(facetrack_csv src/csv_table.cpp)
+target_include_directories(facetrack_csv PUBLIC include)
+target_link_libraries(facetrack_csv PRIVATE facetrack_warnings)
+
 # The keystore of a secure deployment: files, making and checking, with OpenSSL; no DDS.
 find_package(OpenSSL REQUIRED)
 add_library(facetrack_security src/security.cpp)
@@ -14,5 +19,5 @@ target_link_libraries(facetrack_security PRIVATE OpenSSL::Crypto facetrack_warni
 add_library(facetrack_runtime src/dds.cpp src/discovery.cpp src/topics.cpp src/log.cpp src/recorder.cpp src/component.cpp
             src/heartbeat.cpp)
 target_include_directories(facetrack_runtime PUBLIC include)
-target_link_libraries(facetrack_runtime PUBLIC facetrack_idl facetrack_config facetrack_security spdlog::spdlog Threads::Threads)
+target_link_libraries(facetrack_runtime PUBLIC facetrack_idl facetrack_config facetrack_security facetrack_csv spdlog::spdlog Threads::Threads)
 target_link_libraries(facetrack_runtime PRIVATE facetrack_warnings tinyxml2::tinyxml2)

@@ -384,8 +384,8 @@ TEST(RunFolder, IsNeverOverwrittenWithoutForce) {
   EXPECT_EQ(ft::run_facetrack(forced, 60).exit_code, 0);
 }
 
-// report plots only what it can read: a row cut short, a word or a NaN is refused with the file
-// and the line.
+// report plots only what it can read: a row cut short, a word, a NaN or a file without one of its
+// topic's columns is refused with the file and the line.
 TEST(Report, RefusesRowsItCannotParse) {
   const std::string run = ft::run_config("run", ft::config_path("sim.yaml"), "report_rows", {"duration=1"});
   const std::string good = ft::read_file(run + "/robot_state.csv");
@@ -395,10 +395,14 @@ TEST(Report, RefusesRowsItCannotParse) {
     std::string expected;
   };
   const std::string csv = run + "/robot_state.csv";
+  const std::string header = good.substr(0, good.find('\n') + 1);
+  const std::string row2 = good.substr(header.size(), good.find('\n', header.size()) - header.size());
   for (const Case& c :
        {Case{good.substr(0, third + 10), csv + ":4: 1 of 13 columns (a row cut short?)"},
         Case{good.substr(0, third) + "\nabc" + good.substr(third), csv + ":4: stamp_ns: 'abc' is not a finite number"},
-        Case{"stamp_ns,seq\n0,nan\n", csv + ":2: seq: 'nan' is not a finite number"}}) {
+        Case{header + "0,nan" + row2.substr(row2.find(',', row2.find(',') + 1)) + "\n",
+             csv + ":2: seq: 'nan' is not a finite number"},
+        Case{"stamp_ns,seq\n0,1\n", csv + ":1: no column 'z' (a file of another version, or not this topic's?)"}}) {
     std::ofstream(csv) << c.text;
     EXPECT_EQ(refused({"report", run}), "facetrack: " + c.expected + "\n");
   }

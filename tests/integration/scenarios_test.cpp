@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
+#include <map>
 #include <set>
+#include <sstream>
 
 #include "test_support.h"
 
@@ -38,17 +41,58 @@ TEST(Fig4, ErrorsFollowEquation20AndSiStaysAboveItsThreshold) {
   }
 }
 
-// The report draws every plot of a run as a PNG.
-TEST(Report, DrawsEveryPlotOfARun) {
-  const std::string dir = ft::run_config("run", scenario("fig5"), "report_run", {"duration=3"});
+// The report draws every plot of a run as a PNG of its size, with the panels it promises (read
+// from the gnuplot script it wrote: a panel is a `plot`), the limits of the deployment given with
+// --config, and the modes as bands (the lost face run goes through HOLD and SEARCH).
+TEST(Report, DrawsEveryPlotOfARunWithItsPanelsLimitsAndModeBands) {
+  const std::string dir = ft::run_config("run", scenario("lost_face"), "report_run",
+                                         {"duration=12", "components.camera_face_detector.occlusion_duration=3"});
   const std::string out = dir + "/plots";
-  const ft::ProcessResult r = ft::run_facetrack({"report", dir, "--out", out}, 60);
+  const ft::ProcessResult r = ft::run_facetrack({"report", dir, "--out", out, "--config", scenario("lost_face")}, 60);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* name : {"trajectories", "errors", "commands", "si", "lyapunov"}) {
-    const std::string png = ft::read_file(out + "/" + name + ".png");
-    ASSERT_GT(png.size(), 5000u) << name;
-    EXPECT_EQ(png.substr(1, 3), "PNG") << name;
+  struct Plot {
+    const char* name;
+    int height;  // px; each is 960 wide
+    int panels;
+  };
+  const Plot plots[] = {{"trajectories", 620, 1}, {"errors", 900, 3}, {"errors_log", 900, 3},
+                        {"steady_state", 900, 3}, {"commands", 720, 2}, {"wheels", 720, 2},
+                        {"si", 540, 1},           {"lyapunov", 540, 1}};
+  const std::string script = ft::read_file(out + "/report.gp");
+  std::map<std::string, int> panels;  // output file -> plot commands drawing into it
+  std::string current;
+  std::istringstream in(script);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("set output '", 0) == 0) current = line.substr(line.rfind('/') + 1, line.rfind('.') - line.rfind('/') - 1);
+    if (line.rfind("plot ", 0) == 0) ++panels[current];
   }
+  for (const Plot& p : plots) {
+    SCOPED_TRACE(p.name);
+    const std::string png = ft::read_file(out + "/" + p.name + ".png");
+    ASSERT_GT(png.size(), 5000u);
+    ASSERT_EQ(png.substr(1, 3), "PNG");
+    // IHDR: width and height, big-endian, at bytes 16 and 20.
+    auto be32 = [&png](std::size_t at) {
+      return (static_cast<unsigned char>(png[at]) << 24) | (static_cast<unsigned char>(png[at + 1]) << 16) |
+             (static_cast<unsigned char>(png[at + 2]) << 8) | static_cast<unsigned char>(png[at + 3]);
+    };
+    EXPECT_EQ(be32(16), 960);
+    EXPECT_EQ(be32(20), p.height);
+    EXPECT_EQ(panels[p.name], p.panels);
+  }
+  EXPECT_EQ(panels.size(), std::size(plots)) << "no other output";
+  // The controller's limits from --config (lost_face.yaml extends sim.yaml: v_max 0.45 m/s).
+  EXPECT_NE(script.find("0.45 with lines dt 2 lc rgb 'red' title '±v\\_max'"), std::string::npos);
+  for (const char* mode : {"title 'HOLD'", "title 'SEARCH'"}) EXPECT_NE(script.find(mode), std::string::npos) << mode;
+  EXPECT_NE(script.find("set object 1 rect from first "), std::string::npos);
+  // Without --config no limit is drawn; a bad config is refused as run refuses it.
+  const ft::ProcessResult plain = ft::run_facetrack({"report", dir, "--out", dir + "/plain"}, 60);
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_EQ(ft::read_file(dir + "/plain/report.gp").find("v\\_max"), std::string::npos);
+  const ft::ProcessResult bad =
+      ft::run_facetrack({"report", dir, "--out", dir + "/bad", "--config", scenario("lost_face"), "--set", "nope=1"}, 60);
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_EQ(bad.output.find('\n'), bad.output.size() - 1) << "one line: " << bad.output;
 }
 
 // Fig. 5: each error is inside its tolerance no later than 10% after (20) predicts, and stays.

@@ -74,9 +74,14 @@ static void print_person(const void* p) {
 
 static void print_status(const void* p) {
   const facetrack_msg_ComponentStatus* s = p;
-  printf("%" PRId64 ",%s,%d,%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",\"%s\"", s->stamp_ns,
-         s->name, (int)s->state, s->samples_in, s->samples_out, s->samples_dropped, s->warnings, s->device_errors,
-         s->last_error);
+  printf("%" PRId64 ",%s,%d,%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",\"", s->stamp_ns, s->name,
+         (int)s->state, s->samples_in, s->samples_out, s->samples_dropped, s->warnings, s->device_errors);
+  /* RFC 4180, as the recorder writes free text: a quote doubled, a line break a space. */
+  for (const char* c = s->last_error; *c != '\0'; ++c) {
+    if (*c == '"') putchar('"');
+    putchar(*c == '\n' || *c == '\r' ? ' ' : *c);
+  }
+  putchar('"');
 }
 
 struct topic_entry {

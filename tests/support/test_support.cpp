@@ -114,36 +114,7 @@ std::string sim_config_with(const std::vector<std::pair<std::string, std::string
   return out;
 }
 
-const std::vector<double>& Csv::operator[](const std::string& name) const {
-  auto it = columns.find(name);
-  if (it == columns.end()) throw std::runtime_error("no CSV column " + name);
-  return it->second;
-}
-
-Csv read_csv(const std::string& path) {
-  Csv csv;
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line)) return csv;
-  std::stringstream hs(line);
-  for (std::string h; std::getline(hs, h, ',');) csv.header.push_back(h);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::size_t i = 0;
-    for (std::string v; std::getline(ls, v, ',') && i < csv.header.size(); ++i) {
-      double d = 0.0;
-      try {
-        d = std::stod(v);
-      } catch (...) {
-        d = std::nan("");
-      }
-      csv.columns[csv.header[i]].push_back(d);
-    }
-    ++csv.rows;
-  }
-  return csv;
-}
+Csv read_csv(const std::string& path) { return runtime::CsvTable::read(path); }
 
 std::vector<std::string> csv_lines(const std::string& path) {
   std::ifstream in(path);

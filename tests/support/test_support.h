@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "facetrack/runtime/csv_table.h"
+
 namespace facetrack::test {
 
 // Built with AddressSanitizer or ThreadSanitizer (scripts/test --sanitizers): everything runs
@@ -52,13 +54,9 @@ std::string error_of(const std::function<void()>& f);
 // sim.yaml with line replacements (whole lines matching `from` at their start are replaced).
 std::string sim_config_with(const std::vector<std::pair<std::string, std::string>>& replacements);
 
-// A CSV file as columns of numbers, by header name.
-struct Csv {
-  std::vector<std::string> header;
-  std::map<std::string, std::vector<double>> columns;
-  std::size_t rows = 0;
-  const std::vector<double>& operator[](const std::string& name) const;
-};
+// A CSV file as columns, by header name: the run folder's own reader (runtime/csv_table.h), so
+// the tests read the files as the runner and `report` do. Rows cut short are skipped.
+using Csv = runtime::CsvTable;
 Csv read_csv(const std::string& path);
 // A CSV file's rows as text, without its header line.
 std::vector<std::string> csv_lines(const std::string& path);

@@ -14,13 +14,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstring>
+#include <fstream>
+#include <map>
 #include <memory>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "facetrack/runtime/csv_table.h"
 #include "facetrack/runtime/dds.h"
 #include "facetrack/runtime/inbox.h"
 #include "facetrack/runtime/log.h"
@@ -107,16 +111,36 @@ TEST(Topics, AreNamespacedByRobot) {
   EXPECT_FALSE(rt::valid_robot_name(std::string(33, 'a')));
 }
 
-// The topic table lists every topic once, with the columns its CSV file gets.
-TEST(TopicTable, ListsEveryTopicOnceWithItsCsvColumns) {
+// The topic table lists every topic once, with the columns its CSV file gets, a pipeline component
+// (or every one) as its publisher, and pipeline components as its readers; what a component may
+// read (its inputs, its DDS permissions) is exactly the topics that name it.
+TEST(TopicTable, ListsEveryTopicOnceWithItsCsvColumnsWriterAndReaders) {
   const auto& table = rt::topic_table();
-  ASSERT_EQ(table.size(), 6u);
+  const auto& pipeline = rt::pipeline_components();
+  const auto in_pipeline = [&](const std::string& name) {
+    return std::find(pipeline.begin(), pipeline.end(), name) != pipeline.end();
+  };
   std::set<std::string> suffixes;
+  std::map<std::string, std::set<std::string>> reads;
   for (const auto& row : table) {
     EXPECT_TRUE(suffixes.insert(row.suffix).second) << row.suffix;
     EXPECT_EQ(row.columns.at(0), "stamp_ns") << row.suffix;
+    EXPECT_TRUE(in_pipeline(row.publisher) || row.publisher == rt::kEveryComponent) << row.suffix;
+    EXPECT_EQ(&rt::topic_info(row.suffix), &row);
+    for (const auto& reader : row.readers) {
+      EXPECT_TRUE(in_pipeline(reader)) << row.suffix << ": reader " << reader;
+      EXPECT_NE(reader, row.publisher) << row.suffix;
+      reads[reader].insert(row.suffix);
+    }
   }
-  const auto& wheel = table[2];
+  for (const auto& name : pipeline) {
+    const auto& listed = rt::topics_read_by(name);
+    EXPECT_EQ(std::set<std::string>(listed.begin(), listed.end()), reads[name]) << name;
+    EXPECT_FALSE(listed.empty()) << name << " reads nothing";
+  }
+  EXPECT_TRUE(rt::topics_read_by("observer").empty());
+  EXPECT_THROW(rt::topic_info("no_such_topic"), std::out_of_range);
+  const auto& wheel = rt::topic_info("wheel_command");
   EXPECT_EQ(wheel.suffix, "wheel_command");
   EXPECT_EQ(wheel.type, "facetrack::msg::WheelCommand");
   EXPECT_EQ(wheel.publisher, "quantizer_robust_law");
@@ -130,6 +154,70 @@ TEST(TopicTable, ListsEveryTopicOnceWithItsCsvColumns) {
   for (const auto& c : wheel.columns) header += (header.empty() ? "" : ",") + c;
   const std::string text = facetrack::test::read_file(dir + "/wheel_command.csv");
   EXPECT_EQ(text.substr(0, text.find('\n')), header);
+}
+
+// The run folder's CSV reader reads back what the recorder wrote, free text included: a comma, a
+// quote or a line break in a stranger's last_error stays in its one field of its one row.
+TEST(CsvTable, ReadsBackTheRecordersFreeTextWithCommasQuotesAndLineBreaks) {
+  const std::string dir = facetrack::test::fresh_dir("csv_text");
+  const std::string error = "a \"quoted\" name, a comma\nand a second line";
+  {
+    rt::CsvRecorder<facetrack::msg::ComponentStatus> csv(dir);
+    facetrack::msg::ComponentStatus st;
+    st.stamp_ns(7);
+    st.name("base_tilt_driver");
+    st.last_error(error);
+    csv.write(st);
+    st.stamp_ns(8);
+    st.last_error("");
+    csv.write(st);
+  }
+  const auto t = rt::CsvTable::read(dir + "/component_status.csv", {rt::topic_info("component_status").columns});
+  ASSERT_EQ(t.rows, 2u);
+  EXPECT_EQ(t.skipped, 0u);
+  EXPECT_EQ(t.text("last_error")[0], "a \"quoted\" name, a comma and a second line");
+  EXPECT_EQ(t.text("last_error")[1], "");
+  EXPECT_EQ(t.text("name")[1], "base_tilt_driver");
+  EXPECT_EQ(t["stamp_ns"][1], 8.0);
+  EXPECT_TRUE(std::isnan(t["last_error"][0])) << "text is no number";
+}
+
+// A column the reader needs and the file lacks is one line naming the file and the column, never
+// another column read in its place; an unknown column asked for later says the same.
+TEST(CsvTable, RefusesAFileWithoutARequiredColumnAndNamesIt) {
+  const std::string dir = facetrack::test::fresh_dir("csv_columns");
+  const std::string path = dir + "/tracking_command.csv";
+  std::ofstream(path) << "stamp_ns,seq,x_error\n1,2,3\n";
+  const auto required = rt::topic_info("tracking_command").columns;
+  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path, {required}); }),
+            path + ":1: no column 'compute_ns' (a file of another version, or not this topic's?)");
+  const auto loose = rt::CsvTable::read(path);
+  EXPECT_EQ(loose["x_error"][0], 3.0);
+  EXPECT_EQ(facetrack::test::error_of([&] { (void)loose["x_e"]; }), path + ": no column 'x_e'");
+  std::ofstream(path) << "stamp_ns,seq,seq\n";
+  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path); }), path + ":1: column 'seq' is named twice");
+  std::ofstream(path) << "";
+  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path); }), path + ": empty: no header line");
+  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(dir + "/none.csv"); }),
+            dir + "/none.csv: cannot open");
+}
+
+// Rows cut short are skipped and counted (strict: refused with the line); a rotated file's older
+// generation comes first.
+TEST(CsvTable, SkipsRowsCutShortAndReadsARotatedFileOldestFirst) {
+  const std::string dir = facetrack::test::fresh_dir("csv_rows");
+  const std::string path = dir + "/x.csv";
+  std::ofstream(path + ".1") << "a,b\n1,10\n2,20\n";
+  std::ofstream(path) << "a,b\n3,30\n4\n5,50,500\n\"6,60\n";
+  const auto t = rt::CsvTable::read(path, {{}, false, true});
+  EXPECT_EQ(t["a"], (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(t.skipped, 3u);
+  EXPECT_EQ(rt::CsvTable::read(path).rows, 1u) << "not rotated: the current file only";
+  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path, {{}, true, false}); }),
+            path + ":3: 1 of 2 columns (a row cut short?)");
+  std::ofstream(path + ".1") << "a,c\n1,10\n";
+  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path, {{}, false, true}); }),
+            path + ":1: its header differs from " + path + ".1's");
 }
 
 // A writer killed with SIGKILL leaves complete rows only, and what it recorded reaches the file
@@ -226,6 +314,7 @@ TEST(CsvRecorder, AFailedWriteCutsTheFileBackToItsLastWholeRowAndIsNotedOnce) {
   EXPECT_EQ(text.back(), '\n') << "cut back to a whole row";
   const facetrack::test::Csv rows = facetrack::test::read_csv(path);
   ASSERT_GT(rows.rows, 40u) << "the first flush's rows are kept";
+  EXPECT_EQ(rows.skipped, 0u) << "no row cut short";
   // Every row the write reached whole is kept: the cut is at the last newline the limit let through.
   const std::size_t row_bytes = (text.size() - text.find('\n') - 1) / rows.rows;
   EXPECT_GT(text.size() + row_bytes, kLimit) << "cut back further than the last whole row";

@@ -8,8 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <vector>
+
+#include "facetrack/runtime/csv_table.h"
+#include "facetrack/runtime/topics.h"
 
 namespace facetrack::app {
 namespace {
@@ -36,49 +40,20 @@ std::vector<double> json_numbers(const std::string& json, const std::string& key
   return out;
 }
 
-// The first data row's value of `column` in a CSV.
-double first_value(const std::string& csv_path, const std::string& column) {
-  std::ifstream in(csv_path);
-  std::string header, row;
-  if (!std::getline(in, header) || !std::getline(in, row)) throw ReportError(csv_path + ": no data rows");
-  std::istringstream hs(header), rs(row);
-  for (std::string h, v; std::getline(hs, h, ',') && std::getline(rs, v, ',');)
-    if (h == column) return std::stod(v);
-  throw ReportError(csv_path + ": no column " + column);
-}
-
-// Refuses a CSV that gnuplot would plot with gaps: a row of another width than the header, or a
-// field that is not a finite number. The error names the file and the line.
-void check_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  if (!std::getline(in, line)) throw ReportError(path + ": empty");
-  std::vector<std::string> header;
-  {
-    std::stringstream hs(line);
-    for (std::string h; std::getline(hs, h, ',');) header.push_back(h);
-  }
-  for (int n = 2; std::getline(in, line); ++n) {
-    const std::string at = path + ":" + std::to_string(n) + ": ";
-    std::stringstream rs(line);
-    std::size_t column = 0;
-    for (std::string v; std::getline(rs, v, ','); ++column) {
-      if (column >= header.size())
-        throw ReportError(at + "more columns than the header's " + std::to_string(header.size()));
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(x))
-        throw ReportError(at + header[column] + ": '" + v + "' is not a finite number");
-    }
-    if (column != header.size())
-      throw ReportError(at + std::to_string(column) + " of " + std::to_string(header.size()) +
-                        " columns (a row cut short?)");
+// A topic's file of the run folder, as gnuplot will plot it: every column of the topic there, and
+// every row whole and of finite numbers (a gap would plot as a jump). The error names the file
+// and the line.
+runtime::CsvTable checked_csv(const std::string& run_dir, const std::string& topic) {
+  try {
+    return runtime::CsvTable::read(run_dir + "/" + topic + ".csv", {runtime::topic_info(topic).columns, true, false});
+  } catch (const runtime::CsvError& e) {
+    throw ReportError(e.what());
   }
 }
 
 }  // namespace
 
-void write_report(const std::string& run_dir, const std::string& out_dir_arg) {
+void write_report(const std::string& run_dir, const std::string& out_dir_arg, const ReportLimits& limits) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(run_dir)) throw ReportError(run_dir + ": not a folder");
   const std::string summary_path = run_dir + "/summary.json";
@@ -88,61 +63,170 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg) {
   if (rates.size() != 3) throw ReportError(summary_path + ": rho_beta must hold 3 numbers");
   for (const char* f : {"tracking_command", "robot_state", "person_state", "wheel_command"})
     if (!fs::is_regular_file(run_dir + "/" + f + ".csv")) throw ReportError(run_dir + "/" + f + ".csv: missing");
-  for (const char* f : {"tracking_command", "robot_state", "person_state", "wheel_command"})
-    check_csv(run_dir + "/" + f + ".csv");
-  const std::string cmd = run_dir + "/tracking_command.csv";
-  const std::array<double, 3> e0{first_value(cmd, "x_e"), first_value(cmd, "y_e"), first_value(cmd, "d_e")};
+  checked_csv(run_dir, "wheel_command");
+  const runtime::CsvTable person = checked_csv(run_dir, "person_state");
+  const runtime::CsvTable cmd = checked_csv(run_dir, "tracking_command");
+  for (const runtime::CsvTable* t : {&cmd, &person})
+    if (t->rows == 0) throw ReportError(t->path + ": no data rows");
+  const std::array<double, 3> e0{cmd["x_e"].front(), cmd["y_e"].front(), cmd["d_e"].front()};
 
+  const runtime::CsvTable state = checked_csv(run_dir, "robot_state");
+  if (state.rows == 0) throw ReportError(state.path + ": no data rows");
   const std::string out = out_dir_arg.empty() ? run_dir : out_dir_arg;
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw ReportError(out + ": cannot create: " + ec.message());
 
+  // Time from the first frame: a real-time run's stamps are on the Unix epoch.
+  const double t0 = cmd["stamp_ns"].front();
+  const double t_end = (cmd["stamp_ns"].back() - t0) * 1e-9;
   std::ostringstream gp;
   gp.precision(12);
   gp << "set datafile separator ','\n"
      << "set datafile columnheaders\n"
-     << "set terminal pngcairo size 960,540 font 'sans,11'\n"
      << "set grid\n"
-     << "set key outside right\n"
-     << "cmd = '" << cmd << "'\n"
-     << "state = '" << run_dir << "/robot_state.csv'\n"
-     << "person = '" << run_dir << "/person_state.csv'\n"
+     << "set key outside right top vertical\n"  // beside the data, never over it
+     << "cmd = '" << cmd.path << "'\n"
+     << "state = '" << state.path << "'\n"
+     << "person = '" << person.path << "'\n"
      << "wheel = '" << run_dir << "/wheel_command.csv'\n"
-     << "t(c) = column(c) / 1e9\n"
-     // Trajectories, top view: forward z across, left x up, as the robot sees the floor.
-     << "set output '" << out << "/trajectories.png'\n"
-     << "set title 'World trajectories (top view)'\n"
-     << "set xlabel 'z (m, forward at start)'\n set ylabel 'x (m, left)'\n set size ratio -1\n"
-     << "plot state using (column('z')):(column('x')) with lines lw 2 title 'robot', \\\n"
-     << "     person using (column('z')):(column('x')) with lines lw 2 title 'person'\n"
-     << "set size noratio\n"
-     // Errors with (20) dotted.
-     << "set output '" << out << "/errors.png'\n"
-     << "set title 'Image errors, with the decay of (20) dotted'\n"
-     << "set xlabel 't (s)'\n set ylabel 'px'\n";
+     << "t0 = " << t0 << "\n"
+     << "t(c) = (column(c) - t0) / 1e9\n"
+     << "set xlabel 't (s)'\n";
+  auto terminal = [&gp, &out](const char* name, int height) {
+    gp << "set terminal pngcairo size 960," << height << " font 'sans,11'\n"
+       << "set output '" << out << "/" << name << ".png'\n";
+  };
+
+  // Trajectories, top view: forward z across, left x up, as the robot sees the floor; where each
+  // starts (a circle) and ends (a square).
+  terminal("trajectories", 620);
+  gp << "set title 'World trajectories (top view)'\n"
+     << "set xlabel 'z (m, forward at start)'\n set ylabel 'x (m, left)'\n set size ratio -1\n set key below\n"
+     << "plot state using (column('z')):(column('x')) with lines lw 2 lc 1 title 'robot', \\\n"
+     << "     person using (column('z')):(column('x')) with lines lw 2 lc 2 title 'person', \\\n"
+     << "     state every ::0::0 using (column('z')):(column('x')) with points pt 7 ps 1.5 lc 1 title 'start', \\\n"
+     << "     state every ::" << state.rows - 1 << "::" << state.rows - 1
+     << " using (column('z')):(column('x')) with points pt 5 ps 1.5 lc 1 title 'end', \\\n"
+     << "     person every ::0::0 using (column('z')):(column('x')) with points pt 7 ps 1.5 lc 2 notitle, \\\n"
+     << "     person every ::" << person.rows - 1 << "::" << person.rows - 1
+     << " using (column('z')):(column('x')) with points pt 5 ps 1.5 lc 2 notitle\n"
+     << "set size noratio\n set key outside right top vertical\n set xlabel 't (s)'\n";
+
+  // The controller's modes other than TRACKING, as bands behind every time plot from here on.
+  const char* mode_colour[] = {"#bbbbbb", "", "#f4a340", "#f0e040", "#b080e0", "#e05050", "#80c0f0", "#404040"};
+  std::set<int> modes_seen;
+  {
+    const auto& modes = cmd["mode"];
+    const auto& stamps = cmd["stamp_ns"];
+    int object = 0;
+    for (std::size_t i = 0; i < cmd.rows;) {
+      const int m = static_cast<int>(modes[i]);
+      std::size_t j = i;
+      while (j + 1 < cmd.rows && static_cast<int>(modes[j + 1]) == m) ++j;
+      if (m >= 0 && m < 8 && m != msg::CONTROLLER_TRACKING) {
+        modes_seen.insert(m);
+        const double from = (stamps[i] - t0) * 1e-9;
+        const double to = j + 1 < cmd.rows ? (stamps[j + 1] - t0) * 1e-9 : (stamps[j] - t0) * 1e-9;
+        gp << "set object " << ++object << " rect from first " << from << ", graph 0 to first " << to
+           << ", graph 1 behind fc rgb '" << mode_colour[m] << "' fs solid 0.3 noborder\n";
+      }
+      i = j + 1;
+    }
+  }
+  // The bands' legend, for a plot command: ", keyentry ... title 'HOLD'" per mode seen.
+  std::string mode_keys;
+  for (const int m : modes_seen)
+    mode_keys += std::string(", \\\n     keyentry with boxes fs solid 0.3 noborder fc rgb '") + mode_colour[m] +
+                 "' title '" + runtime::controller_mode_name(m) + "'";
+
+  // Errors with (20) dotted, one panel per axis; the same on a log scale, where (20) is a straight
+  // line whose slope is the decay rate; and the last quarter of the run, zoomed.
   const char* names[3] = {"x_e", "y_e", "d_e"};
-  gp << "plot ";
-  for (int j = 0; j < 3; ++j)
-    gp << "cmd using (t('stamp_ns')):(column('" << names[j] << "')) with lines lw 2 lc " << j + 1 << " title '"
-       << names[j] << "', \\\n     " << e0[static_cast<std::size_t>(j)] << " * exp(-"
-       << rates[static_cast<std::size_t>(j)] << " * x) with lines dt 3 lc " << j + 1 << " title '" << names[j]
-       << " (20)'" << (j < 2 ? ", \\\n     " : "\n");
-  gp << "set output '" << out << "/commands.png'\n"
-     << "set title 'Commands'\n set ylabel 'm/s, rad/s'\n"
-     << "plot cmd using (t('stamp_ns')):(column('v')) with lines lw 2 title 'v (m/s)', \\\n"
-     << "     cmd using (t('stamp_ns')):(column('w')) with lines lw 2 title 'w (rad/s)', \\\n"
-     << "     cmd using (t('stamp_ns')):(column('w_t')) with lines lw 2 title 'w_t (rad/s)'\n"
-     << "set output '" << out << "/si.png'\n"
-     << "set title 'Singularity index (10)'\n set ylabel 'px'\n set yrange [0:*]\n"
+  struct ErrorPlot {
+    const char* file;
+    const char* title;
+    bool log;
+    bool zoom;
+  };
+  for (const ErrorPlot& e : {ErrorPlot{"errors", "Image errors, with the decay of (20) dotted", false, false},
+                             ErrorPlot{"errors_log", "|error| on a log scale: (20) is the straight dotted line",
+                                       true, false},
+                             ErrorPlot{"steady_state", "Steady state: the last quarter of the run", false, true}}) {
+    terminal(e.file, 900);
+    gp << "set multiplot layout 3,1 title '" << e.title << "'\n";
+    if (e.log) gp << "set logscale y\n set format y '10^{%T}'\n";
+    if (e.zoom) gp << "set xrange [" << 0.75 * t_end << ":" << t_end << "]\n";
+    for (int j = 0; j < 3; ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      const std::string col = std::string("column('") + names[j] + "')";
+      gp << "unset title\n set ylabel '" << names[j] << " (px)'\n"
+         << "plot cmd using (t('stamp_ns')):(" << (e.log ? "abs(" + col + ")" : col) << ") with lines lw 2 lc " << j + 1
+         << " title '" << names[j] << "'";
+      if (!e.zoom)
+        gp << ", \\\n     " << (e.log ? std::abs(e0[k]) : e0[k]) << " * exp(-" << rates[k]
+           << " * x) with lines dt 3 lw 2 lc " << j + 1 << " title '(20): rate " << rates[k] << "/s'";
+      else
+        gp << ", \\\n     0 with lines dt 2 lc rgb 'black' title '0'";
+      gp << mode_keys << "\n";
+    }
+    gp << "unset multiplot\n";
+    if (e.log) gp << "unset logscale y\n set format y '% h'\n";
+    if (e.zoom) gp << "set xrange [*:*]\n";
+  }
+
+  // Commands, one axis per unit, each with its limits dashed.
+  auto limit_lines = [&limits](std::initializer_list<std::pair<double, const char*>> ls) {
+    std::string s;
+    if (!limits.known) return s;
+    for (const auto& [value, name] : ls) {
+      std::ostringstream v;
+      v.precision(12);
+      v << value;
+      s += ", \\\n     " + v.str() + " with lines dt 2 lc rgb 'red' title '" + name + "', \\\n     -" + v.str() +
+           " with lines dt 2 lc rgb 'red' notitle";
+    }
+    return s;
+  };
+  terminal("commands", 720);
+  gp << "set multiplot layout 2,1 title 'Commands (TrackingCommand)" << (limits.known ? ", with their limits" : "")
+     << "'\n"
+     << "unset title\n set ylabel 'm/s'\n"
+     << "plot cmd using (t('stamp_ns')):(column('v')) with lines lw 2 lc 1 title 'v'"
+     << limit_lines({{limits.v_max, "±v\\_max"}}) << mode_keys << "\n"
+     << "set ylabel 'rad/s'\n"
+     << "plot cmd using (t('stamp_ns')):(column('w')) with lines lw 2 lc 2 title 'w', \\\n"
+     << "     cmd using (t('stamp_ns')):(column('w_t')) with lines lw 2 lc 3 title 'w_t'"
+     << limit_lines({{limits.w_max, "±w\\_max"}, {limits.w_t_max, "±w\\_t\\_max"}}) << mode_keys << "\n"
+     << "unset multiplot\n";
+
+  // What the devices are sent: wheel and tilt speeds in whole steps (17)-(18), beside the ideal
+  // speeds they quantize; scaled to the speeds, so a step shows (the limits are on commands.png).
+  terminal("wheels", 720);
+  gp << "set multiplot layout 2,1 title 'Device speeds in whole steps (WheelCommand), and the ideal ones'\n"
+     << "unset title\n set ylabel 'm/s'\n"
+     << "plot wheel using (t('stamp_ns')):(column('v_left')) with steps lw 2 lc 1 title 'v\\_l', \\\n"
+     << "     wheel using (t('stamp_ns')):(column('v_right')) with steps lw 2 lc 2 title 'v\\_r', \\\n"
+     << "     wheel using (t('stamp_ns')):(column('v_left_ideal')) with lines dt 3 lc 1 title 'v\\_l ideal', \\\n"
+     << "     wheel using (t('stamp_ns')):(column('v_right_ideal')) with lines dt 3 lc 2 title 'v\\_r ideal'"
+     << mode_keys << "\n"
+     << "set ylabel 'rad/s'\n"
+     << "plot wheel using (t('stamp_ns')):(column('w_t')) with steps lw 2 lc 3 title 'w_t', \\\n"
+     << "     wheel using (t('stamp_ns')):(column('w_t_ideal')) with lines dt 3 lc 3 title 'w_t ideal'"
+     << mode_keys << "\n"
+     << "unset multiplot\n";
+
+  terminal("si", 540);
+  gp << "set title 'Singularity index (10)'\n set ylabel 'px'\n set yrange [0:*]\n"
      << "plot cmd using (t('stamp_ns')):(column('si')) with lines lw 2 title 'SI', \\\n"
-     << "     " << threshold << " with lines dt 2 lc rgb 'red' title 'si\\_threshold'\n"
-     << "set yrange [*:*]\n"
-     << "set output '" << out << "/lyapunov.png'\n"
-     << "set title 'V (12) and {/Symbol d}f (15)'\n set ylabel 'px^2, px^2/s'\n"
+     << "     " << threshold << " with lines dt 2 lc rgb 'red' title 'si\\_threshold'" << mode_keys << "\n"
+     << "set yrange [*:*]\n";
+  terminal("lyapunov", 540);
+  gp << "set title 'V (12) and {/Symbol d}f (15)'\n set ylabel 'px^2, px^2/s'\n"
      << "plot wheel using (t('stamp_ns')):(column('lyapunov')) with lines lw 2 title 'V', \\\n"
      << "     wheel using (t('stamp_ns')):(column('delta_f_before')) with lines title '{/Symbol d}f rounded', \\\n"
-     << "     wheel using (t('stamp_ns')):(column('delta_f_after')) with lines title '{/Symbol d}f after (18)'\n";
+     << "     wheel using (t('stamp_ns')):(column('delta_f_after')) with lines title '{/Symbol d}f after (18)'"
+     << mode_keys << "\n";
 
   const std::string script = out + "/report.gp";
   std::ofstream(script) << gp.str();

@@ -22,6 +22,7 @@
 #include <system_error>
 #include <thread>
 
+#include "facetrack/runtime/csv_table.h"
 #include "facetrack/runtime/recorder.h"
 
 namespace facetrack::app {
@@ -332,29 +333,23 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
   s.wall_time = wall_time;
   s.min_si = INFINITY;
   int mode = 0;
-  // The older generation of a rotated file first (record_cap), then the current one.
-  for (const char* file : {"/tracking_command.csv.1", "/tracking_command.csv"}) {
-    std::ifstream in(run_dir + file);
-    std::string line;
-    std::map<std::string, std::size_t> col;
-    if (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::size_t i = 0;
-      for (std::string name; std::getline(ss, name, ',');) col[name] = i++;
-    }
-    while (std::getline(in, line)) {
-      std::vector<std::string> f;
-      std::stringstream ss(line);
-      for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
-      if (f.size() < col.size()) continue;
-      ++s.frames;
-      s.x_e = std::abs(std::stod(f[col["x_e"]]));
-      s.y_e = std::abs(std::stod(f[col["y_e"]]));
-      s.d_e = std::abs(std::stod(f[col["d_e"]]));
-      mode = std::stoi(f[col["mode"]]);
-      const double si = std::stod(f[col["si"]]);
+  // The older generation of a rotated file first (record_cap), then the current one. A run
+  // folder without the controller's file (another host's share of a distributed run) has no frames.
+  const std::string cmd_path = run_dir + "/tracking_command.csv";
+  if (std::filesystem::exists(cmd_path)) {
+    const auto cmd = runtime::CsvTable::read(
+        cmd_path, {runtime::topic_info(runtime::Topic<msg::TrackingCommand>::spec.suffix).columns, false, true});
+    const auto &x_e = cmd["x_e"], &y_e = cmd["y_e"], &d_e = cmd["d_e"], &modes = cmd["mode"], &si = cmd["si"];
+    s.frames = cmd.rows;
+    for (std::size_t i = 0; i < cmd.rows; ++i) {
+      mode = static_cast<int>(modes[i]);
       // SI means something only where a face was measured.
-      if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK) s.min_si = std::min(s.min_si, si);
+      if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK) s.min_si = std::min(s.min_si, si[i]);
+    }
+    if (cmd.rows > 0) {
+      s.x_e = std::abs(x_e.back());
+      s.y_e = std::abs(y_e.back());
+      s.d_e = std::abs(d_e.back());
     }
   }
   if (!std::isfinite(s.min_si)) s.min_si = 0.0;

@@ -1,5 +1,8 @@
 #include "facetrack/runtime/topics.h"
 
+#include <map>
+#include <stdexcept>
+
 namespace facetrack::runtime {
 
 const std::vector<TopicInfo>& topic_table() {
@@ -8,7 +11,9 @@ const std::vector<TopicInfo>& topic_table() {
     for_each_topic([&rows](const auto& sample) {
       using T = Topic<std::decay_t<decltype(sample)>>;
       typename T::PubSubType type;
-      TopicInfo row{T::spec.suffix, type.getName(), T::spec.kind, T::spec.publisher, {}};
+      TopicInfo row{T::spec.suffix, type.getName(), T::spec.kind, T::spec.publisher, {}, {}};
+      for (const char* reader : T::spec.readers)
+        if (reader != nullptr) row.readers.emplace_back(reader);
       T::fields(sample, [&row](const char* name, const auto&) { row.columns.emplace_back(name); });
       rows.push_back(row);
     });
@@ -23,18 +28,23 @@ const std::vector<std::string>& pipeline_components() {
   return names;
 }
 
+const TopicInfo& topic_info(const std::string& suffix) {
+  for (const auto& row : topic_table())
+    if (row.suffix == suffix) return row;
+  throw std::out_of_range("no topic '" + suffix + "' in the topic table");
+}
+
 const std::vector<std::string>& topics_read_by(const std::string& component) {
-  static const std::vector<std::vector<std::string>> reads{
-      {"robot_state", "tracking_command"},                  // camera_face_detector
-      {"face_observation", "robot_state", "person_state"},  // tracking_controller
-      {"tracking_command"},                                 // quantizer_robust_law
-      {"wheel_command"},                                    // base_tilt_driver
-  };
+  static const std::map<std::string, std::vector<std::string>> reads = [] {
+    std::map<std::string, std::vector<std::string>> m;
+    for (const auto& name : pipeline_components()) m[name];
+    for (const auto& row : topic_table())
+      for (const auto& reader : row.readers) m[reader].push_back(row.suffix);
+    return m;
+  }();
   static const std::vector<std::string> none;
-  const auto& names = pipeline_components();
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == component) return reads[i];
-  return none;
+  const auto it = reads.find(component);
+  return it == reads.end() ? none : it->second;
 }
 
 const char* topic_kind_name(TopicKind kind) {

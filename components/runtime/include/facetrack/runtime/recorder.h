@@ -128,9 +128,14 @@ class CsvRecorder {
     } else if constexpr (std::is_same_v<T, const char*>) {  // a name: never has a comma
       row += v;
       return;
-    } else if constexpr (!std::is_arithmetic_v<T>) {  // free text (fixed_string<N> in IDL): quoted
+    } else if constexpr (!std::is_arithmetic_v<T>) {
+      // Free text (fixed_string<N> in IDL), RFC 4180: quoted, a quote doubled, and a line break
+      // (which a stranger's sample may carry) a space, so a row stays one line.
       row += '"';
-      row += v.c_str();
+      for (const char* c = v.c_str(); *c != '\0'; ++c) {
+        if (*c == '"') row += '"';
+        row += (*c == '\n' || *c == '\r') ? ' ' : *c;
+      }
       row += '"';
       return;
     } else if constexpr (std::is_signed_v<T>) {

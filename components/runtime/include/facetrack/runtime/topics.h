@@ -1,14 +1,18 @@
-// The topic table, one place: each topic's name suffix, IDL type, QoS kind, publisher, and its
-// fields (for the CSV recorder, and for any tool that prints samples). Every name is namespaced by
+// The topic table, one place: each topic's name suffix, IDL type, QoS kind, publisher, readers,
+// and its fields (for the CSV recorder, and for any tool that prints samples). Every name is namespaced by
 // the robot's name, "facetrack/<robot>/<suffix>", so two robots on one DDS domain never
 // cross-talk. docs/topics.md lists them with their QoS.
 //
-// A new topic: its struct in idl/facetrack.idl, a Topic<> specialisation here, and the components
-// that publish and read it.
+// A new topic: its struct in idl/facetrack.idl, a Topic<> specialisation here and its type in
+// Topics, and the components that publish and read it. Everything else (the recorder, record,
+// replay, the tools, each component's declared inputs, the DDS permissions, docs/topics.md's
+// check) takes it from here.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "facetrackPubSubTypes.h"
@@ -31,11 +35,15 @@ const char* topic_kind_name(TopicKind kind);
 // Every component publishes its ComponentStatus.
 inline constexpr const char* kEveryComponent = "every component";
 
-// A topic's name suffix, QoS kind and publishing component.
+// A topic's name suffix, QoS kind, publishing component, and the pipeline components that read it
+// (some only in some configs), at most kMaxReaders, the rest nullptr. A component may read only
+// the topics that name it (Component::input), and its DDS permissions are written from them.
+inline constexpr std::size_t kMaxReaders = 3;
 struct TopicSpec {
   const char* suffix;
   TopicKind kind;
   const char* publisher;
+  const char* readers[kMaxReaders];
 };
 template <class PubSub>
 struct TopicOf {
@@ -50,7 +58,7 @@ struct Topic;
 
 template <>
 struct Topic<msg::FaceObservation> : TopicOf<msg::FaceObservationPubSubType> {
-  static constexpr TopicSpec spec{"face_observation", TopicKind::Observation, "camera_face_detector"};
+  static constexpr TopicSpec spec{"face_observation", TopicKind::Observation, "camera_face_detector", {"tracking_controller"}};
   template <class V>
   static void fields(const msg::FaceObservation& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq()), v("detected", s.detected());
@@ -63,7 +71,8 @@ struct Topic<msg::FaceObservation> : TopicOf<msg::FaceObservationPubSubType> {
 
 template <>
 struct Topic<msg::TrackingCommand> : TopicOf<msg::TrackingCommandPubSubType> {
-  static constexpr TopicSpec spec{"tracking_command", TopicKind::Command, "tracking_controller"};
+  static constexpr TopicSpec spec{"tracking_command", TopicKind::Command, "tracking_controller",
+                                  {"quantizer_robust_law", "camera_face_detector"}};  // the camera: its overlay
   template <class V>
   static void fields(const msg::TrackingCommand& s, V&& v) {
     static const char* const b_names[9] = {"b11", "b12", "b13", "b21", "b22", "b23", "b31", "b32", "b33"};
@@ -81,7 +90,7 @@ struct Topic<msg::TrackingCommand> : TopicOf<msg::TrackingCommandPubSubType> {
 
 template <>
 struct Topic<msg::WheelCommand> : TopicOf<msg::WheelCommandPubSubType> {
-  static constexpr TopicSpec spec{"wheel_command", TopicKind::Command, "quantizer_robust_law"};
+  static constexpr TopicSpec spec{"wheel_command", TopicKind::Command, "quantizer_robust_law", {"base_tilt_driver"}};
   template <class V>
   static void fields(const msg::WheelCommand& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq());
@@ -95,7 +104,8 @@ struct Topic<msg::WheelCommand> : TopicOf<msg::WheelCommandPubSubType> {
 
 template <>
 struct Topic<msg::RobotState> : TopicOf<msg::RobotStatePubSubType> {
-  static constexpr TopicSpec spec{"robot_state", TopicKind::State, "base_tilt_driver"};
+  static constexpr TopicSpec spec{"robot_state", TopicKind::State, "base_tilt_driver",
+                                  {"tracking_controller", "camera_face_detector"}};  // the camera: sim and render
   template <class V>
   static void fields(const msg::RobotState& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq()), v("z", s.z()), v("x", s.x()), v("theta", s.theta());
@@ -108,7 +118,8 @@ struct Topic<msg::RobotState> : TopicOf<msg::RobotStatePubSubType> {
 template <>
 struct Topic<msg::PersonState> : TopicOf<msg::PersonStatePubSubType> {
   static constexpr TopicSpec spec{"person_state", TopicKind::State,
-                                  "camera_face_detector"};  // sim and render sources only
+                                  "camera_face_detector",  // sim and render sources only
+                                  {"tracking_controller"}};  // velocity_source: truth
   template <class V>
   static void fields(const msg::PersonState& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq());
@@ -119,7 +130,7 @@ struct Topic<msg::PersonState> : TopicOf<msg::PersonStatePubSubType> {
 
 template <>
 struct Topic<msg::ComponentStatus> : TopicOf<msg::ComponentStatusPubSubType> {
-  static constexpr TopicSpec spec{"component_status", TopicKind::Status, kEveryComponent};
+  static constexpr TopicSpec spec{"component_status", TopicKind::Status, kEveryComponent, {}};  // tools only
   template <class V>
   static void fields(const msg::ComponentStatus& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("name", s.name().c_str()), v("state", s.state());
@@ -128,15 +139,22 @@ struct Topic<msg::ComponentStatus> : TopicOf<msg::ComponentStatusPubSubType> {
   }
 };
 
-// Applies `f` to a default sample of every topic's type, in table order: f(const Msg&).
+// Every topic's message type, in table order: the one list the table, the recorder, record,
+// replay and the tools walk.
+template <class... Msgs>
+struct TopicList {
+  // Applies `f` to a default sample of each type: f(const Msg&).
+  template <class F>
+  static void for_each(F&& f) {
+    (f(Msgs{}), ...);
+  }
+};
+using Topics = TopicList<msg::FaceObservation, msg::TrackingCommand, msg::WheelCommand, msg::RobotState,
+                         msg::PersonState, msg::ComponentStatus>;
+
 template <class F>
 void for_each_topic(F&& f) {
-  f(msg::FaceObservation{});
-  f(msg::TrackingCommand{});
-  f(msg::WheelCommand{});
-  f(msg::RobotState{});
-  f(msg::PersonState{});
-  f(msg::ComponentStatus{});
+  Topics::for_each(std::forward<F>(f));
 }
 
 // One row of the table, for tools and docs.
@@ -145,14 +163,16 @@ struct TopicInfo {
   std::string type;  // the IDL type name, "facetrack::msg::WheelCommand"
   TopicKind kind;
   std::string publisher;
+  std::vector<std::string> readers;  // pipeline components; tools read every topic
   std::vector<std::string> columns;
 };
 const std::vector<TopicInfo>& topic_table();
+// The row of `suffix`; throws std::out_of_range for a topic not in the table.
+const TopicInfo& topic_info(const std::string& suffix);
 
-// The suffixes of the topics a pipeline component reads (some only in some configs: the camera's
-// overlay reads tracking_command, the controller reads person_state for truth velocities); empty
-// for any other name. Its inputs are checked against it (Component::input), and its DDS
-// permissions are written from it with the table's publishers (facetrack keystore permissions).
+// The suffixes of the topics whose readers name `component`, in table order; empty for any other
+// name. Its inputs are checked against it (Component::input), and its DDS permissions are written
+// from it with the table's publishers (facetrack keystore permissions).
 const std::vector<std::string>& topics_read_by(const std::string& component);
 // The four pipeline components, in pipeline order.
 const std::vector<std::string>& pipeline_components();
