@@ -2,6 +2,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -111,7 +112,8 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg, co
      << "     person every ::0::0 using (column('z')):(column('x')) with points pt 7 ps 1.5 lc 2 notitle, \\\n"
      << "     person every ::" << person.rows - 1 << "::" << person.rows - 1
      << " using (column('z')):(column('x')) with points pt 5 ps 1.5 lc 2 notitle\n"
-     << "set size noratio\n set key outside right top vertical\n set xlabel 't (s)'\n";
+     << "set size noratio\n set key outside right top vertical\n set xlabel 't (s)'\n"
+     << "set xrange [0:" << t_end << "]\n";  // every time axis is the run
 
   // The controller's modes other than TRACKING, as bands behind every time plot from here on.
   const char* mode_colour[] = {"#bbbbbb", "", "#f4a340", "#f0e040", "#b080e0", "#e05050", "#80c0f0", "#404040"};
@@ -138,7 +140,7 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg, co
   std::string mode_keys;
   for (const int m : modes_seen)
     mode_keys += std::string(", \\\n     keyentry with boxes fs solid 0.3 noborder fc rgb '") + mode_colour[m] +
-                 "' title '" + runtime::controller_mode_name(m) + "'";
+                 "' title '" + std::regex_replace(runtime::controller_mode_name(m), std::regex("_"), "\\_") + "'";
 
   // Errors with (20) dotted, one panel per axis; the same on a log scale, where (20) is a straight
   // line whose slope is the decay rate; and the last quarter of the run, zoomed.
@@ -160,19 +162,38 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg, co
     for (int j = 0; j < 3; ++j) {
       const auto k = static_cast<std::size_t>(j);
       const std::string col = std::string("column('") + names[j] + "')";
-      gp << "unset title\n set ylabel '" << names[j] << " (px)'\n"
-         << "plot cmd using (t('stamp_ns')):(" << (e.log ? "abs(" + col + ")" : col) << ") with lines lw 2 lc " << j + 1
+      gp << "unset title\n set ylabel '" << names[j] << " (px)'\n";
+      const auto& values = cmd[names[j]];
+      if (e.log && std::none_of(values.begin(), values.end(), [](double v) { return v != 0.0; })) {
+        // Nothing to draw on a log scale (the singularity run's x_e): say so in the panel.
+        gp << "set yrange [0.1:10]\n"
+           << "plot 1 with lines lc rgb '#999999' title '" << names[j] << " is exactly 0 throughout'\n"
+           << "set yrange [*:*]\n";
+        continue;
+      }
+      if (e.log) {
+        // Down to the smallest error the run reached (or a millionth of its largest), not to
+        // where (20) would be by the end: that is 10^-45 px for y_e after 72 s.
+        double top = 0.0, least = INFINITY;
+        for (const double v : values) {
+          top = std::max(top, std::abs(v));
+          if (v != 0.0) least = std::min(least, std::abs(v));
+        }
+        gp << "set yrange [" << std::max(least, top * 1e-6) / 3.0 << ":*]\n";
+      }
+      gp << "plot cmd using (t('stamp_ns')):(" << (e.log ? "abs(" + col + ")" : col) << ") with lines lw 2 lc " << j + 1
          << " title '" << names[j] << "'";
-      if (!e.zoom)
+      if (!e.zoom && e0[k] != 0.0)
         gp << ", \\\n     " << (e.log ? std::abs(e0[k]) : e0[k]) << " * exp(-" << rates[k]
            << " * x) with lines dt 3 lw 2 lc " << j + 1 << " title '(20): rate " << rates[k] << "/s'";
-      else
+      else if (e.zoom)
         gp << ", \\\n     0 with lines dt 2 lc rgb 'black' title '0'";
       gp << mode_keys << "\n";
+      if (e.log) gp << "set yrange [*:*]\n";
     }
     gp << "unset multiplot\n";
     if (e.log) gp << "unset logscale y\n set format y '% h'\n";
-    if (e.zoom) gp << "set xrange [*:*]\n";
+    if (e.zoom) gp << "set xrange [0:" << t_end << "]\n";
   }
 
   // Commands, one axis per unit, each with its limits dashed.
@@ -238,7 +259,14 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg, co
   while (std::fgets(buf, sizeof buf, pipe) != nullptr) output += buf;
   const int status = pclose(pipe);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    // gnuplot's error names the script's line; warnings before it say less.
     std::string first = output.substr(0, output.find('\n'));
+    std::istringstream lines(output);
+    for (std::string l; std::getline(lines, l);)
+      if (l.find("\" line ") != std::string::npos) {
+        first = l.substr(l.find("\" line ") + 2);
+        break;
+      }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 127) first = "gnuplot not found (apt-get install gnuplot-nox)";
     throw ReportError(script + ": gnuplot failed: " + first);
   }
