@@ -46,6 +46,8 @@ components:
     view: false             # a window with the overlay (needs a display; same as --view)
     record_video: ""        # write the overlay to this .avi (same as --record-video FILE)
     rate: 30.0              # Hz; also the lockstep step
+    image_rate: 10.0        # Hz; camera_image, the frame with its overlay as JPEG (0: off); at most rate
+    image_quality: 80       # camera_image's JPEG quality, 1..100
     pixel_noise: 0.0        # px, standard deviation of Gaussian noise on x_i, y_i, d_x
     seed: 1
     person:

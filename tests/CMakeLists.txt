@@ -63,7 +63,7 @@ facetrack_test(hostile_input_test integration
 facetrack_test(nodes_test integration THREADED
   SOURCES integration/nodes_test.cpp
   LIBS facetrack_tracking_controller facetrack_quantizer_robust_law facetrack_base_tilt_driver
-       facetrack_dds_test_support)
+       facetrack_camera_face_detector facetrack_dds_test_support)
 
 facetrack_test(system_test integration THREADED
   SOURCES integration/system_test.cpp)

@@ -6,14 +6,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <functional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "dds_support.h"
+#include "spawn.h"
 #include "facetrack/base_tilt_driver/node.h"
 #include "facetrack/quantizer_robust_law/node.h"
 #include "facetrack/tracking_controller/node.h"
@@ -541,4 +545,70 @@ TEST(DriverRefuses, BytesThatAreNotAWheelCommandAndLivesOn) {
     writer.write(cmd);
     states.wait([&](const auto& s) { return s.size() > seq; }, std::chrono::seconds(1));
   }
+}
+
+// camera_image: a real-time sim run publishes its overlaid frame as Foxglove's CompressedImage, a
+// JPEG of the camera's size at image_rate (10 Hz: the log says so, every image a frame's capture
+// time), and what a reader gets decodes; image_rate 0 publishes none.
+TEST(CameraImage, IsTheOverlaidFrameAsJpegAtItsRateAndNoneWhenOff) {
+  rt::RunContext ctx = test_context(test_domain(), rt::ClockMode::Realtime, 0);
+  ctx.dds.robot = "sim_robot";
+  rt::Participant test(ctx.dds, "test", false);
+  Probe<foxglove::CompressedImage> images(test);
+  const std::string run = facetrack::test::fresh_dir("image");
+  facetrack::test::Spawned launched({"run", facetrack::test::config_path("sim.yaml"), "--run-dir", run, "--set",
+                                     facetrack::test::domain_setting(), "--set", "clock=realtime", "--set",
+                                     "duration=5"});
+  // However long discovery takes on a loaded host, some images reach this reader (best effort).
+  EXPECT_TRUE(images.wait([](const auto& s) { return s.size() >= 5; }));
+  ASSERT_EQ(launched.finish(), 0) << launched.output();
+
+  // The log: every image published, at 10 Hz on average (each is a camera frame, 33 ms apart, so
+  // one gap may be shorter and the next longer), none before the first frame.
+  const auto logged = facetrack::test::read_csv(run + "/camera_image.csv");
+  const auto frames = facetrack::test::read_csv(run + "/face_observation.csv");
+  ASSERT_GE(logged.rows, 30u) << "10 Hz for 5 s";
+  EXPECT_LE(logged.rows, 51u) << "at most 10 Hz";
+  const auto& stamps = logged["stamp_ns"];
+  const std::set<double> frame_stamps(frames["stamp_ns"].begin(), frames["stamp_ns"].end());
+  for (std::size_t i = 0; i < logged.rows; ++i) {
+    EXPECT_EQ(frame_stamps.count(stamps[i]), 1u) << "image " << i << " is no frame's capture time";
+    EXPECT_GT(logged["bytes"][i], 1000.0);
+    EXPECT_EQ(logged.text("format")[i], "jpeg");
+    if (i > 0) {
+      EXPECT_GT(stamps[i], stamps[i - 1]);
+    }
+  }
+  const double mean_gap = (stamps.back() - stamps.front()) * 1e-9 / static_cast<double>(logged.rows - 1);
+  EXPECT_GT(mean_gap, 0.095);
+  EXPECT_LT(mean_gap, 0.11);
+
+  // What a reader got: JPEGs of the camera's size, each one logged, the overlay changing.
+  std::vector<foxglove::CompressedImage> got;
+  {
+    std::lock_guard<std::mutex> lock(images.m);
+    got = images.samples;
+  }
+  ASSERT_GE(got.size(), 5u);
+  const std::set<double> logged_stamps(stamps.begin(), stamps.end());
+  std::set<std::vector<unsigned char>> distinct;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const auto& g = got[i];
+    EXPECT_EQ(g.format(), "jpeg");
+    EXPECT_EQ(g.frame_id(), "camera");
+    const std::vector<unsigned char> bytes(g.data().begin(), g.data().end());
+    const cv::Mat img = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << "image " << i << " is no JPEG";
+    EXPECT_EQ(img.cols, 320);
+    EXPECT_EQ(img.rows, 240);
+    distinct.insert(bytes);
+    const auto stamp = static_cast<double>(rt::Topic<foxglove::CompressedImage>::stamp_ns(g));
+    EXPECT_EQ(logged_stamps.count(stamp), 1u) << "image " << i << " is logged";
+  }
+  EXPECT_GT(distinct.size(), got.size() / 2) << "the overlay changes from image to image";
+
+  const std::string off = facetrack::test::run_config("run", facetrack::test::config_path("sim.yaml"), "no_image",
+                                                      {"clock=realtime", "duration=1",
+                                                       "components.camera_face_detector.image_rate=0"});
+  EXPECT_FALSE(std::filesystem::exists(off + "/camera_image.csv"));
 }

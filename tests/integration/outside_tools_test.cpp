@@ -86,6 +86,21 @@ TEST(Cyclone, DecodesEveryTopicOfALaunchedRealTimeRunAsFacetrackLoggedIt) {
     EXPECT_GE(seen.size() * 10, suffix.size() * 9);
   }
 
+  {
+    // camera_image, Foxglove's type from the same IDL: each image Cyclone got is one facetrack
+    // logged (stamp, frame, format, size), in order.
+    const std::vector<std::string> logged = ft::csv_lines(run + "/camera_image.csv");
+    ASSERT_GE(logged.size(), 40u);
+    const auto it = got.find("camera_image");
+    ASSERT_NE(it, got.end()) << sub.output();
+    EXPECT_GE(it->second.size(), logged.size() / 2);
+    std::size_t at = 0;
+    for (const auto& row : it->second) {
+      while (at < logged.size() && logged[at] != row) ++at;
+      ASSERT_LT(at, logged.size()) << "not in facetrack's log, or out of order: " << row;
+    }
+  }
+
   std::set<std::string> logged_status;
   for (const char* c : {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver"})
     for (const auto& row : ft::csv_lines(run + "/component_status_" + c + ".csv")) logged_status.insert(row);

@@ -102,11 +102,11 @@ std::string messages_per_topic(const std::string& file) {
 // Records a launched lockstep run of `duration` s on this test's domain; the run folder.
 std::string record_a_run(const std::string& file, const std::string& duration) {
   ft::Spawned recorder({"record", ft::config_path("sim.yaml"), "-o", file, "--set", ft::domain_setting()});
-  EXPECT_TRUE(recorder.read_until("recording 6 topics")) << recorder.output();
+  EXPECT_TRUE(recorder.read_until("recording 7 topics")) << recorder.output();
   const std::string run = ft::run_config("launch", ft::config_path("sim.yaml"), "run", {"duration=" + duration});
   ::kill(recorder.pid(), SIGINT);
   EXPECT_EQ(recorder.finish(), 0) << recorder.output();
-  EXPECT_NE(recorder.output().find(" messages on 6 topics in " + file), std::string::npos)
+  EXPECT_NE(recorder.output().find(" messages on 7 topics in " + file), std::string::npos)
       << recorder.output() << "per topic: " << messages_per_topic(file);
   return run;
 }
@@ -119,7 +119,7 @@ std::string record_a_run(const std::string& file, const std::string& duration) {
 TEST(Record, GetsEveryTopicOfAComposedLockstepRunStartedAfterIt) {
   const std::string file = ft::fresh_dir("record_composed") + "/run.mcap";
   ft::Spawned recorder({"record", ft::config_path("sim.yaml"), "-o", file, "--set", ft::domain_setting()});
-  ASSERT_TRUE(recorder.read_until("recording 6 topics")) << recorder.output();
+  ASSERT_TRUE(recorder.read_until("recording 7 topics")) << recorder.output();
   ft::run_config("run", ft::config_path("sim.yaml"), "composed_run", {"duration=3"});
   ::kill(recorder.pid(), SIGINT);
   ASSERT_EQ(recorder.finish(), 0) << recorder.output();
@@ -171,6 +171,10 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
     for (const auto& row : distinct) EXPECT_EQ(all.count(row), 1u) << row;
     EXPECT_EQ(distinct.size(), all.size());
   }
+  // camera_image, Foxglove's own type: every image the camera logged, decoded from the schema.
+  const std::size_t images = ft::csv_lines(run + "/camera_image.csv").size();
+  EXPECT_GE(images, 40u) << "10 Hz for 5 s";
+  EXPECT_EQ(std::set<std::string>(got["camera_image"].begin(), got["camera_image"].end()).size(), images);
   std::set<std::string> statuses;
   for (const char* c : {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver"})
     for (const auto& row : ft::csv_lines(run + "/component_status_" + c + ".csv"))

@@ -289,7 +289,7 @@ TEST(DiskFull, IsReportedWithinASecondTheSummaryNamesTheIncompleteFilesAndTheExi
   const std::string recording = mnt + "/run.mcap";
   ft::Spawned recorder({"record", ft::config_path("scenarios/emulated.yaml"), "-o", recording, "--set",
                         "domain=" + std::to_string(domain), "--set", "clock=realtime"});
-  ASSERT_TRUE(recorder.read_until("recording 6 topics")) << recorder.output();
+  ASSERT_TRUE(recorder.read_until("recording 7 topics")) << recorder.output();
   ft::Spawned launcher(args);
   ASSERT_TRUE(launcher.read_until("mode=TRACKING")) << launcher.output();
   // Fill what is left of the disk, as another program would.

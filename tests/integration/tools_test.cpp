@@ -69,11 +69,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadToolInput{"echo_unknown_topic",
                      {"echo", "wheel_commands"},
                      "facetrack: echo: unknown topic 'wheel_commands' (topics: face_observation, tracking_command, "
-                     "wheel_command, robot_state, person_state, component_status)"},
+                     "wheel_command, robot_state, person_state, component_status, camera_image)"},
         BadToolInput{"hz_unknown_topic",
                      {"hz", "facetrack/r1/nope"},
                      "facetrack: hz: unknown topic 'facetrack/r1/nope' (topics: face_observation, tracking_command, "
-                     "wheel_command, robot_state, person_state, component_status)"},
+                     "wheel_command, robot_state, person_state, component_status, camera_image)"},
         BadToolInput{"echo_topic_of_another_robot",
                      {"echo", "facetrack/r1/wheel_command", "--robot", "r2"},
                      "facetrack: echo: topic facetrack/r1/wheel_command is not robot r2's (--robot)"},

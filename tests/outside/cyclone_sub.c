@@ -84,6 +84,12 @@ static void print_status(const void* p) {
   putchar('"');
 }
 
+static void print_image(const void* p) {
+  const foxglove_CompressedImage* s = p;
+  printf("%" PRId64 ",\"%s\",\"%s\",%" PRIu32, (int64_t)s->timestamp.sec * 1000000000 + s->timestamp.nsec, s->frame_id,
+         s->format, s->data._length);
+}
+
 struct topic_entry {
   const char* suffix;
   int best_effort;  // docs/topics.md: observations are best effort, and a reliable reader never matches them
@@ -113,6 +119,7 @@ int main(int argc, char** argv) {
       {"robot_state", 0, &facetrack_msg_RobotState_desc, sizeof(facetrack_msg_RobotState), print_robot, 0, 0},
       {"person_state", 0, &facetrack_msg_PersonState_desc, sizeof(facetrack_msg_PersonState), print_person, 0, 0},
       {"component_status", 0, &facetrack_msg_ComponentStatus_desc, sizeof(facetrack_msg_ComponentStatus), print_status, 0, 0},
+      {"camera_image", 1, &foxglove_CompressedImage_desc, sizeof(foxglove_CompressedImage), print_image, 0, 0},
   };
   const size_t n = sizeof topics / sizeof topics[0];
   signal(SIGINT, on_signal);

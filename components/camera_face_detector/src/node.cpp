@@ -1,7 +1,9 @@
 #include "facetrack/camera_face_detector/node.h"
 
 #include <opencv2/highgui.hpp>
+#include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -20,7 +22,14 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx, c
   if (config.view && std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr)
     throw std::runtime_error(
         "camera_face_detector: --view needs a display (DISPLAY is not set); try --record-video FILE");
-  if (config.view || !config.record_video.empty()) {
+  if (config.image_rate > 0.0) {
+    // Not counted in samples_out: that stays the frames observed.
+    images_ = &output<foxglove::CompressedImage>(false);
+    image_period_ns_ = static_cast<std::int64_t>(1e9 / config.image_rate);
+    image_msg_.frame_id("camera");
+    image_msg_.format("jpeg");
+  }
+  if (config.view || !config.record_video.empty() || images_ != nullptr) {
     commands_ = &input<msg::TrackingCommand, 8>();
     if (!config.record_video.empty()) {
       const cv::Size size(config.camera.width, config.camera.height);
@@ -30,16 +39,20 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx, c
   }
 }
 
-void CameraFaceDetectorNode::show(const FaceMeasurement& m) {
-  if (!config_.view && !video_.isOpened()) return;
+void CameraFaceDetectorNode::show(const FaceMeasurement& m, std::int64_t stamp_ns) {
+  // An image is due once a period has passed since the last (by capture time: in lockstep, the
+  // same frames every run).
+  const bool image_due = images_ != nullptr && stamp_ns >= next_image_ns_;
+  // Drained every frame, drawn or not: the queue never fills.
   msg::TrackingCommand c;
   while (commands_ != nullptr && commands_->pop(c)) last_command_ = c;
+  if (!config_.view && !video_.isOpened() && !image_due) return;
   const cv::Mat* frame = source_->frame();
   const cv::Size size(config_.camera.width, config_.camera.height);
   if (frame != nullptr && !frame->empty() && frame->size() == size && frame->type() == CV_8UC3)
     frame->copyTo(canvas_);
   else
-    canvas_ = cv::Mat(size, CV_8UC3, cv::Scalar(40, 40, 40));  // the sim source has no image
+    canvas_.create(size, CV_8UC3), canvas_.setTo(cv::Scalar(40, 40, 40));  // the sim source has no image: grey
   Overlay o;
   o.detected = m.detected;
   o.box = {m.left, m.top, m.width, m.height, m.confidence};
@@ -53,6 +66,59 @@ void CameraFaceDetectorNode::show(const FaceMeasurement& m) {
     canvas_.copyTo(view_frame_);
     ++view_seq_;
   }
+  if (image_due) {
+    // On the rate's own beat (frames come at the camera's), unless a period or more was missed.
+    next_image_ns_ = next_image_ns_ + image_period_ns_ > stamp_ns ? next_image_ns_ + image_period_ns_
+                                                                  : stamp_ns + image_period_ns_;
+    offer_image(stamp_ns);
+  }
+}
+
+void CameraFaceDetectorNode::offer_image(std::int64_t stamp_ns) {
+  if (ctx_.lockstep()) {
+    publish_image(canvas_, stamp_ns);
+    return;
+  }
+  {
+    // Into the slot the encoder has not taken yet, if any: the newest frame wins. The slot keeps
+    // its buffer, so after the first frame this allocates nothing.
+    std::lock_guard<std::mutex> lock(image_mutex_);
+    canvas_.copyTo(image_slot_);
+    image_slot_stamp_ = stamp_ns;
+    image_ready_ = true;
+  }
+  image_cv_.notify_one();
+}
+
+void CameraFaceDetectorNode::encode_images() {
+  // Nothing may escape this thread; an image that cannot be made is a warning, never a stop.
+  while (true) {
+    std::int64_t stamp = 0;
+    {
+      std::unique_lock<std::mutex> lock(image_mutex_);
+      image_cv_.wait(lock, [this] { return image_ready_ || image_stop_; });
+      if (!image_ready_) return;  // stopping, and nothing left
+      std::swap(image_slot_, image_work_);
+      stamp = image_slot_stamp_;
+      image_ready_ = false;
+    }
+    try {
+      publish_image(image_work_, stamp);
+    } catch (const std::exception& e) {
+      warn_throttled(image_throttle_, "camera_image not published: {}", e.what());
+    }
+  }
+}
+
+void CameraFaceDetectorNode::publish_image(const cv::Mat& frame, std::int64_t stamp_ns) {
+  if (!cv::imencode(".jpg", frame, jpeg_, {cv::IMWRITE_JPEG_QUALITY, config_.image_quality})) {
+    warn_throttled(image_throttle_, "camera_image: the frame did not encode as JPEG");
+    return;
+  }
+  image_msg_.timestamp().sec(static_cast<std::uint32_t>(stamp_ns / 1000000000));
+  image_msg_.timestamp().nsec(static_cast<std::uint32_t>(stamp_ns % 1000000000));
+  image_msg_.data().assign(jpeg_.begin(), jpeg_.end());
+  images_->publish(image_msg_);
 }
 
 void CameraFaceDetectorNode::pump_gui() {
@@ -106,10 +172,25 @@ void CameraFaceDetectorNode::take_frame(std::uint32_t seq, std::int64_t stamp_ns
       t < config_.occlusion_start + config_.occlusion_duration)
     m = FaceMeasurement{};
   observations_.publish(to_msg(m, stamp_ns, seq));
-  show(m);
+  show(m, stamp_ns);
 }
 
 void CameraFaceDetectorNode::run() {
+  // Real time: the encoder runs while the loop does, and ends with it (the last image offered
+  // still goes out).
+  struct Encoder {
+    CameraFaceDetectorNode& node;
+    std::thread thread;
+    ~Encoder() {
+      if (!thread.joinable()) return;
+      {
+        std::lock_guard<std::mutex> lock(node.image_mutex_);
+        node.image_stop_ = true;
+      }
+      node.image_cv_.notify_one();
+      thread.join();
+    }
+  } encoder{*this, images_ != nullptr && !ctx_.lockstep() ? std::thread([this] { encode_images(); }) : std::thread()};
   if (ctx_.lockstep()) {
     const std::uint32_t delay = config_.delay_frames();
     std::uint32_t k = 0;

@@ -37,6 +37,10 @@ struct CameraConfig {
   double occlusion_duration = 0.0;  // s
   bool view = false;                // a window with the overlay (needs a display)
   std::string record_video;         // write the overlay to this video file (.avi, MJPG)
+  // The camera_image topic: the frame with its overlay, JPEG, for an operator's view. Encoded on a
+  // thread of its own in real time, so the observations never wait for it.
+  double image_rate = 10.0;  // Hz; 0: off
+  int image_quality = 80;    // JPEG, 1..100
 
   // Not keys: the deployment's shared facts (derived once).
   CameraModel camera;
@@ -66,6 +70,11 @@ inline void declare(config::Fields& f, CameraConfig& c) {
   f.field("view", c.view, "", {}, "a window with the overlay (needs a display; --view)");
   f.field("record_video", c.record_video, "", {}, "write the overlay to this .avi (--record-video)");
   f.field("rate", c.rate, "Hz", config::in_range(1.0, 1000.0), "the camera rate; also the lockstep step");
+  f.field("image_rate", c.image_rate, "Hz", config::in_range(0.0, 1000.0),
+          "camera_image: the frame with its overlay, JPEG, at most this often (0: off)");
+  if (f.reading() && c.image_rate > c.rate)
+    f.fail("image_rate", "at most the camera's rate (" + config::exact_number(c.rate) + " Hz)");
+  f.field("image_quality", c.image_quality, "", config::in_range(1, 100), "camera_image's JPEG quality");
   f.field("pixel_noise", c.pixel_noise, "px", config::non_negative(), "std of Gaussian noise on x_i, y_i, d_x (sim)");
   f.field("seed", c.seed, "", config::non_negative(), "of the sim source's noise");
   f.section("person", c.person, "the simulated person (sim and render)");

@@ -1,12 +1,21 @@
 // The camera_face_detector participant: the thin DDS adapter around an ObservationSource.
 //
 // Inputs:  RobotState (sim sources project from the robot pose at the capture time).
-// Outputs: FaceObservation at the camera rate, and PersonState (sim ground truth).
+// Outputs: FaceObservation at the camera rate, PersonState (sim ground truth), and camera_image
+//          (foxglove::CompressedImage: the frame with its overlay, JPEG, at image_rate; sim sources
+//          draw the projected face box on a grey frame). In real time the image is encoded and
+//          published by a thread of its own, after the frame's observation is out: the loop only
+//          copies the frame into a slot the encoder takes the newest from (never a queue), so the
+//          observations' latency does not change. In lockstep it is encoded in the loop, so a run
+//          publishes the same images every time.
 // Lockstep: frame k is taken when RobotState k (the pose at t_k = k / rate) has arrived.
 #pragma once
 
+#include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <thread>
+#include <vector>
 
 #include "facetrack/camera_face_detector/camera_config.h"
 #include "facetrack/runtime/component.h"
@@ -23,7 +32,11 @@ class CameraFaceDetectorNode : public runtime::Component {
   void pump_gui() override;
   void close_gui() override;
   void take_frame(std::uint32_t seq, std::int64_t stamp_ns, std::int64_t run_time_ns, const model::RobotPose& pose);
-  void show(const FaceMeasurement& m);
+  void show(const FaceMeasurement& m, std::int64_t stamp_ns);
+  // camera_image: the loop hands the overlaid frame over; the encoder thread publishes it.
+  void offer_image(std::int64_t stamp_ns);
+  void encode_images();
+  void publish_image(const cv::Mat& frame, std::int64_t stamp_ns);
 
   CameraConfig config_;
   SimProjectionSource truth_;  // the simulated person's ground truth (sim and render sources)
@@ -42,6 +55,17 @@ class CameraFaceDetectorNode : public runtime::Component {
   std::mutex view_mutex_;
   cv::Mat view_frame_, shown_frame_;
   std::uint64_t view_seq_ = 0, shown_seq_ = 0, shown_ = 0;
+  // camera_image (image_rate > 0).
+  runtime::Output<foxglove::CompressedImage>* images_ = nullptr;
+  std::int64_t image_period_ns_ = 0, next_image_ns_ = 0;
+  std::mutex image_mutex_;
+  std::condition_variable image_cv_;
+  cv::Mat image_slot_, image_work_;  // the newest frame offered, and the one being encoded
+  std::int64_t image_slot_stamp_ = 0;
+  bool image_ready_ = false, image_stop_ = false;
+  std::vector<unsigned char> jpeg_;
+  foxglove::CompressedImage image_msg_;
+  runtime::Throttle image_throttle_;
 };
 
 }  // namespace facetrack::camera_face_detector

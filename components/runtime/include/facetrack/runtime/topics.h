@@ -139,6 +139,22 @@ struct Topic<msg::ComponentStatus> : TopicOf<msg::ComponentStatusPubSubType> {
   }
 };
 
+// The camera's view for an operator (Foxglove's Image panel, `facetrack bridge`'s page): the frame
+// with its overlay, JPEG, at `image_rate`. Observation QoS: a lost image is replaced by the next.
+template <>
+struct Topic<foxglove::CompressedImage> : TopicOf<foxglove::CompressedImagePubSubType> {
+  static constexpr TopicSpec spec{"camera_image", TopicKind::Observation, "camera_face_detector", {}};  // tools only
+  static std::int64_t stamp_ns(const foxglove::CompressedImage& s) {
+    return static_cast<std::int64_t>(s.timestamp().sec()) * 1000000000 + s.timestamp().nsec();
+  }
+  template <class V>
+  static void fields(const foxglove::CompressedImage& s, V&& v) {
+    // The bytes are no CSV's: their count stands for them.
+    v("stamp_ns", stamp_ns(s)), v("frame_id", s.frame_id()), v("format", s.format());
+    v("bytes", static_cast<std::uint64_t>(s.data().size()));
+  }
+};
+
 // Every topic's message type, in table order: the one list the table, the recorder, record,
 // replay and the tools walk.
 template <class... Msgs>
@@ -150,7 +166,7 @@ struct TopicList {
   }
 };
 using Topics = TopicList<msg::FaceObservation, msg::TrackingCommand, msg::WheelCommand, msg::RobotState,
-                         msg::PersonState, msg::ComponentStatus>;
+                         msg::PersonState, msg::ComponentStatus, foxglove::CompressedImage>;
 
 template <class F>
 void for_each_topic(F&& f) {
