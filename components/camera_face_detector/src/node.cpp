@@ -1,5 +1,10 @@
 #include "facetrack/camera_face_detector/node.h"
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -91,6 +96,14 @@ void CameraFaceDetectorNode::offer_image(std::int64_t stamp_ns) {
 }
 
 void CameraFaceDetectorNode::encode_images() {
+  // The operator's view yields to control: a batch thread never preempts another on waking, and
+  // at nice 10 it gets a tenth of a busy core's share (an image needs 1-2%), so a composed
+  // process's controller does not wait behind an encode (measured: capture -> TrackingCommand
+  // p99 1.7x on 2 cores without this). Any user may lower a thread's priority.
+  const sched_param batch{};
+  if (pthread_setschedparam(pthread_self(), SCHED_BATCH, &batch) != 0 ||
+      ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 10) != 0)
+    log_->warn("camera_image: the encoder keeps its priority (SCHED_BATCH or nice 10 refused)");
   // Nothing may escape this thread; an image that cannot be made is a warning, never a stop.
   while (true) {
     std::int64_t stamp = 0;
