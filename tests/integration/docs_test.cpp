@@ -90,7 +90,8 @@ TEST(TopicsDoc, TheTableListsEveryTopicWithItsTypeWriterReadersAndQosAsDeclared)
     EXPECT_EQ(cells[4], rt::topic_kind_name(t.kind));
     rows.erase(t.suffix);
   }
-  for (const auto& [suffix, cells] : rows) ADD_FAILURE() << "docs/topics.md lists " << suffix << ", no topic of the table";
+  for (const auto& [suffix, cells] : rows)
+    ADD_FAILURE() << "docs/topics.md lists " << suffix << ", no topic of the table";
 }
 
 // The Cyclone subscriber (tests/outside) is other people's code generator and a hand-written table

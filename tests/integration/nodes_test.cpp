@@ -17,10 +17,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "dds_support.h"
-#include "spawn.h"
 #include "facetrack/base_tilt_driver/node.h"
 #include "facetrack/quantizer_robust_law/node.h"
 #include "facetrack/tracking_controller/node.h"
+#include "spawn.h"
 #include "test_support.h"
 
 namespace rt = facetrack::runtime;
@@ -607,8 +607,8 @@ TEST(CameraImage, IsTheOverlaidFrameAsJpegAtItsRateAndNoneWhenOff) {
   }
   EXPECT_GT(distinct.size(), got.size() / 2) << "the overlay changes from image to image";
 
-  const std::string off = facetrack::test::run_config("run", facetrack::test::config_path("sim.yaml"), "no_image",
-                                                      {"clock=realtime", "duration=1",
-                                                       "components.camera_face_detector.image_rate=0"});
+  const std::string off =
+      facetrack::test::run_config("run", facetrack::test::config_path("sim.yaml"), "no_image",
+                                  {"clock=realtime", "duration=1", "components.camera_face_detector.image_rate=0"});
   EXPECT_FALSE(std::filesystem::exists(off + "/camera_image.csv"));
 }

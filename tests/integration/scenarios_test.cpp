@@ -55,15 +55,15 @@ TEST(Report, DrawsEveryPlotOfARunWithItsPanelsLimitsAndModeBands) {
     int height;  // px; each is 960 wide
     int panels;
   };
-  const Plot plots[] = {{"trajectories", 620, 1}, {"errors", 900, 3}, {"errors_log", 900, 3},
-                        {"steady_state", 900, 3}, {"commands", 720, 2}, {"wheels", 720, 2},
-                        {"si", 540, 1},           {"lyapunov", 540, 1}};
+  const Plot plots[] = {{"trajectories", 620, 1}, {"errors", 900, 3}, {"errors_log", 900, 3}, {"steady_state", 900, 3},
+                        {"commands", 720, 2},     {"wheels", 720, 2}, {"si", 540, 1},         {"lyapunov", 540, 1}};
   const std::string script = ft::read_file(out + "/report.gp");
   std::map<std::string, int> panels;  // output file -> plot commands drawing into it
   std::string current;
   std::istringstream in(script);
   for (std::string line; std::getline(in, line);) {
-    if (line.rfind("set output '", 0) == 0) current = line.substr(line.rfind('/') + 1, line.rfind('.') - line.rfind('/') - 1);
+    if (line.rfind("set output '", 0) == 0)
+      current = line.substr(line.rfind('/') + 1, line.rfind('.') - line.rfind('/') - 1);
     if (line.rfind("plot ", 0) == 0) ++panels[current];
   }
   for (const Plot& p : plots) {
@@ -89,8 +89,8 @@ TEST(Report, DrawsEveryPlotOfARunWithItsPanelsLimitsAndModeBands) {
   const ft::ProcessResult plain = ft::run_facetrack({"report", dir, "--out", dir + "/plain"}, 60);
   ASSERT_EQ(plain.exit_code, 0) << plain.output;
   EXPECT_EQ(ft::read_file(dir + "/plain/report.gp").find("v\\_max"), std::string::npos);
-  const ft::ProcessResult bad =
-      ft::run_facetrack({"report", dir, "--out", dir + "/bad", "--config", scenario("lost_face"), "--set", "nope=1"}, 60);
+  const ft::ProcessResult bad = ft::run_facetrack(
+      {"report", dir, "--out", dir + "/bad", "--config", scenario("lost_face"), "--set", "nope=1"}, 60);
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_EQ(bad.output.find('\n'), bad.output.size() - 1) << "one line: " << bad.output;
 }

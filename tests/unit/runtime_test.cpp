@@ -198,8 +198,7 @@ TEST(CsvTable, RefusesAFileWithoutARequiredColumnAndNamesIt) {
   EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path); }), path + ":1: column 'seq' is named twice");
   std::ofstream(path) << "";
   EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path); }), path + ": empty: no header line");
-  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(dir + "/none.csv"); }),
-            dir + "/none.csv: cannot open");
+  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(dir + "/none.csv"); }), dir + "/none.csv: cannot open");
 }
 
 // Rows cut short are skipped and counted (strict: refused with the line); a rotated file's older
@@ -213,10 +212,14 @@ TEST(CsvTable, SkipsRowsCutShortAndReadsARotatedFileOldestFirst) {
   EXPECT_EQ(t["a"], (std::vector<double>{1, 2, 3}));
   EXPECT_EQ(t.skipped, 3u);
   EXPECT_EQ(rt::CsvTable::read(path).rows, 1u) << "not rotated: the current file only";
-  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path, {{}, true, false}); }),
+  EXPECT_EQ(facetrack::test::error_of([&] {
+              rt::CsvTable::read(path, {{}, true, false});
+            }),
             path + ":3: 1 of 2 columns (a row cut short?)");
   std::ofstream(path + ".1") << "a,c\n1,10\n";
-  EXPECT_EQ(facetrack::test::error_of([&] { rt::CsvTable::read(path, {{}, false, true}); }),
+  EXPECT_EQ(facetrack::test::error_of([&] {
+              rt::CsvTable::read(path, {{}, false, true});
+            }),
             path + ":1: its header differs from " + path + ".1's");
 }
 

@@ -151,10 +151,10 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg, co
     bool log;
     bool zoom;
   };
-  for (const ErrorPlot& e : {ErrorPlot{"errors", "Image errors, with the decay of (20) dotted", false, false},
-                             ErrorPlot{"errors_log", "|error| on a log scale: (20) is the straight dotted line",
-                                       true, false},
-                             ErrorPlot{"steady_state", "Steady state: the last quarter of the run", false, true}}) {
+  for (const ErrorPlot& e :
+       {ErrorPlot{"errors", "Image errors, with the decay of (20) dotted", false, false},
+        ErrorPlot{"errors_log", "|error| on a log scale: (20) is the straight dotted line", true, false},
+        ErrorPlot{"steady_state", "Steady state: the last quarter of the run", false, true}}) {
     terminal(e.file, 900);
     gp << "set multiplot layout 3,1 title '" << e.title << "'\n";
     if (e.log) gp << "set logscale y\n set format y '10^{%T}'\n";
@@ -233,8 +233,8 @@ void write_report(const std::string& run_dir, const std::string& out_dir_arg, co
      << mode_keys << "\n"
      << "set ylabel 'rad/s'\n"
      << "plot wheel using (t('stamp_ns')):(column('w_t')) with steps lw 2 lc 3 title 'w_t', \\\n"
-     << "     wheel using (t('stamp_ns')):(column('w_t_ideal')) with lines dt 3 lc 3 title 'w_t ideal'"
-     << mode_keys << "\n"
+     << "     wheel using (t('stamp_ns')):(column('w_t_ideal')) with lines dt 3 lc 3 title 'w_t ideal'" << mode_keys
+     << "\n"
      << "unset multiplot\n";
 
   terminal("si", 540);

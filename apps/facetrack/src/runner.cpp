@@ -344,7 +344,8 @@ Summary write_summary(const Deployment& d, const std::string& run_dir, const std
     for (std::size_t i = 0; i < cmd.rows; ++i) {
       mode = static_cast<int>(modes[i]);
       // SI means something only where a face was measured.
-      if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK) s.min_si = std::min(s.min_si, si[i]);
+      if (mode == msg::CONTROLLER_TRACKING || mode == msg::CONTROLLER_PID_FALLBACK)
+        s.min_si = std::min(s.min_si, si[i]);
     }
     if (cmd.rows > 0) {
       s.x_e = std::abs(x_e.back());

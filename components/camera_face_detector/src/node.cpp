@@ -73,8 +73,8 @@ void CameraFaceDetectorNode::show(const FaceMeasurement& m, std::int64_t stamp_n
   }
   if (image_due) {
     // On the rate's own beat (frames come at the camera's), unless a period or more was missed.
-    next_image_ns_ = next_image_ns_ + image_period_ns_ > stamp_ns ? next_image_ns_ + image_period_ns_
-                                                                  : stamp_ns + image_period_ns_;
+    next_image_ns_ =
+        next_image_ns_ + image_period_ns_ > stamp_ns ? next_image_ns_ + image_period_ns_ : stamp_ns + image_period_ns_;
     offer_image(stamp_ns);
   }
 }

@@ -58,7 +58,8 @@ struct Topic;
 
 template <>
 struct Topic<msg::FaceObservation> : TopicOf<msg::FaceObservationPubSubType> {
-  static constexpr TopicSpec spec{"face_observation", TopicKind::Observation, "camera_face_detector", {"tracking_controller"}};
+  static constexpr TopicSpec spec{
+      "face_observation", TopicKind::Observation, "camera_face_detector", {"tracking_controller"}};
   template <class V>
   static void fields(const msg::FaceObservation& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("seq", s.seq()), v("detected", s.detected());
@@ -71,7 +72,9 @@ struct Topic<msg::FaceObservation> : TopicOf<msg::FaceObservationPubSubType> {
 
 template <>
 struct Topic<msg::TrackingCommand> : TopicOf<msg::TrackingCommandPubSubType> {
-  static constexpr TopicSpec spec{"tracking_command", TopicKind::Command, "tracking_controller",
+  static constexpr TopicSpec spec{"tracking_command",
+                                  TopicKind::Command,
+                                  "tracking_controller",
                                   {"quantizer_robust_law", "camera_face_detector"}};  // the camera: its overlay
   template <class V>
   static void fields(const msg::TrackingCommand& s, V&& v) {
@@ -104,7 +107,9 @@ struct Topic<msg::WheelCommand> : TopicOf<msg::WheelCommandPubSubType> {
 
 template <>
 struct Topic<msg::RobotState> : TopicOf<msg::RobotStatePubSubType> {
-  static constexpr TopicSpec spec{"robot_state", TopicKind::State, "base_tilt_driver",
+  static constexpr TopicSpec spec{"robot_state",
+                                  TopicKind::State,
+                                  "base_tilt_driver",
                                   {"tracking_controller", "camera_face_detector"}};  // the camera: sim and render
   template <class V>
   static void fields(const msg::RobotState& s, V&& v) {
@@ -117,8 +122,9 @@ struct Topic<msg::RobotState> : TopicOf<msg::RobotStatePubSubType> {
 
 template <>
 struct Topic<msg::PersonState> : TopicOf<msg::PersonStatePubSubType> {
-  static constexpr TopicSpec spec{"person_state", TopicKind::State,
-                                  "camera_face_detector",  // sim and render sources only
+  static constexpr TopicSpec spec{"person_state",
+                                  TopicKind::State,
+                                  "camera_face_detector",    // sim and render sources only
                                   {"tracking_controller"}};  // velocity_source: truth
   template <class V>
   static void fields(const msg::PersonState& s, V&& v) {
