@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -246,4 +247,38 @@ TEST(Tools, WatchALaunchedRealTimeRun) {
     EXPECT_EQ(seqs.count(received["seq"][i]), 1u) << received["seq"][i];
     EXPECT_GE(received["received_ns"][i], received["stamp_ns"][i]);
   }
+}
+
+// facetrack info checks a recording whole and prints what it holds: the messages per channel, the
+// duration, whether it is indexed, the data section's CRC. A damaged file is one line and exit 2.
+TEST(Info, PrintsARecordingsChannelsAndCountsAndRefusesADamagedOne) {
+  const std::string corpus = ft::source_dir() + "/tests/fuzz/corpus/fuzz_mcap/";
+  const ft::ProcessResult r = ft::run_facetrack({"info", corpus + "nine_frames_with_crc.mcap"}, 30);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\nmessages:    40\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\nlibrary:     facetrack"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\ncompression: none (no chunks: not indexed)\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\ndata crc:    present, matches\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\nchannels:    6\n"), std::string::npos) << r.output;
+  const std::pair<const char*, int> counts[] = {{"robot_state", 10},
+                                                {"tracking_command", 9},
+                                                {"wheel_command", 9},
+                                                {"component_status", 12},
+                                                {"face_observation", 0}};
+  for (const auto& [topic, n] : counts)
+    EXPECT_TRUE(std::regex_search(
+        r.output, std::regex(std::string("facetrack/sim_robot/") + topic + " +" + std::to_string(n) + " msgs")))
+        << topic << "\n"
+        << r.output;
+  const ft::ProcessResult plain = ft::run_facetrack({"info", corpus + "nine_frames.mcap"}, 30);
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_NE(plain.output.find("\ndata crc:    none\n"), std::string::npos) << plain.output;
+
+  const ft::ProcessResult bad = ft::run_facetrack({"info", corpus + "crc-one_flipped_bit.mcap"}, 30);
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("the data section's CRC does not match"), std::string::npos) << bad.output;
+  EXPECT_EQ(bad.output.find('\n'), bad.output.size() - 1) << "one line: " << bad.output;
+  const ft::ProcessResult none = ft::run_facetrack({"info", corpus}, 30);
+  EXPECT_EQ(none.exit_code, 2) << none.output;
+  EXPECT_EQ(none.output, "facetrack: " + corpus + ": is a folder, not an MCAP file\n");
 }

@@ -18,6 +18,7 @@ const std::vector<Command>& commands() {
       {"status", "show each component's last ComponentStatus as a table", status_main},
       {"record", "record every topic of CONFIG's robot into an MCAP file", record_main},
       {"replay", "publish an MCAP file that record wrote", replay_main},
+      {"info", "check an MCAP file and print what it holds, per channel", info_main},
       {"keystore", "make the certificates, keys and signed permissions of a secure deployment", keystore_main},
   };
   return table;

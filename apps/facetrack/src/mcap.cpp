@@ -18,6 +18,7 @@ enum Op : std::uint8_t {
   kSchema = 0x03,
   kChannel = 0x04,
   kMessage = 0x05,
+  kChunk = 0x06,
   kDataEnd = 0x0F,
 };
 
@@ -214,9 +215,18 @@ Contents parse(const std::string& data, const std::string& path) {
     switch (op) {
       case kHeader:
         if (n != 1) b.fail("a second header");
-        b.string("profile");
-        b.string("library");
+        c.profile = b.string("profile");
+        c.library = b.string("library");
         break;
+      case kChunk: {
+        b.get<std::uint64_t>("message start time");
+        b.get<std::uint64_t>("message end time");
+        b.get<std::uint64_t>("uncompressed size");
+        b.get<std::uint32_t>("uncompressed crc");
+        c.chunk_compression.push_back(b.string("compression"));
+        ++c.chunks;
+        break;
+      }
       case kSchema: {
         Schema s;
         s.id = b.get<std::uint16_t>("schema id");
@@ -265,6 +275,7 @@ Contents parse(const std::string& data, const std::string& path) {
         if (crc != 0 && crc != actual)
           b.fail("the data section's CRC does not match (recorded " + std::to_string(crc) + ", computed " +
                  std::to_string(actual) + "): the file was damaged after it was written");
+        c.data_crc = crc != 0;
         break;
       }
       case kFooter:

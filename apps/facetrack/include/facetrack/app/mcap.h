@@ -73,6 +73,10 @@ class Writer {
 };
 
 struct Contents {
+  std::string profile, library;                // the header's
+  std::uint64_t chunks = 0;                    // Chunk records (an indexed file's); their messages are not read
+  std::vector<std::string> chunk_compression;  // each chunk's ("" none, "zstd", "lz4")
+  bool data_crc = false;                       // DataEnd carried a CRC (it matched)
   std::vector<Schema> schemas;
   std::vector<Channel> channels;
   std::vector<Message> messages;

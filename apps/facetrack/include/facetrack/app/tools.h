@@ -44,5 +44,6 @@ int status_main(const std::vector<std::string>& args);
 // facetrack record and replay (src/commands/record.cpp): MCAP files (mcap.h).
 int record_main(const std::vector<std::string>& args);
 int replay_main(const std::vector<std::string>& args);
+int info_main(const std::vector<std::string>& args);
 
 }  // namespace facetrack::app
