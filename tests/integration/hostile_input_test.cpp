@@ -141,7 +141,7 @@ INSTANTIATE_TEST_SUITE_P(
                 },
                 "DIR/two.yaml:LINE: a second YAML document (a config is one document: remove the '---' and what "
                 "follows)",
-                "two.yaml", "robot: other"},
+                "two.yaml", "---"},
         Hostile{"width_past_2_to_the_32",
                 [](const std::string&) {
                   return std::vector<std::string>{"run", "CONFIG", "--set", "camera.width=4294967616"};

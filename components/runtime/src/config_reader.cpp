@@ -1,5 +1,7 @@
 #include "facetrack/runtime/config_reader.h"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -164,18 +166,48 @@ void refuse_alias_bomb(const YAML::Node& root, const std::string& where, bool in
   }
 }
 
+// Where each document of a text starts, as the parser meets them; no node is built, so an alias
+// bomb costs nothing here.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 // One YAML document of `text`, named `where` in errors: a second document would be dropped.
+// Not YAML::LoadAll: on some malformed text (",_\yaml") yaml-cpp 0.7's parser reports a new
+// document forever without moving on (the fuzzer found it), so a document counts only where it
+// starts further on than the one before.
 YAML::Node load_one(const std::string& text, const std::string& where) {
-  std::vector<YAML::Node> docs;
+  YAML::Node root;
   try {
-    docs = YAML::LoadAll(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentStarts docs;
+    while (docs.starts.size() < 2) {
+      const std::size_t before = docs.starts.size();
+      if (!parser.HandleNextDocument(docs)) break;
+      if (docs.starts.size() == before) break;
+      if (before == 1 && docs.starts[1].pos <= docs.starts[0].pos) {
+        docs.starts.pop_back();  // no progress: the parser's loop, not a document
+        break;
+      }
+    }
+    if (docs.starts.size() > 1)
+      throw ConfigError(where + ":" + std::to_string(docs.starts[1].line + 1) +
+                        ": a second YAML document (a config is one document: remove the '---' and what follows)");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(where + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
-  if (docs.size() > 1)
-    throw ConfigError(where + ":" + std::to_string(docs[1].Mark().line + 1) +
-                      ": a second YAML document (a config is one document: remove the '---' and what follows)");
-  YAML::Node root = docs.empty() ? YAML::Node() : docs.front();
   refuse_alias_bomb(root, where, true);
   return root;
 }
