@@ -116,6 +116,12 @@ INSTANTIATE_TEST_SUITE_P(
                   return std::vector<std::string>{"config", "show", "/dev/urandom"};
                 },
                 "/dev/urandom: not a regular file (a device, a pipe or a socket), not a config file"},
+        Hostile{"extends_a_name_too_long",  // the fuzzer's: a std::filesystem_error escaped the reader
+                [](const std::string& dir) {
+                  ft::write_file(dir, "long.yaml", "extends: " + std::string(300, 'a') + ".yaml\n");
+                  return std::vector<std::string>{"config", "show", dir + "/long.yaml"};
+                },
+                "DIR/long.yaml:1: extends: cannot look at DIR/" + std::string(300, 'a') + ".yaml: File name too long"},
         Hostile{"config_of_2_mib",
                 [](const std::string& dir) {
                   ft::write_file(dir, "big.yaml", std::string(2 << 20, '#'));

@@ -226,7 +226,13 @@ YAML::Node load_file(const std::string& file, std::map<std::string, std::string>
   if (depth > 8) throw ConfigError(at + ": more than 8 files deep (a cycle?)");
   std::filesystem::path base_path = ext.Scalar();
   if (base_path.is_relative()) base_path = std::filesystem::path(file).parent_path() / base_path;
-  if (!std::filesystem::is_regular_file(base_path)) throw ConfigError(at + ": file not found: " + base_path.string());
+  // The error_code form: a name the filesystem refuses (too long, say) is a refusal, not a throw
+  // of std::filesystem_error out of the reader (the fuzzer found it).
+  std::error_code ec;
+  const bool regular = std::filesystem::is_regular_file(base_path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw ConfigError(at + ": cannot look at " + base_path.string() + ": " + ec.message());
+  if (!regular) throw ConfigError(at + ": file not found: " + base_path.string());
   YAML::Node base = load_file(base_path.string(), file_of, depth + 1);
   root.remove("extends");
   record_files(root, "", file, file_of);
