@@ -189,7 +189,7 @@ launch:                     # the supervisor of facetrack launch
   stop_timeout: 3.0         # s from SIGTERM to SIGKILL when stopping a process
   status_period: 5.0        # s between status lines, one per process (0: none)
   liveness_timeout: 2.0     # s a component's loop may not turn before its process is hung: reported,
-                            # killed, restarted (the driver's deadline: its command_timeout + 0.2 s)
+                            # killed, restarted (the driver's deadline: its command_timeout + 0.4 s)
   groups: ""                # processes: space-separated groups of comma-separated components, e.g.
                             # "camera_face_detector,tracking_controller quantizer_robust_law,base_tilt_driver"
                             # ("": one process per component)

@@ -196,8 +196,9 @@ class Supervisor {
     auto next_status = Clock::now() + period(d_.launch.status_period);
     auto next_sample = Clock::now();
     while (!finished()) {
-      // 50 ms: a hung driver is found within its command_timeout and this.
-      poll_once(std::chrono::milliseconds(50));
+      // 20 ms: a hung driver is found within its deadline and this, its zero within
+      // command_timeout + 0.5 s.
+      poll_once(std::chrono::milliseconds(20));
       reap();
       check_heartbeats();
       const auto now = Clock::now();
@@ -302,10 +303,11 @@ class Supervisor {
       for (std::size_t i = 0; i < c.group.size(); ++i) {
         const std::int64_t beat = c.heartbeat->beat(i);
         if (beat == 0 || beat == INT64_MAX) continue;  // not started yet, or done
-        // The driver's: its command_timeout, and 0.2 s for a loaded machine's scheduling; its
+        // The driver's: its command_timeout, and 0.4 s for a loaded machine (0.2 s took a driver
+        // for hung in the soak on 2 cores, while a restarted controller started); its
         // successor's zero then still reaches the base within command_timeout + 0.5 s.
         const double deadline =
-            c.group[i] == "base_tilt_driver" ? d_.driver.command_timeout + 0.2 : d_.launch.liveness_timeout;
+            c.group[i] == "base_tilt_driver" ? d_.driver.command_timeout + 0.4 : d_.launch.liveness_timeout;
         const double late = static_cast<double>(now - beat) * 1e-9;
         if (late <= deadline) continue;
         c.hung = true;

@@ -5,7 +5,7 @@
 // Outputs: restarts, a one-line status per group every status_period, the shared-memory files
 //          of a dead child removed, and zero speeds written to the devices of a driver that died
 //          (before its successor starts). A child whose component loop stops turning (its
-//          heartbeat, runtime/heartbeat.h) for liveness_timeout (the driver: command_timeout + 0.2 s) is
+//          heartbeat, runtime/heartbeat.h) for liveness_timeout (the driver: command_timeout + 0.4 s) is
 //          hung: reported, killed with SIGKILL, and then handled as a crash.
 // A real robot must not lose its controller for good to one crash, nor keep a half-dead
 // deployment: a crash is restarted while the restart budget lasts (max_restarts in
@@ -36,7 +36,7 @@ struct LaunchConfig {
   double status_period = 5.0;      // s between status lines (0: none)
   // s a component's loop may go without turning (its heartbeat) before its process is taken as
   // hung: reported, killed and restarted like a crashed one. The driver's is its command_timeout
-  // and 0.2 s.
+  // and 0.4 s.
   double liveness_timeout = 2.0;
   // Space-separated groups of comma-separated component names, one process per group; empty:
   // one process per component.
@@ -62,7 +62,7 @@ inline void declare(config::Fields& f, LaunchConfig& c) {
   f.field("status_period", c.status_period, "s", config::non_negative(), "between status lines (0: none)");
   f.field("liveness_timeout", c.liveness_timeout, "s", config::in_range(0.1, 600.0),
           "a process whose component loop has not turned for this long is hung: reported, killed and restarted "
-          "(the driver's deadline is its command_timeout + 0.2 s)");
+          "(the driver's deadline is its command_timeout + 0.4 s)");
   f.field("groups", c.groups, "", {},
           "processes: space-separated groups of comma-separated components, e.g. "
           "\"camera_face_detector,tracking_controller quantizer_robust_law,base_tilt_driver\" (\"\": one each)");
