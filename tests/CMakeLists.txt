@@ -95,9 +95,10 @@ facetrack_test(camera_test integration
   SOURCES integration/camera_test.cpp
   LIBS facetrack::camera_core)
 
-# scripts/soak, shortened: three kills in 40 s, every one restarted, and the run's summary.
+# scripts/soak, shortened: three kills in 45 s (at 10, 20 and 30 s), every one restarted, and the
+# run's summary.
 add_test(NAME Soak.ShortRunRestartsEveryKill
-  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak 40 10)
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak 45 10)
 set_tests_properties(Soak.ShortRunRestartsEveryKill PROPERTIES
   LABELS slow RUN_SERIAL TRUE
   ENVIRONMENT "FACETRACK_BIN=$<TARGET_FILE:facetrack>"
