@@ -193,3 +193,15 @@ launch:                     # the supervisor of facetrack launch
   groups: ""                # processes: space-separated groups of comma-separated components, e.g.
                             # "camera_face_detector,tracking_controller quantizer_robust_law,base_tilt_driver"
                             # ("": one process per component)
+
+bridge:                     # facetrack bridge: Foxglove's WebSocket protocol and the live page
+  enabled: false            # facetrack launch starts the bridge as its own process
+  address: 127.0.0.1        # the interface it listens on; any but loopback needs expose: true
+  expose: false             # true: allow another address (anyone who reaches it sees every topic;
+                            # docs/deployment.md)
+  port: 8765                # TCP port of the WebSocket and the page (0: any free one, printed)
+  page: true                # serve the live page at http://ADDRESS:PORT/
+  queue: 4                  # messages per subscription a slow client may have waiting; oldest go first
+  client_buffer: 1.0        # MB written to a client's socket and not yet sent, before its queues hold
+  max_message: 1.0          # MB: a client frame above this disconnects it
+  max_clients: 8            # connections at once; one more is refused

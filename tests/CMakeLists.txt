@@ -41,7 +41,7 @@ facetrack_test(unit_tests unit THREADED
   SOURCES unit/image_model_test.cpp unit/controller_test.cpp unit/quantizer_test.cpp
           unit/driver_test.cpp unit/person_test.cpp unit/config_reader_test.cpp
           unit/runtime_test.cpp unit/protocols_test.cpp unit/deployment_test.cpp unit/convert_test.cpp
-          unit/supervisor_test.cpp unit/mcap_test.cpp
+          unit/supervisor_test.cpp unit/mcap_test.cpp unit/bridge_test.cpp
   LIBS facetrack_app facetrack_dds_test_support)
 
 # Its own binary: the fakes it registers must not show in other tests' registries.
@@ -90,6 +90,9 @@ facetrack_test(security_test integration
 facetrack_test(one_writer_test integration
   SOURCES integration/one_writer_test.cpp
   LIBS facetrack_app facetrack_dds_test_support)
+
+facetrack_test(bridge_test integration SERIAL
+  SOURCES integration/bridge_test.cpp)
 
 facetrack_test(camera_test integration
   SOURCES integration/camera_test.cpp

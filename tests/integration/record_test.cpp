@@ -41,49 +41,6 @@ std::string first_difference(const std::string& got, const std::string& want) {
   }
 }
 
-// A field as text that compares equal exactly when the values do: integers as written (64-bit
-// ones come as JSON strings), other numbers by their double, text without its quotes.
-std::string canonical(std::string field) {
-  if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
-  const bool integer = !field.empty() && field.find_first_not_of("-0123456789") == std::string::npos;
-  if (integer) return field;
-  char* end = nullptr;
-  const double v = std::strtod(field.c_str(), &end);
-  if (!field.empty() && end == field.c_str() + field.size()) {
-    char text[40];
-    std::snprintf(text, sizeof text, "%.17g", v);
-    return text;
-  }
-  return field;
-}
-
-std::string canonical_csv_row(const std::string& row) {
-  std::string out;
-  std::istringstream in(row);
-  for (std::string f; std::getline(in, f, ',');) out += canonical(f) + "|";
-  return out;
-}
-
-// A JSON array of numbers and strings (what read.mjs prints), the same way.
-std::string canonical_json_row(const std::string& json) {
-  std::string out;
-  for (std::size_t i = 1; i < json.size() && json[i] != ']';) {
-    std::string field;
-    if (json[i] == '"') {
-      const std::size_t close = json.find('"', i + 1);
-      field = json.substr(i, close - i + 1);
-      i = close + 1;
-    } else {
-      const std::size_t end = json.find_first_of(",]", i);
-      field = json.substr(i, end - i);
-      i = end;
-    }
-    out += canonical(field) + "|";
-    if (i < json.size() && json[i] == ',') ++i;
-  }
-  return out;
-}
-
 // "topic: n, ..." of a recording, to tell which topic came short.
 std::string messages_per_topic(const std::string& file) {
   try {
@@ -138,12 +95,8 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
   const std::string file = dir + "/run.mcap";
   const std::string run = record_a_run(file, "5");
 
-  const std::string reader = dir + "/reader";
-  const std::string src = ft::source_dir() + "/tests/outside/mcap_reader";
-  const std::string install = "mkdir -p " + reader + " && cp " + src + "/package.json " + src + "/package-lock.json " +
-                              src + "/read.mjs " + reader + " && cd " + reader +
-                              " && npm ci --no-audit --no-fund --loglevel=error >npm.log 2>&1";
-  ASSERT_EQ(std::system(install.c_str()), 0) << ft::read_file(reader + "/npm.log");
+  const std::string reader = ft::node_package("mcap_reader", dir + "/reader");
+  ASSERT_FALSE(reader.empty()) << ft::read_file(dir + "/reader/npm.log");
   const std::string decoded = dir + "/decoded.txt";
   ASSERT_EQ(std::system(("node " + reader + "/read.mjs " + file + " >" + decoded + " 2>" + dir + "/node.err").c_str()),
             0)
@@ -155,12 +108,12 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
     const auto tab = line.find('\t');
     ASSERT_NE(tab, std::string::npos) << line;
     got[line.substr(line.rfind('/', tab) + 1, tab - line.rfind('/', tab) - 1)].push_back(
-        canonical_json_row(line.substr(tab + 1)));
+        ft::canonical_json_row(line.substr(tab + 1)));
   }
   for (const char* topic : {"face_observation", "tracking_command", "wheel_command", "robot_state", "person_state"}) {
     SCOPED_TRACE(topic);
     std::multiset<std::string> logged, decoded_rows(got[topic].begin(), got[topic].end());
-    for (const auto& row : ft::csv_lines(run + "/" + topic + ".csv")) logged.insert(canonical_csv_row(row));
+    for (const auto& row : ft::csv_lines(run + "/" + topic + ".csv")) logged.insert(ft::canonical_csv_row(row));
     ASSERT_GE(logged.size(), 150u);
     // Every logged row, and nothing else (lockstep re-sends a sample it is asked for again,
     // unlogged: the same row twice). A lockstep writer keeps the run's every sample for a reader
@@ -178,7 +131,7 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
   std::set<std::string> statuses;
   for (const char* c : {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver"})
     for (const auto& row : ft::csv_lines(run + "/component_status_" + c + ".csv"))
-      statuses.insert(canonical_csv_row(row));
+      statuses.insert(ft::canonical_csv_row(row));
   ASSERT_FALSE(got["component_status"].empty());
   for (const auto& row : got["component_status"]) EXPECT_EQ(statuses.count(row), 1u) << row;
 }

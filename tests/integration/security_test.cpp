@@ -31,28 +31,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// A deployment config on this test's domain, secure (or not) with the keystore `keystore`.
-std::string secure_config(const std::string& dir, int domain, const std::string& keystore, const std::string& secure) {
-  return ft::write_file(dir, "secure.yaml",
-                        "extends: " + ft::config_path("sim.yaml") + "\ndomain: " + std::to_string(domain) +
-                            "\ndds:\n  secure: " + secure + "\n  keystore: " + (keystore.empty() ? "\"\"" : keystore) +
-                            "\n");
-}
-
-// A keystore for `config`'s deployment, made as the README says: init, add, permissions.
-std::string make_keystore(const std::string& name, int domain) {
-  const std::string dir = ft::fresh_dir(name);
-  const std::string keystore = dir + "/keystore";
-  const std::string config = secure_config(dir, domain, "", "off");
-  for (const auto& args : std::vector<std::vector<std::string>>{{"keystore", "init", keystore},
-                                                                {"keystore", "add", keystore},
-                                                                {"keystore", "permissions", keystore, config}}) {
-    const ft::ProcessResult r = ft::run_facetrack(args);
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-  }
-  return keystore;
-}
-
 std::string file_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -71,13 +49,13 @@ int mode_of(const std::string& path) {
 // component what the topic table gives it.
 TEST(Keystore, MakesTwoCAsPrivateKeysAndSignedPermissionsFromTheTopicTable) {
   const int domain = ft::test_domain();
-  const std::string ks = make_keystore("keystore", domain);
+  const std::string ks = ft::make_keystore("keystore", domain);
   const auto ca = sec::files_of(ks, "");
   EXPECT_NE(file_text(ca.identity_ca), file_text(ca.permissions_ca));
   EXPECT_EQ(mode_of(ca.identity_ca_key), 0600);
   EXPECT_EQ(mode_of(ca.permissions_ca_key), 0600);
   for (const std::string identity :
-       {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver", "tools"}) {
+       {"camera_face_detector", "tracking_controller", "quantizer_robust_law", "base_tilt_driver", "tools", "bridge"}) {
     SCOPED_TRACE(identity);
     const auto f = sec::files_of(ks, identity);
     EXPECT_EQ(mode_of(f.private_key), 0600);
@@ -116,9 +94,9 @@ TEST(Keystore, MakesTwoCAsPrivateKeysAndSignedPermissionsFromTheTopicTable) {
 // component (launch), and all in one process.
 TEST(SecureLoop, ConvergesLikeThePlainOne) {
   const int domain = ft::test_domain();
-  const std::string ks = make_keystore("loop_keystore", domain);
+  const std::string ks = ft::make_keystore("loop_keystore", domain);
   const std::string dir = ft::fresh_dir("loop");
-  const std::string secure = secure_config(dir, domain, ks, "strict");
+  const std::string secure = ft::secure_config(dir, domain, ks, "strict");
   const auto summary = [](const std::string& run) {
     std::string s = file_text(run + "/summary.json");
     s.erase(0, s.find("\"frames\""));
@@ -183,9 +161,9 @@ TEST_P(Rogues, NeitherMoveTheSecureDriverNorSeeItsData) {
   const RogueCase& c = GetParam();
   const bool secure = c.rogue != Rogue::Allowed;
   const int domain = ft::test_domain();
-  const std::string ks = make_keystore("rogue_keystore", domain);
+  const std::string ks = ft::make_keystore("rogue_keystore", domain);
   const std::string dir = ft::fresh_dir("rogue_run");
-  const std::string config = secure_config(dir, domain, ks, secure ? "on" : "off");
+  const std::string config = ft::secure_config(dir, domain, ks, secure ? "on" : "off");
   ft::Spawned driver({"run", config, "--only", "base_tilt_driver", "--run-dir", dir + "/run", "--set", "clock=realtime",
                       "--set", "duration=60"});
 
@@ -264,7 +242,7 @@ INSTANTIATE_TEST_SUITE_P(Kinds, Rogues,
 // reader where it stands, so it has nothing to send and sees nothing.
 TEST(RogueIdentity, WithAnIdentityButNoGrantCannotWriteCommandsNorReadState) {
   const int domain = ft::test_domain();
-  const std::string ks = make_keystore("nogrant_keystore", domain);
+  const std::string ks = ft::make_keystore("nogrant_keystore", domain);
   const auto r = sec::files_of(ks, "rogue");
   fs::create_directories(r.enclave);
   sec::issue_certificate(r.identity_ca, r.identity_ca_key, "facetrack.rogue", -60, 86400, r.certificate, r.private_key);
@@ -298,9 +276,9 @@ TEST(RogueIdentity, WithAnIdentityButNoGrantCannotWriteCommandsNorReadState) {
 // permissions document in the clear, and discovery's own announcements name no data.)
 TEST(Tshark, SeesNoPlaintextOfASecureRun) {
   const int domain = ft::test_domain();
-  const std::string ks = make_keystore("capture_keystore", domain);
+  const std::string ks = ft::make_keystore("capture_keystore", domain);
   const std::string dir = ft::fresh_dir("capture");
-  const std::string config = secure_config(dir, domain, ks, "on");
+  const std::string config = ft::secure_config(dir, domain, ks, "on");
   const int base = 7400 + 250 * domain;
   // How many of the run's observations are in its capture, and how many it logged.
   const auto found_in_capture = [&](const std::string& name, const std::string& secure) {
@@ -362,10 +340,10 @@ void replace_driver_certificate(const std::string& ks, const std::string& ca_cer
 TEST_P(BadKeystores, GetOneLineNamingTheFileAndExit2) {
   const BadKeystore& c = GetParam();
   const int domain = ft::test_domain();
-  const std::string ks = make_keystore("bad_keystore", domain);
+  const std::string ks = ft::make_keystore("bad_keystore", domain);
   c.spoil(ks);
   const std::string dir = ft::fresh_dir("bad_run");
-  const std::string config = secure_config(dir, domain, ks, c.secure);
+  const std::string config = ft::secure_config(dir, domain, ks, c.secure);
   const ft::ProcessResult r = ft::run_facetrack({"run", config, "--run-dir", dir + "/run", "--set", "duration=0.5"});
   EXPECT_EQ(r.exit_code, c.exit_code) << r.output;
   const std::string first = r.output.substr(0, r.output.find('\n') + 1);
@@ -409,7 +387,7 @@ INSTANTIATE_TEST_SUITE_P(
                     [](const std::string& ks) {
                       // Made anew, as the README says, for a config of another domain.
                       const std::string dir = ft::fresh_dir("other_domain");
-                      const std::string other = secure_config(dir, 231, "", "off");
+                      const std::string other = ft::secure_config(dir, 231, "", "off");
                       const ft::ProcessResult r = ft::run_facetrack({"keystore", "permissions", ks, other});
                       EXPECT_EQ(r.exit_code, 0) << r.output;
                     },
@@ -419,7 +397,7 @@ INSTANTIATE_TEST_SUITE_P(
                       const std::string dir = ft::fresh_dir("other_robot");
                       const std::string other = ft::write_file(
                           dir, "other.yaml",
-                          file_text(secure_config(dir, ft::test_domain(), "", "off")) + "robot: other_robot\n");
+                          file_text(ft::secure_config(dir, ft::test_domain(), "", "off")) + "robot: other_robot\n");
                       const ft::ProcessResult r = ft::run_facetrack({"keystore", "permissions", ks, other});
                       EXPECT_EQ(r.exit_code, 0) << r.output;
                     },
@@ -433,7 +411,7 @@ INSTANTIATE_TEST_SUITE_P(
 // A keystore path that is not there: the config names the key, the tools name their option.
 TEST(MissingKeystore, AMissingKeystoreIsNamedWhereItWasGiven) {
   const std::string dir = ft::fresh_dir("missing_keystore");
-  const std::string config = secure_config(dir, ft::test_domain(), dir + "/nowhere", "on");
+  const std::string config = ft::secure_config(dir, ft::test_domain(), dir + "/nowhere", "on");
   const ft::ProcessResult run = ft::run_facetrack({"run", config});
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_EQ(run.output, "facetrack: " + config + ":5: dds.keystore: no such keystore: " + dir +

@@ -15,6 +15,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -199,6 +200,74 @@ double rms(const Csv& cmd, const std::string& column, double from, double to) {
     ++n;
   }
   return n == 0 ? std::nan("") : std::sqrt(sum / static_cast<double>(n));
+}
+
+std::string canonical(std::string field) {
+  if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
+  const bool integer = !field.empty() && field.find_first_not_of("-0123456789") == std::string::npos;
+  if (integer) return field;
+  char* end = nullptr;
+  const double v = std::strtod(field.c_str(), &end);
+  if (!field.empty() && end == field.c_str() + field.size()) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    return text;
+  }
+  return field;
+}
+
+std::string canonical_csv_row(const std::string& row) {
+  std::string out;
+  std::istringstream in(row);
+  for (std::string f; std::getline(in, f, ',');) out += canonical(f) + "|";
+  return out;
+}
+
+std::string canonical_json_row(const std::string& json) {
+  std::string out;
+  for (std::size_t i = 1; i < json.size() && json[i] != ']';) {
+    std::string field;
+    if (json[i] == '"') {
+      const std::size_t close = json.find('"', i + 1);
+      field = json.substr(i, close - i + 1);
+      i = close + 1;
+    } else {
+      const std::size_t end = json.find_first_of(",]", i);
+      field = json.substr(i, end - i);
+      i = end;
+    }
+    out += canonical(field) + "|";
+    if (i < json.size() && json[i] == ',') ++i;
+  }
+  return out;
+}
+
+std::string node_package(const std::string& name, const std::string& dir) {
+  const std::string src = source_dir() + "/tests/outside/" + name;
+  const std::string install = "mkdir -p " + dir + " && cp " + src + "/package.json " + src + "/package-lock.json " +
+                              src + "/*.mjs " + dir + " && cd " + dir +
+                              " && npm ci --no-audit --no-fund --loglevel=error >npm.log 2>&1";
+  return std::system(install.c_str()) == 0 ? dir : "";
+}
+
+std::string secure_config(const std::string& dir, int domain, const std::string& keystore, const std::string& secure) {
+  return write_file(dir, "secure.yaml",
+                    "extends: " + config_path("sim.yaml") + "\ndomain: " + std::to_string(domain) +
+                        "\ndds:\n  secure: " + secure + "\n  keystore: " + (keystore.empty() ? "\"\"" : keystore) +
+                        "\n");
+}
+
+std::string make_keystore(const std::string& name, int domain) {
+  const std::string dir = fresh_dir(name);
+  const std::string keystore = dir + "/keystore";
+  const std::string config = secure_config(dir, domain, "", "off");
+  for (const auto& args : std::vector<std::vector<std::string>>{{"keystore", "init", keystore},
+                                                                {"keystore", "add", keystore},
+                                                                {"keystore", "permissions", keystore, config}}) {
+    const ProcessResult r = run_facetrack(args);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  }
+  return keystore;
 }
 
 }  // namespace facetrack::test

@@ -81,4 +81,22 @@ double log_slope(const Csv& cmd, const std::string& column, double from, double 
 // Root mean square of a column over rows with time in [from, to].
 double rms(const Csv& cmd, const std::string& column, double from, double to);
 
+// A field as text that compares equal exactly when the values do: integers as written (64-bit
+// ones come as JSON strings), other numbers by their double, text without its quotes.
+std::string canonical(std::string field);
+// A CSV row, and a JSON array of numbers and strings (what the outside Node readers print), each
+// field canonical() and joined with '|': a logged row and a decoded message compare as text.
+std::string canonical_csv_row(const std::string& row);
+std::string canonical_json_row(const std::string& json);
+
+// tests/outside/<name>, installed into `dir` with npm ci from its lockfile (and its scripts
+// copied): `dir`, or "" when npm failed (dir/npm.log says why).
+std::string node_package(const std::string& name, const std::string& dir);
+
+// A deployment config in `dir` (secure.yaml): sim.yaml on `domain`, with dds.secure `secure`
+// and dds.keystore `keystore` ("" for none).
+std::string secure_config(const std::string& dir, int domain, const std::string& keystore, const std::string& secure);
+// A keystore for that deployment in fresh_dir(name), made as the README says: init, add, permissions.
+std::string make_keystore(const std::string& name, int domain);
+
 }  // namespace facetrack::test

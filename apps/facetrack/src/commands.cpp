@@ -19,6 +19,7 @@ const std::vector<Command>& commands() {
       {"record", "record every topic of CONFIG's robot into an MCAP file", record_main},
       {"replay", "publish an MCAP file that record wrote", replay_main},
       {"info", "check an MCAP file and print what it holds, per channel", info_main},
+      {"bridge", "serve CONFIG's robot to Foxglove (WebSocket) and the live page", bridge_main},
       {"keystore", "make the certificates, keys and signed permissions of a secure deployment", keystore_main},
   };
   return table;

@@ -141,7 +141,8 @@ struct Child {
       : group(std::move(g)), name(std::move(n)), policy(c) {}
   std::vector<std::string> group;
   std::string name;  // the group's names joined with '+'
-  // The discovery server (`fastdds discovery ...`): its command line. Empty for components.
+  // A service's command line: the discovery server (`fastdds discovery ...`) or the bridge
+  // (`facetrack bridge ...`). Empty for components.
   std::vector<std::string> command;
   RestartPolicy policy;
   pid_t pid = -1;
@@ -179,6 +180,14 @@ class Supervisor {
       std::string name;
       for (const auto& n : g) name += (name.empty() ? "" : "+") + n;
       children_.emplace_back(g, name, d.launch);
+    }
+    // The bridge, its own process: a crash of it never touches the robot, and it is restarted
+    // like the discovery server, and stopped once the components have ended.
+    if (d.bridge.enabled) {
+      children_.emplace_back(std::vector<std::string>{}, "bridge", d.launch);
+      auto& cmd = children_.back().command;
+      cmd = {self_exe, "bridge", d.file};
+      for (const auto& ov : d.overrides) cmd.insert(cmd.end(), {"--set", ov});
     }
   }
 

@@ -34,16 +34,19 @@ const char* kUsage =
     "Makes the keystore of a secure deployment (dds.secure: on, dds.keystore: DIR):\n"
     "  init         an identity CA and a separate permissions CA (P-256, valid 10 years)\n"
     "  add          a certificate and private key (mode 0600) for each NAME: a component, or\n"
-    "               'tools' for topics, echo, hz, status and record; no NAME: all of them\n"
+    "               'tools' for topics, echo, hz, status and record, or 'bridge'; no NAME: all\n"
+    "               of them\n"
     "  permissions  governance.p7s (no unauthenticated participant; discovery, liveliness and\n"
     "               payloads encrypted) and, for each identity, permissions.p7s: a component may\n"
-    "               publish the topics it owns and read what it needs, the tools only read\n"
+    "               publish the topics it owns and read what it needs, the tools and the\n"
+    "               bridge only read\n"
     "  --days N     how long certificates and permissions are valid (default 365)\n"
     "Never commit a keystore: .gitignore leaves out keystore/ and *.key.pem.\n";
 
 std::vector<std::string> identities() {
   std::vector<std::string> names = runtime::pipeline_components();
   names.push_back(kToolsIdentity);
+  names.push_back(kBridgeIdentity);
   return names;
 }
 
@@ -182,7 +185,7 @@ std::string governance_xml(int domain) {
 std::string permissions_xml(const std::string& identity, const std::string& robot, int domain,
                             const std::string& not_before, const std::string& not_after) {
   std::vector<std::string> publish, subscribe;
-  const bool tools = identity == kToolsIdentity;
+  const bool tools = identity == kToolsIdentity || identity == kBridgeIdentity;  // read-only
   for (const auto& t : runtime::topic_table()) {
     const std::string name = runtime::topic_name(robot, t.suffix);
     if (tools) {

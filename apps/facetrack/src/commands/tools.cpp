@@ -75,16 +75,17 @@ double seconds_of(const std::string& option, const std::string& text, double low
   throw UsageError{rule.str()};
 }
 
-void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const std::string& robot) {
+void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const std::string& robot,
+                  const std::string& identity) {
   try {
     for (const auto& warning :
-         runtime::security::check(keystore, kToolsIdentity, runtime::security::Mode::On, {dds.domain, robot}))
+         runtime::security::check(keystore, identity, runtime::security::Mode::On, {dds.domain, robot}))
       std::cerr << "facetrack: warning: " << warning << "\n";
   } catch (const runtime::security::SecurityError& e) {
     throw UsageError{std::string("--keystore ") + e.what()};
   }
   dds.keystore = std::filesystem::absolute(keystore).lexically_normal().string();
-  dds.identity = kToolsIdentity;
+  dds.identity = identity;
 }
 
 namespace {

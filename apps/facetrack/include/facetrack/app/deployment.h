@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "facetrack/app/bridge.h"
 #include "facetrack/app/supervisor.h"
 #include "facetrack/base_tilt_driver/driver.h"
 #include "facetrack/camera_face_detector/camera_config.h"
@@ -75,6 +76,7 @@ struct Deployment {
   // share of it. 0: no cap. Lockstep runs are bounded by duration and never rotate.
   double record_cap = 1000.0;
   LaunchConfig launch;  // `launch:`, the supervisor of `facetrack launch`
+  BridgeConfig bridge;  // `bridge:`, the Foxglove WebSocket server and the live page
 
   camera_face_detector::CameraModel camera;  // `camera:`, shared by the detector and the controller
   Geometry geometry;
@@ -151,6 +153,7 @@ inline void declare(config::Fields& f, Deployment& d) {
   f.field("record_cap", d.record_cap, "MB", config::non_negative(),
           "a real-time run folder's size: each CSV rotates at its share, keeping one older file .1 (0: no cap)");
   f.section("launch", d.launch, "the supervisor of facetrack launch");
+  f.section("bridge", d.bridge, "facetrack bridge: Foxglove's WebSocket protocol and the live page");
   f.section("camera", d.camera, "the one camera, shared by the detector and the controller");
   f.section("geometry", d.geometry, "the robot's body");
   f.section("components", "one section per component", true, [&d](config::Fields& c) {

@@ -32,10 +32,11 @@ std::string default_profile_file();
 // <low> to <high>, got '<text>'" otherwise.
 double seconds_of(const std::string& option, const std::string& text, double low, double high);
 
-// A tool joins a secure deployment with the keystore's "tools" identity, which may only read.
-// Checks it first (security::check), for dds.domain and `robot` ("": any); throws UsageError
-// naming --keystore and the file.
-void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const std::string& robot);
+// A tool joins a secure deployment with the keystore's "tools" identity (the bridge with its
+// own, "bridge"), which may only read. Checks it first (security::check), for dds.domain and
+// `robot` ("": any); throws UsageError naming --keystore and the file.
+void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const std::string& robot,
+                  const std::string& identity = "tools");
 
 int topics_main(const std::vector<std::string>& args);
 int echo_main(const std::vector<std::string>& args);
@@ -45,5 +46,7 @@ int status_main(const std::vector<std::string>& args);
 int record_main(const std::vector<std::string>& args);
 int replay_main(const std::vector<std::string>& args);
 int info_main(const std::vector<std::string>& args);
+// facetrack bridge (src/commands/bridge.cpp): Foxglove's WebSocket protocol and the live page.
+int bridge_main(const std::vector<std::string>& args);
 
 }  // namespace facetrack::app
