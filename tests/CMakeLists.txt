@@ -94,6 +94,9 @@ facetrack_test(one_writer_test integration
 facetrack_test(bridge_test integration SERIAL
   SOURCES integration/bridge_test.cpp)
 
+facetrack_test(bridge_memory_test slow
+  SOURCES integration/bridge_memory_test.cpp)
+
 facetrack_test(camera_test integration
   SOURCES integration/camera_test.cpp
   LIBS facetrack::camera_core)

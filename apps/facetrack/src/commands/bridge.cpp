@@ -107,6 +107,12 @@ class Bridge {
     server_.set_fail_handler([this](Handle h) { clients_.erase(h); });
     server_.set_message_handler([this](Handle h, Server::message_ptr m) { message(h, m); });
     server_.set_http_handler([this](Handle h) { http(h); });
+    // The kernel's share of a slow client's backlog stays small too (Linux would let it grow to
+    // megabytes), so bridge.client_buffer and bridge.queue are what bound it.
+    server_.set_socket_init_handler([](Handle, asio::ip::tcp::socket& s) {
+      std::error_code ec;
+      s.set_option(asio::socket_base::send_buffer_size(256 * 1024), ec);
+    });
   }
 
   // Binds, or throws UsageError: a port that is taken is one line.
@@ -129,7 +135,10 @@ class Bridge {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       auto& q = pending_[channel];
-      if (q.size() >= static_cast<std::size_t>(config_.queue)) q.pop_front();
+      if (q.size() >= static_cast<std::size_t>(config_.queue)) {
+        q.pop_front();  // the server's thread is behind: the oldest goes, as for a client
+        ++behind_;
+      }
       q.push_back(std::move(s));
     }
     if (!posted_.exchange(true)) asio::post(io_, [this] { pump(); });
@@ -147,6 +156,7 @@ class Bridge {
 
   std::uint64_t sent() const { return sent_; }
   std::uint64_t dropped() const { return dropped_; }
+  std::uint64_t behind() const { return behind_; }
   std::uint64_t served() const { return served_; }
 
  private:
@@ -315,6 +325,7 @@ class Bridge {
   std::vector<bool> latched_;
   std::vector<std::deque<bridge::SamplePtr>> recent_;
   std::atomic<bool> posted_{false};
+  std::uint64_t behind_ = 0;  // under mutex_
   std::uint64_t sent_ = 0, dropped_ = 0, served_ = 0;
   std::uint32_t writers_channel_ = 0;
   std::function<std::string()> writers_;
@@ -383,7 +394,8 @@ int bridge_main(const std::vector<std::string>& args) {
   server.run([&] { return interrupt_requested() || (duration > 0 && seconds_since(t0) >= duration); });
   readers.clear();
   std::cout << "bridge: stopped; " << server.served() << " clients served, " << server.sent() << " messages sent, "
-            << server.dropped() << " dropped for slow clients\n";
+            << server.dropped() << " dropped for slow clients, " << server.behind()
+            << " before any client (the bridge was behind)\n";
   return 0;
 }
 
