@@ -18,7 +18,11 @@ target_link_libraries(facetrack_app PUBLIC
   facetrack_camera_face_detector facetrack_tracking_controller
   facetrack_quantizer_robust_law facetrack_base_tilt_driver facetrack::emulators facetrack_config
   facetrack_idl_text)
-target_link_libraries(facetrack_app PRIVATE facetrack_warnings nlohmann_json::nlohmann_json)
+# MCAP chunks: Debian's libzstd and liblz4 (the frame format).
+find_library(FACETRACK_ZSTD zstd REQUIRED)
+find_library(FACETRACK_LZ4 lz4 REQUIRED)
+target_link_libraries(facetrack_app PRIVATE facetrack_warnings nlohmann_json::nlohmann_json ${FACETRACK_ZSTD}
+  ${FACETRACK_LZ4})
 
 add_executable(facetrack src/main.cpp)
 target_link_libraries(facetrack PRIVATE facetrack_app)

@@ -7,9 +7,9 @@
 #include <chrono>
 #include <fstream>
 #include <iostream>
-#include <thread>
 #include <regex>
 #include <string>
+#include <thread>
 
 #include "spawn.h"
 #include "test_support.h"
@@ -34,12 +34,21 @@ TEST(BridgeMemory, AClientThatNeverReadsFor60SecondsKeepsTheBridgesMemoryBounded
   // buffers within seconds, so the bridge's own queues are what is measured.
   const std::vector<std::string> more{"--set", "components.camera_face_detector.image_rate=30", "--set",
                                       "components.camera_face_detector.image_quality=100"};
-  std::vector<std::string> args{"run",   ft::config_path("sim.yaml"), "--run-dir", run, "--force", "--set", domain,
-                                "--set", "clock=realtime",            "--set",     "duration=75"};
+  std::vector<std::string> args{"run",
+                                ft::config_path("sim.yaml"),
+                                "--run-dir",
+                                run,
+                                "--force",
+                                "--set",
+                                domain,
+                                "--set",
+                                "clock=realtime",
+                                "--set",
+                                "duration=75"};
   args.insert(args.end(), more.begin(), more.end());
   ft::Spawned robot(args);
-  std::vector<std::string> bargs{"bridge", ft::config_path("sim.yaml"), "--set", domain, "--set", "bridge.port=0",
-                                 "--duration", "72"};
+  std::vector<std::string> bargs{
+      "bridge", ft::config_path("sim.yaml"), "--set", domain, "--set", "bridge.port=0", "--duration", "72"};
   bargs.insert(bargs.end(), more.begin(), more.end());
   ft::Spawned bridge(bargs);
   ASSERT_TRUE(bridge.read_until("bridge: ws://")) << bridge.output();

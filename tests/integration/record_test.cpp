@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <map>
 #include <set>
@@ -101,6 +103,20 @@ TEST(Record, AFileFoxglovesLibrariesDecodeAsTheRunLoggedIt) {
   ASSERT_EQ(std::system(("node " + reader + "/read.mjs " + file + " >" + decoded + " 2>" + dir + "/node.err").c_str()),
             0)
       << ft::read_file(dir + "/node.err");
+  // Opened as Foxglove opens a file to seek in it, by its index: the same messages.
+  const std::string seeked = dir + "/indexed.txt";
+  ASSERT_EQ(
+      std::system(
+          ("node " + reader + "/read.mjs " + file + " --indexed >" + seeked + " 2>" + dir + "/index.err").c_str()),
+      0)
+      << ft::read_file(dir + "/index.err");
+  const auto sorted_lines = [](const std::string& text) {
+    std::multiset<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) lines.insert(line);
+    return lines;
+  };
+  EXPECT_EQ(sorted_lines(ft::read_file(seeked)), sorted_lines(ft::read_file(decoded)));
 
   std::map<std::string, std::vector<std::string>> got;  // topic suffix -> canonical rows
   std::istringstream in(ft::read_file(decoded));
@@ -201,4 +217,93 @@ TEST(ReplayRefuses, ADamagedOrForeignFileWithOneLineAndNothingPublished) {
   cut.resize(cut.size() - 30);
   const std::string truncated = ft::write_file(dir, "truncated.mcap", cut);
   EXPECT_NE(refused(truncated).find("(truncated)"), std::string::npos);
+}
+
+namespace {
+
+// `node read.mjs FILE --indexed`: per topic suffix the messages read by time range, and per topic
+// the statistics record's count.
+struct Indexed {
+  std::map<std::string, std::size_t> read, statistics;
+  std::string err;
+};
+Indexed read_indexed(const std::string& reader, const std::string& file) {
+  Indexed r;
+  const std::string out = file + ".txt", err = file + ".err";
+  EXPECT_EQ(std::system(("node " + reader + "/read.mjs " + file + " --indexed >" + out + " 2>" + err).c_str()), 0)
+      << ft::read_file(err);
+  r.err = ft::read_file(err);
+  std::istringstream in(ft::read_file(out));
+  for (std::string line; std::getline(in, line);) {
+    const auto tab = line.find('\t');
+    ++r.read[line.substr(line.rfind('/', tab) + 1, tab - line.rfind('/', tab) - 1)];
+  }
+  std::istringstream e(r.err);
+  for (std::string line; std::getline(e, line);)
+    if (line.rfind("statistics facetrack/", 0) == 0) {
+      const auto colon = line.rfind(": ");
+      const std::string topic = line.substr(0, colon);
+      r.statistics[topic.substr(topic.rfind('/') + 1)] = std::stoul(line.substr(colon + 2));
+    }
+  return r;
+}
+
+std::uintmax_t size_of(const std::string& path) { return std::filesystem::file_size(path); }
+
+}  // namespace
+
+// 60 s of a real-time robot with its 10 Hz camera image, recorded three ways at once: zstd,
+// uncompressed, and lz4 split every 20 s. Foxglove's McapIndexedReader opens each file by its
+// index and reads every message of every topic back by time range, as many as the statistics
+// record counts; the compressed file is at most half the uncompressed one; the split files hold
+// the run between them.
+TEST(RecordIndexed, ASixtySecondRunOpensByItsIndexAndCompressesToHalf) {
+  const std::string dir = ft::fresh_dir("record_indexed");
+  const std::string reader = ft::node_package("mcap_reader", dir + "/reader");
+  ASSERT_FALSE(reader.empty()) << ft::read_file(dir + "/reader/npm.log");
+  const std::string sim = ft::config_path("sim.yaml"), domain = ft::domain_setting();
+  const std::string rt = "clock=realtime";  // as the run: record reads with the deployment's QoS
+  ft::Spawned zstd({"record", sim, "-o", dir + "/zstd.mcap", "--set", domain, "--set", rt});
+  ft::Spawned none({"record", sim, "-o", dir + "/none.mcap", "--set", domain, "--set", rt, "--compression", "none"});
+  ft::Spawned split({"record", sim, "-o", dir + "/split.mcap", "--set", domain, "--set", rt, "--compression", "lz4",
+                     "--split-duration", "20"});
+  for (auto* r : {&zstd, &none, &split}) ASSERT_TRUE(r->read_until("recording 7 topics")) << r->output();
+  ft::run_config("run", sim, "realtime_run", {"clock=realtime", "duration=60"});
+  for (auto* r : {&zstd, &none, &split}) {
+    ::kill(r->pid(), SIGINT);
+    EXPECT_EQ(r->finish(), 0) << r->output();
+  }
+  const auto compressed = size_of(dir + "/zstd.mcap"), plain = size_of(dir + "/none.mcap");
+  std::cout << "60 s with camera_image at 10 Hz: zstd " << compressed << " bytes, uncompressed " << plain << " bytes ("
+            << 100.0 * static_cast<double>(compressed) / static_cast<double>(plain) << "%)\n";
+  EXPECT_LE(compressed * 2, plain);
+
+  const Indexed z = read_indexed(reader, dir + "/zstd.mcap");
+  for (const char* topic : {"face_observation", "tracking_command", "wheel_command", "robot_state", "person_state",
+                            "component_status", "camera_image"}) {
+    SCOPED_TRACE(topic);
+    EXPECT_GT(z.read.count(topic) ? z.read.at(topic) : 0u, 0u);
+    EXPECT_EQ(z.read.count(topic) ? z.read.at(topic) : 0u, z.statistics.count(topic) ? z.statistics.at(topic) : 1u);
+  }
+  EXPECT_GE(z.read.count("face_observation") ? z.read.at("face_observation") : 0u, 1700u) << "30 Hz for 60 s";
+  // What the uncompressed file holds, the split ones hold between them (each recorder has its own
+  // readers, so each count is within a few messages of the others).
+  std::size_t in_parts = 0, parts = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("split_", 0) != 0 || e.path().extension() != ".mcap") continue;
+    ++parts;
+    Indexed p = read_indexed(reader, e.path().string());
+    for (const auto& [topic, n] : p.read) {
+      EXPECT_EQ(n, p.statistics[topic]) << name << " " << topic;
+      in_parts += n;
+    }
+  }
+  // 60 s split every 20 s; the last statuses of the run's end may open a fourth.
+  EXPECT_GE(parts, 3u);
+  EXPECT_LE(parts, 4u);
+  const Indexed whole = read_indexed(reader, dir + "/none.mcap");
+  std::size_t total = 0;
+  for (const auto& [topic, n] : whole.read) total += n;
+  EXPECT_NEAR(static_cast<double>(in_parts), static_cast<double>(total), 0.01 * static_cast<double>(total));
 }

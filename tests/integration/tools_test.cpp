@@ -258,6 +258,7 @@ TEST(Info, PrintsARecordingsChannelsAndCountsAndRefusesADamagedOne) {
   EXPECT_NE(r.output.find("\nmessages:    40\n"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\nlibrary:     facetrack"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\ncompression: none (no chunks: not indexed)\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\nindexed:     no (a reader must stream it whole)\n"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\ndata crc:    present, matches\n"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\nchannels:    6\n"), std::string::npos) << r.output;
   const std::pair<const char*, int> counts[] = {{"robot_state", 10},
@@ -270,6 +271,14 @@ TEST(Info, PrintsARecordingsChannelsAndCountsAndRefusesADamagedOne) {
         r.output, std::regex(std::string("facetrack/sim_robot/") + topic + " +" + std::to_string(n) + " msgs")))
         << topic << "\n"
         << r.output;
+  // What record writes now: zstd chunks, indexed.
+  const ft::ProcessResult indexed = ft::run_facetrack({"info", corpus + "nine_frames_indexed_zstd.mcap"}, 30);
+  ASSERT_EQ(indexed.exit_code, 0) << indexed.output;
+  EXPECT_NE(indexed.output.find("\nindexed:     yes (statistics, a chunk index per chunk, message indexes)\n"),
+            std::string::npos)
+      << indexed.output;
+  EXPECT_TRUE(std::regex_search(indexed.output, std::regex("\ncompression: zstd \\[[0-9]+/[0-9]+ chunks\\]")))
+      << indexed.output;
   const ft::ProcessResult plain = ft::run_facetrack({"info", corpus + "nine_frames.mcap"}, 30);
   ASSERT_EQ(plain.exit_code, 0) << plain.output;
   EXPECT_NE(plain.output.find("\ndata crc:    none\n"), std::string::npos) << plain.output;

@@ -14,9 +14,9 @@ namespace ft = facetrack::test;
 
 namespace {
 
-std::string written(const std::string& name, int messages) {
+std::string written(const std::string& name, int messages, mcap::WriterOptions options = {}) {
   const std::string path = ft::fresh_dir("mcap") + "/" + name;
-  mcap::Writer w(path, "test");
+  mcap::Writer w(path, "test", options);
   w.schema({1, "facetrack::msg::WheelCommand", "omgidl", "module facetrack { };"});
   w.channel({1, 1, "facetrack/r1/wheel_command", "cdr", {{"qos_kind", "command"}}});
   for (int i = 0; i < messages; ++i)
@@ -143,3 +143,95 @@ TEST(Mcap, AFolderOrADeviceIsNoMcapFile) {
   EXPECT_EQ(refusal(dir), dir + ": is a folder, not an MCAP file");
   EXPECT_EQ(refusal("/dev/zero"), "/dev/zero: not a regular file (a device, a pipe or a socket), not an MCAP file");
 }
+
+namespace {
+
+// Where the first record with opcode `op` starts, walking the records from the magic.
+std::size_t first_record(const std::string& bytes, char op) {
+  for (std::size_t at = 8; at + 9 <= bytes.size();) {
+    if (bytes[at] == op) return at;
+    std::uint64_t length = 0;
+    for (int i = 0; i < 8; ++i)
+      length |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[at + 1 + static_cast<std::size_t>(i)]))
+                << (8 * i);
+    at += 9 + static_cast<std::size_t>(length);
+  }
+  return std::string::npos;
+}
+
+// Chunked, in chunks of about 1 KB: several chunks, each with its message index.
+mcap::WriterOptions chunked(const std::string& compression) {
+  mcap::WriterOptions o;
+  o.chunked = true;
+  o.compression = compression;
+  o.chunk_size = 1000;
+  return o;
+}
+
+class McapChunked : public ::testing::TestWithParam<std::string> {};
+
+// Every compression: what goes in comes out, in order, and the summary is whole and true.
+TEST_P(McapChunked, WhatIsWrittenReadsBackWithItsSummaryAndIndexes) {
+  const std::string path = written("chunked.mcap", 100, chunked(GetParam()));
+  const mcap::Contents c = mcap::read(path);
+  ASSERT_EQ(c.messages.size(), 100u);
+  for (std::size_t i = 0; i < 100; ++i) {
+    EXPECT_EQ(c.messages[i].sequence, i);
+    EXPECT_EQ(c.messages[i].log_time, 1000u + i);
+    EXPECT_EQ(c.messages[i].data, std::string(40, static_cast<char>('a' + i)));
+  }
+  EXPECT_GE(c.chunks, 5u);
+  EXPECT_TRUE(c.indexed());
+  EXPECT_EQ(c.chunk_indexes, c.chunks);
+  EXPECT_EQ(c.message_indexes, c.chunks) << "one channel: one message index per chunk";
+  EXPECT_TRUE(c.data_crc);
+  for (const auto& how : c.chunk_compression) EXPECT_EQ(how, GetParam());
+  ASSERT_EQ(c.schemas.size(), 1u) << "the summary's copies are not new schemas";
+  ASSERT_EQ(c.channels.size(), 1u);
+}
+
+// A flipped bit anywhere from the first chunk to the footer is refused, as one line.
+TEST_P(McapChunked, EveryFlippedBitIsRefused) {
+  const std::string path = written("flip.mcap", 30, chunked(GetParam()));
+  const std::string good = bytes_of(path);
+  const std::size_t from = first_record(good, '\x06');  // the first chunk, after header, schema, channel
+  ASSERT_NE(from, std::string::npos);
+  int refused = 0, tried = 0;
+  for (std::size_t at = from; at < good.size(); at += 7, ++tried) {
+    std::string bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ 0x10);
+    write_bytes(path, bad);
+    const std::string why = refusal(path);
+    if (!why.empty()) ++refused;
+    EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  }
+  EXPECT_EQ(refused, tried) << "bytes flipped that were read as if whole";
+}
+
+INSTANTIATE_TEST_SUITE_P(Compression, McapChunked, ::testing::Values("zstd", "lz4", ""),
+                         [](const auto& p) { return p.param.empty() ? std::string("none") : p.param; });
+
+TEST(McapChunkedRefused, AChunkThatClaimsMoreThanAGigabyteIsNotBelieved) {
+  const std::string path = written("huge.mcap", 3, chunked(""));
+  std::string bytes = bytes_of(path);
+  const std::size_t chunk = first_record(bytes, '\x06');
+  ASSERT_NE(chunk, std::string::npos);
+  // The uncompressed size field: after the opcode, the length and two times.
+  for (int i = 0; i < 8; ++i) bytes[chunk + 9 + 16 + static_cast<std::size_t>(i)] = i == 4 ? '\x01' : '\0';
+  write_bytes(path, bytes);
+  EXPECT_NE(refusal(path).find("a chunk of more than 1073741824 bytes: refused"), std::string::npos) << refusal(path);
+}
+
+TEST(McapChunkedRefused, StatisticsThatDisagreeWithTheData) {
+  // A file of 5 messages whose summary was copied from one of 6: written whole, then the data
+  // section of the 5 and the summary of the 6 put together is caught by the counts or the CRCs.
+  const std::string five = bytes_of(written("five.mcap", 5, chunked("")));
+  const std::string six = bytes_of(written("six.mcap", 6, chunked("")));
+  EXPECT_NE(five, six);
+  const std::string path = ft::fresh_dir("mcap_lie") + "/lie.mcap";
+  write_bytes(path,
+              five.substr(0, five.rfind('\x0f', five.size() - 40)) + six.substr(six.rfind('\x0f', six.size() - 40)));
+  EXPECT_FALSE(refusal(path).empty());
+}
+
+}  // namespace

@@ -5,7 +5,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <sstream>
+
+#include <lz4frame.h>
+#include <zstd.h>
 
 namespace facetrack::app::mcap {
 
@@ -19,8 +23,15 @@ enum Op : std::uint8_t {
   kChannel = 0x04,
   kMessage = 0x05,
   kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kStatistics = 0x0B,
+  kSummaryOffset = 0x0E,
   kDataEnd = 0x0F,
 };
+
+// A chunk's records uncompressed, at most: a file that claims more is refused, not believed.
+constexpr std::uint64_t kMaxChunk = 1ull << 30;
 
 // CRC-32 (IEEE 802.3, reflected 0xEDB88320, as zlib's crc32): what MCAP's CRC fields hold.
 const std::uint32_t* crc_table() {
@@ -44,6 +55,71 @@ void put(std::string& out, T v) {
 void put_string(std::string& out, const std::string& s) {
   put<std::uint32_t>(out, static_cast<std::uint32_t>(s.size()));
   out += s;
+}
+void put_record(std::string& out, std::uint8_t op, const std::string& body) {
+  out += static_cast<char>(op);
+  put<std::uint64_t>(out, body.size());
+  out += body;
+}
+
+std::string compressed(const std::string& how, const std::string& in, const std::string& path) {
+  std::string out;
+  if (how == "zstd") {
+    out.resize(ZSTD_compressBound(in.size()));
+    const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), 3);
+    if (ZSTD_isError(n)) throw Error(path + ": zstd: " + ZSTD_getErrorName(n));
+    out.resize(n);
+  } else if (how == "lz4") {
+    out.resize(LZ4F_compressFrameBound(in.size(), nullptr));
+    const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), nullptr);
+    if (LZ4F_isError(n)) throw Error(path + ": lz4: " + LZ4F_getErrorName(n));
+    out.resize(n);
+  } else {
+    out = in;
+  }
+  return out;
+}
+
+// A chunk's records as they were before compression, exactly `size` bytes, or why not.
+std::string decompressed(const std::string& how, const std::string& in, std::uint64_t size, std::string& why) {
+  std::string out(static_cast<std::size_t>(size), '\0');
+  if (how == "") {
+    if (in.size() != size) why = "its records are " + std::to_string(in.size()) + " bytes, not its uncompressed size";
+    return in;
+  }
+  if (how == "zstd") {
+    const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
+    if (ZSTD_isError(n))
+      why = std::string("its zstd data does not decompress (") + ZSTD_getErrorName(n) + ")";
+    else if (n != size)
+      why = "its zstd data decompresses to " + std::to_string(n) + " bytes, not its uncompressed size";
+    return out;
+  }
+  if (how == "lz4") {
+    LZ4F_dctx* ctx = nullptr;
+    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) {
+      why = "lz4: no decompression context";
+      return out;
+    }
+    std::size_t at_in = 0, at_out = 0, hint = 1;
+    while (hint != 0 && at_in < in.size()) {
+      std::size_t src = in.size() - at_in, dst = out.size() - at_out;
+      hint = LZ4F_decompress(ctx, out.data() + at_out, &dst, in.data() + at_in, &src, nullptr);
+      if (LZ4F_isError(hint)) {
+        why = std::string("its lz4 data does not decompress (") + LZ4F_getErrorName(hint) + ")";
+        break;
+      }
+      at_in += src;
+      at_out += dst;
+      if (src == 0 && dst == 0) break;
+    }
+    LZ4F_freeDecompressionContext(ctx);
+    if (why.empty() && (hint != 0 || at_out != size))
+      why = "its lz4 data decompresses to " + std::to_string(at_out) + " bytes, not its uncompressed size";
+    return out;
+  }
+  why = "compression '" + how + "' is not one this reader knows (zstd, lz4 or none)";
+  return out;
 }
 
 // A record's body, read field by field; each read checks the body has the bytes.
@@ -88,12 +164,18 @@ std::uint32_t crc32_update(std::uint32_t crc, const char* data, std::size_t size
   return ~crc;
 }
 
-Writer::Writer(const std::string& path, const std::string& library) : path_(path) {
+bool known_compression(const std::string& name) { return name == "zstd" || name == "lz4" || name.empty(); }
+
+Writer::Writer(const std::string& path, const std::string& library, WriterOptions options)
+    : path_(path), options_(std::move(options)) {
+  if (!known_compression(options_.compression))
+    throw Error(path + ": compression '" + options_.compression + "': zstd, lz4 or none");
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) throw Error(path + ": cannot open for writing: " + std::strerror(errno));
   if (std::fwrite(kMagic, 1, sizeof kMagic, file_) != sizeof kMagic)
     throw Error(path + ": cannot write: " + std::strerror(errno));
   crc_ = crc32_update(0, kMagic, sizeof kMagic);
+  position_ = sizeof kMagic;
   std::string body;
   put_string(body, "");  // profile: none of the well-known ones (ros1, ros2)
   put_string(body, library);
@@ -117,11 +199,54 @@ void Writer::record(std::uint8_t op, const std::string& body) {
       std::fwrite(body.data(), 1, body.size(), file_) != body.size())
     throw Error(path_ + ": cannot write: " + std::strerror(errno));
   crc_ = crc32_update(crc32_update(crc_, head.data(), head.size()), body.data(), body.size());
+  position_ += head.size() + body.size();
 }
 
 void Writer::flush() {
   if (file_ == nullptr) throw Error(path_ + ": already finished");
+  close_chunk();
   if (std::fflush(file_) != 0) throw Error(path_ + ": cannot write: " + std::strerror(errno));
+}
+
+// The open chunk, compressed, then a MessageIndex per channel in it; its ChunkIndex kept for the
+// summary.
+void Writer::close_chunk() {
+  if (chunk_.empty()) return;
+  const std::string records = compressed(options_.compression, chunk_, path_);
+  std::string body;
+  put<std::uint64_t>(body, chunk_start_);
+  put<std::uint64_t>(body, chunk_end_);
+  put<std::uint64_t>(body, chunk_.size());
+  put<std::uint32_t>(body, crc32_update(0, chunk_.data(), chunk_.size()));
+  put_string(body, options_.compression);
+  put<std::uint64_t>(body, records.size());
+  body += records;
+  const std::uint64_t chunk_at = position_;
+  record(kChunk, body);
+  const std::uint64_t chunk_length = position_ - chunk_at, indexes_at = position_;
+  std::string offsets;
+  for (const auto& [channel, entries] : chunk_index_) {
+    put<std::uint16_t>(offsets, channel);
+    put<std::uint64_t>(offsets, position_);
+    std::string index;
+    put<std::uint16_t>(index, channel);
+    put_string(index, entries);  // an array: its byte length, then (log time, offset) pairs
+    record(kMessageIndex, index);
+  }
+  std::string ci;
+  put<std::uint64_t>(ci, chunk_start_);
+  put<std::uint64_t>(ci, chunk_end_);
+  put<std::uint64_t>(ci, chunk_at);
+  put<std::uint64_t>(ci, chunk_length);
+  put_string(ci, offsets);
+  put<std::uint64_t>(ci, position_ - indexes_at);
+  put_string(ci, options_.compression);
+  put<std::uint64_t>(ci, records.size());
+  put<std::uint64_t>(ci, chunk_.size());
+  put_record(chunk_indexes_, kChunkIndex, ci);
+  ++chunk_count_;
+  chunk_.clear();
+  chunk_index_.clear();
 }
 
 void Writer::schema(const Schema& s) {
@@ -131,6 +256,8 @@ void Writer::schema(const Schema& s) {
   put_string(body, s.encoding);
   put_string(body, s.data);  // uint32 length prefix, as the spec's bytes fields have
   record(kSchema, body);
+  put_record(schemas_, kSchema, body);
+  ++schema_count_;
 }
 
 void Writer::channel(const Channel& c) {
@@ -143,6 +270,8 @@ void Writer::channel(const Channel& c) {
   for (const auto& [k, v] : c.metadata) put_string(map, k), put_string(map, v);
   put_string(body, map);  // a map is its byte length, then its entries
   record(kChannel, body);
+  put_record(channels_, kChannel, body);
+  ++channel_count_;
 }
 
 void Writer::message(const Message& m) {
@@ -152,20 +281,73 @@ void Writer::message(const Message& m) {
   put<std::uint64_t>(scratch_, m.log_time);
   put<std::uint64_t>(scratch_, m.publish_time);
   scratch_ += m.data;
-  record(kMessage, scratch_);
+  if (messages_ == 0 || m.log_time < start_time_) start_time_ = m.log_time;
+  end_time_ = std::max(end_time_, m.log_time);
+  ++messages_;
+  ++per_channel_[m.channel_id];
+  if (!options_.chunked) {
+    record(kMessage, scratch_);
+    return;
+  }
+  if (file_ == nullptr) throw Error(path_ + ": already finished");
+  if (chunk_.empty()) chunk_start_ = chunk_end_ = m.log_time;
+  chunk_start_ = std::min(chunk_start_, m.log_time);
+  chunk_end_ = std::max(chunk_end_, m.log_time);
+  std::string& index = chunk_index_[m.channel_id];
+  put<std::uint64_t>(index, m.log_time);
+  put<std::uint64_t>(index, chunk_.size());
+  put_record(chunk_, kMessage, scratch_);
+  if (chunk_.size() >= options_.chunk_size) close_chunk();
 }
 
 void Writer::finish() {
   if (file_ == nullptr) return;
+  close_chunk();
   std::string end;
   put<std::uint32_t>(end, crc_);  // data_section_crc: every byte before this record, magic included
   record(kDataEnd, end);
-  std::string footer;
-  put<std::uint64_t>(footer, 0);  // summary_start: no summary section
-  put<std::uint64_t>(footer, 0);  // summary_offset_start
-  put<std::uint32_t>(footer, 0);  // summary_crc
-  record(kFooter, footer);
-  const bool ok = std::fwrite(kMagic, 1, sizeof kMagic, file_) == sizeof kMagic;
+  std::string tail;  // the summary, its offsets and the footer, written at once
+  std::uint64_t summary_start = 0, offsets_start = 0;
+  if (options_.chunked) {
+    summary_start = position_;
+    std::string stats;
+    put<std::uint64_t>(stats, messages_);
+    put<std::uint16_t>(stats, schema_count_);
+    put<std::uint32_t>(stats, channel_count_);
+    put<std::uint32_t>(stats, 0);  // attachments
+    put<std::uint32_t>(stats, 0);  // metadata
+    put<std::uint32_t>(stats, chunk_count_);
+    put<std::uint64_t>(stats, start_time_);
+    put<std::uint64_t>(stats, end_time_);
+    std::string counts;
+    for (const auto& [channel, n] : per_channel_) put<std::uint16_t>(counts, channel), put<std::uint64_t>(counts, n);
+    put_string(stats, counts);
+    std::string statistics;
+    put_record(statistics, kStatistics, stats);
+    std::string offsets;
+    for (const auto& [op, group] : {std::pair<std::uint8_t, const std::string*>{kSchema, &schemas_},
+                                    {kChannel, &channels_},
+                                    {kStatistics, &statistics},
+                                    {kChunkIndex, &chunk_indexes_}}) {
+      if (group->empty()) continue;
+      std::string so;
+      put<std::uint8_t>(so, op);
+      put<std::uint64_t>(so, summary_start + tail.size());
+      put<std::uint64_t>(so, group->size());
+      put_record(offsets, kSummaryOffset, so);
+      tail += *group;
+    }
+    offsets_start = summary_start + tail.size();
+    tail += offsets;
+  }
+  tail += static_cast<char>(kFooter);
+  put<std::uint64_t>(tail, 20);
+  put<std::uint64_t>(tail, summary_start);  // 0: no summary section
+  put<std::uint64_t>(tail, offsets_start);  // 0: no summary offsets
+  // summary_crc: from the summary's start through the field before it (0: none).
+  put<std::uint32_t>(tail, options_.chunked ? crc32_update(0, tail.data(), tail.size()) : 0);
+  const bool wrote = std::fwrite(tail.data(), 1, tail.size(), file_) == tail.size();
+  const bool ok = wrote && std::fwrite(kMagic, 1, sizeof kMagic, file_) == sizeof kMagic;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!ok || !closed) throw Error(path_ + ": cannot finish writing: " + std::strerror(errno));
@@ -194,101 +376,241 @@ Contents read(const std::string& path) {
   return parse(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path);
 }
 
-Contents parse(const std::string& data, const std::string& path) {
-  if (data.size() < sizeof kMagic || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
-    throw Error(path + ": not an MCAP file (it does not start with the MCAP magic bytes)");
-  Contents c;
-  std::size_t at = sizeof kMagic;
-  bool footer = false;
-  for (std::size_t n = 1; !footer; ++n) {
-    const std::string where = path + ": record " + std::to_string(n) + " at byte " + std::to_string(at) + ": ";
-    if (at == data.size()) throw Error(where + "the file ends before its footer (truncated)");
-    if (data.size() - at < 9) throw Error(where + "the file ends inside the record's header (truncated)");
-    Body head(data, at, 9, where);
+namespace {
+
+// Reads one file's records into a Contents, checking each as it goes.
+class Parser {
+ public:
+  Parser(const std::string& data, const std::string& path) : data_(data), path_(path) {}
+
+  Contents run() {
+    if (data_.size() < sizeof kMagic || std::memcmp(data_.data(), kMagic, sizeof kMagic) != 0)
+      throw Error(path_ + ": not an MCAP file (it does not start with the MCAP magic bytes)");
+    std::size_t at = sizeof kMagic;
+    bool footer = false;
+    for (std::size_t n = 1; !footer; ++n) {
+      const std::string where = path_ + ": record " + std::to_string(n) + " at byte " + std::to_string(at) + ": ";
+      if (at == data_.size()) throw Error(where + "the file ends before its footer (truncated)");
+      const auto [op, length] = frame(data_, at, where, "the file");
+      Body b(data_, at + 9, static_cast<std::size_t>(length), where);
+      if (n == 1 && op != kHeader) b.fail("the first record must be the header");
+      if (summary_ && summary_start_ == 0) summary_start_ = at;
+      switch (op) {
+        case kHeader:
+          if (n != 1) b.fail("a second header");
+          c_.profile = b.string("profile");
+          c_.library = b.string("library");
+          break;
+        case kChunk:
+          if (summary_) b.fail("a chunk after the data section's end");
+          chunk(b, at, where);
+          break;
+        case kSchema:
+        case kChannel:
+        case kMessage:
+          declared(op, b);
+          break;
+        case kMessageIndex:
+          if (summary_) b.fail("a message index after the data section's end");
+          b.get<std::uint16_t>("channel id");
+          b.string("records");
+          ++c_.message_indexes;
+          break;
+        case kChunkIndex: {
+          if (!summary_) b.fail("a chunk index in the data section");
+          b.get<std::uint64_t>("message start time");
+          b.get<std::uint64_t>("message end time");
+          const auto chunk_at = b.get<std::uint64_t>("chunk start offset");
+          if (chunk_starts_.count(chunk_at) == 0)
+            b.fail("a chunk index points at byte " + std::to_string(chunk_at) + ", where no chunk starts");
+          ++c_.chunk_indexes;
+          break;
+        }
+        case kStatistics: {
+          if (!summary_) b.fail("statistics in the data section");
+          const auto messages = b.get<std::uint64_t>("message count");
+          b.get<std::uint16_t>("schema count");
+          b.get<std::uint32_t>("channel count");
+          b.get<std::uint32_t>("attachment count");
+          b.get<std::uint32_t>("metadata count");
+          const auto chunks = b.get<std::uint32_t>("chunk count");
+          b.get<std::uint64_t>("message start time");
+          b.get<std::uint64_t>("message end time");
+          stats_messages_ = messages;
+          stats_chunks_ = chunks;
+          const std::string map = b.string("channel message counts");
+          Body m(map, 0, map.size(), where + "channel message counts: ");
+          for (std::size_t used = 0; used < map.size(); used += 10) {
+            const auto channel = m.get<std::uint16_t>("channel id");
+            stats_per_channel_[channel] = m.get<std::uint64_t>("count");
+          }
+          c_.statistics = true;
+          statistics_where_ = where;
+          break;
+        }
+        case kDataEnd: {
+          // The CRC of every byte before this record; 0: not computed (a writer may leave it out).
+          const auto crc = b.get<std::uint32_t>("data section crc");
+          const std::uint32_t actual = crc32_update(0, data_.data(), at);
+          if (crc != 0 && crc != actual)
+            b.fail("the data section's CRC does not match (recorded " + std::to_string(crc) + ", computed " +
+                   std::to_string(actual) + "): the file was damaged after it was written");
+          c_.data_crc = crc != 0;
+          summary_ = true;
+          break;
+        }
+        case kFooter: {
+          footer = true;
+          const auto start = b.get<std::uint64_t>("summary start");
+          b.get<std::uint64_t>("summary offset start");
+          const auto crc = b.get<std::uint32_t>("summary crc");
+          const std::uint64_t first = summary_start_ == at ? 0 : summary_start_;  // no record between
+          if (start != 0 && start != first)
+            b.fail("the footer's summary start (" + std::to_string(start) + ") is not where the summary begins (" +
+                   std::to_string(first) + ")");
+          if (start != 0 && crc != 0) {
+            const std::uint32_t actual = crc32_update(0, data_.data() + start, at + 9 + 16 - start);
+            if (crc != actual)
+              b.fail("the summary's CRC does not match (recorded " + std::to_string(crc) + ", computed " +
+                     std::to_string(actual) + "): the file was damaged after it was written");
+          }
+          break;
+        }
+        default:
+          break;  // records this reader does not use (attachments, metadata, summary offsets)
+      }
+      at += 9 + static_cast<std::size_t>(length);
+    }
+    if (data_.size() - at != sizeof kMagic || std::memcmp(data_.data() + at, kMagic, sizeof kMagic) != 0)
+      throw Error(path_ + ": byte " + std::to_string(at) + ": the footer is not followed by the closing magic bytes");
+    if (c_.statistics) {
+      // The summary must tell the truth about the data: a seeking reader believes it.
+      std::map<std::uint16_t, std::uint64_t> counted;
+      for (const auto& m : c_.messages) ++counted[m.channel_id];
+      for (auto it = stats_per_channel_.begin(); it != stats_per_channel_.end();)
+        it = it->second == 0 ? stats_per_channel_.erase(it) : std::next(it);
+      if (stats_messages_ != c_.messages.size() || stats_chunks_ != c_.chunks || stats_per_channel_ != counted)
+        throw Error(statistics_where_ + "the statistics count " + std::to_string(stats_messages_) + " messages in " +
+                    std::to_string(stats_chunks_) + " chunks, the file holds " + std::to_string(c_.messages.size()) +
+                    " in " + std::to_string(c_.chunks) + " (or per channel they differ)");
+    }
+    return std::move(c_);
+  }
+
+ private:
+  // A record's opcode and length at `at` of `in`, checked to fit.
+  static std::pair<std::uint8_t, std::uint64_t> frame(const std::string& in, std::size_t at, const std::string& where,
+                                                      const char* what) {
+    if (in.size() - at < 9) throw Error(where + std::string(what) + " ends inside the record's header (truncated)");
+    Body head(in, at, 9, where);
     const auto op = head.get<std::uint8_t>("opcode");
     const auto length = head.get<std::uint64_t>("length");
-    if (length > data.size() - at - 9)
-      throw Error(where + "its length (" + std::to_string(length) +
-                  " bytes) runs past the end of the file (truncated)");
-    Body b(data, at + 9, static_cast<std::size_t>(length), where);
-    if (n == 1 && op != kHeader) b.fail("the first record must be the header");
-    switch (op) {
-      case kHeader:
-        if (n != 1) b.fail("a second header");
-        c.profile = b.string("profile");
-        c.library = b.string("library");
-        break;
-      case kChunk: {
-        b.get<std::uint64_t>("message start time");
-        b.get<std::uint64_t>("message end time");
-        b.get<std::uint64_t>("uncompressed size");
-        b.get<std::uint32_t>("uncompressed crc");
-        c.chunk_compression.push_back(b.string("compression"));
-        ++c.chunks;
-        break;
+    if (length > in.size() - at - 9)
+      throw Error(where + "its length (" + std::to_string(length) + " bytes) runs past the end of " + what +
+                  " (truncated)");
+    return {op, length};
+  }
+
+  void chunk(Body& b, std::size_t at, const std::string& where) {
+    b.get<std::uint64_t>("message start time");
+    b.get<std::uint64_t>("message end time");
+    const auto size = b.get<std::uint64_t>("uncompressed size");
+    const auto crc = b.get<std::uint32_t>("uncompressed crc");
+    const std::string how = b.string("compression");
+    const auto length = b.get<std::uint64_t>("records length");
+    if (length > kMaxChunk || size > kMaxChunk)
+      b.fail("a chunk of more than " + std::to_string(kMaxChunk) + " bytes: refused");
+    const std::string stored = b.bytes(static_cast<std::size_t>(length), "records");
+    std::string why;
+    const std::string records = decompressed(how, stored, size, why);
+    if (!why.empty()) b.fail("a chunk: " + why);
+    if (crc != 0 && crc32_update(0, records.data(), records.size()) != crc)
+      b.fail("a chunk's CRC does not match its records: the file was damaged after it was written");
+    c_.chunk_compression.push_back(how);
+    c_.compressed_bytes += stored.size();
+    c_.uncompressed_bytes += records.size();
+    ++c_.chunks;
+    chunk_starts_.insert(at);
+    for (std::size_t in = 0, k = 1; in < records.size(); ++k) {
+      const std::string inner = where + "chunk record " + std::to_string(k) + " at byte " + std::to_string(in) + ": ";
+      const auto [op, len] = frame(records, in, inner, "its chunk");
+      Body r(records, in + 9, static_cast<std::size_t>(len), inner);
+      if (op != kSchema && op != kChannel && op != kMessage)
+        r.fail("opcode " + std::to_string(op) + " inside a chunk (only schemas, channels and messages belong there)");
+      declared(op, r);
+      in += 9 + static_cast<std::size_t>(len);
+    }
+  }
+
+  // A schema, channel or message: in the data section or a chunk, or the summary's copy.
+  void declared(std::uint8_t op, Body& b) {
+    if (op == kSchema) {
+      Schema s;
+      s.id = b.get<std::uint16_t>("schema id");
+      s.name = b.string("schema name");
+      s.encoding = b.string("schema encoding");
+      s.data = b.string("schema data");
+      if (s.id == 0) b.fail("schema id 0 is reserved");
+      if (const Schema* known = c_.schema(s.id)) {
+        if (known->name != s.name || known->encoding != s.encoding || known->data != s.data)
+          b.fail("schema " + std::to_string(s.id) + " is declared twice, differently");
+        return;
       }
-      case kSchema: {
-        Schema s;
-        s.id = b.get<std::uint16_t>("schema id");
-        s.name = b.string("schema name");
-        s.encoding = b.string("schema encoding");
-        s.data = b.string("schema data");
-        if (s.id == 0) b.fail("schema id 0 is reserved");
-        c.schemas.push_back(std::move(s));
-        break;
-      }
-      case kChannel: {
-        Channel ch;
-        ch.id = b.get<std::uint16_t>("channel id");
-        ch.schema_id = b.get<std::uint16_t>("schema id");
-        ch.topic = b.string("topic");
-        ch.message_encoding = b.string("message encoding");
-        const std::string map = b.string("metadata");
-        Body m(map, 0, map.size(), where + "metadata: ");
+      c_.schemas.push_back(std::move(s));
+    } else if (op == kChannel) {
+      Channel ch;
+      ch.id = b.get<std::uint16_t>("channel id");
+      ch.schema_id = b.get<std::uint16_t>("schema id");
+      ch.topic = b.string("topic");
+      ch.message_encoding = b.string("message encoding");
+      const std::string map = b.string("metadata");
+      Body m(map, 0, map.size(), "");
+      try {
         for (std::size_t used = 0; used < map.size();) {
           const std::string k = m.string("key"), v = m.string("value");
           ch.metadata[k] = v;
           used += 8 + k.size() + v.size();
         }
-        if (ch.schema_id != 0 && c.schema(ch.schema_id) == nullptr)
-          b.fail("channel " + std::to_string(ch.id) + " names schema " + std::to_string(ch.schema_id) +
-                 ", which no earlier record declares");
-        c.channels.push_back(std::move(ch));
-        break;
+      } catch (const Error& e) {
+        b.fail(std::string("metadata: ") + e.what());
       }
-      case kMessage: {
-        Message msg;
-        msg.channel_id = b.get<std::uint16_t>("channel id");
-        msg.sequence = b.get<std::uint32_t>("sequence");
-        msg.log_time = b.get<std::uint64_t>("log time");
-        msg.publish_time = b.get<std::uint64_t>("publish time");
-        msg.data = b.rest();
-        if (c.channel(msg.channel_id) == nullptr)
-          b.fail("a message on channel " + std::to_string(msg.channel_id) + ", which no earlier record declares");
-        c.messages.push_back(std::move(msg));
-        break;
+      if (ch.schema_id != 0 && c_.schema(ch.schema_id) == nullptr)
+        b.fail("channel " + std::to_string(ch.id) + " names schema " + std::to_string(ch.schema_id) +
+               ", which no earlier record declares");
+      if (const Channel* known = c_.channel(ch.id)) {
+        if (known->schema_id != ch.schema_id || known->topic != ch.topic ||
+            known->message_encoding != ch.message_encoding || known->metadata != ch.metadata)
+          b.fail("channel " + std::to_string(ch.id) + " is declared twice, differently");
+        return;
       }
-      case kDataEnd: {
-        // The CRC of every byte before this record; 0: not computed (a writer may leave it out).
-        const auto crc = b.get<std::uint32_t>("data section crc");
-        const std::uint32_t actual = crc32_update(0, data.data(), at);
-        if (crc != 0 && crc != actual)
-          b.fail("the data section's CRC does not match (recorded " + std::to_string(crc) + ", computed " +
-                 std::to_string(actual) + "): the file was damaged after it was written");
-        c.data_crc = crc != 0;
-        break;
-      }
-      case kFooter:
-        footer = true;
-        break;
-      default:
-        break;  // records this reader does not use (attachments, metadata, indexes)
+      c_.channels.push_back(std::move(ch));
+    } else {
+      if (summary_) b.fail("a message after the data section's end");
+      Message msg;
+      msg.channel_id = b.get<std::uint16_t>("channel id");
+      msg.sequence = b.get<std::uint32_t>("sequence");
+      msg.log_time = b.get<std::uint64_t>("log time");
+      msg.publish_time = b.get<std::uint64_t>("publish time");
+      msg.data = b.rest();
+      if (c_.channel(msg.channel_id) == nullptr)
+        b.fail("a message on channel " + std::to_string(msg.channel_id) + ", which no earlier record declares");
+      c_.messages.push_back(std::move(msg));
     }
-    at += 9 + static_cast<std::size_t>(length);
   }
-  if (data.size() - at != sizeof kMagic || std::memcmp(data.data() + at, kMagic, sizeof kMagic) != 0)
-    throw Error(path + ": byte " + std::to_string(at) + ": the footer is not followed by the closing magic bytes");
-  return c;
-}
+
+  const std::string& data_;
+  const std::string& path_;
+  Contents c_;
+  bool summary_ = false;             // past DataEnd
+  std::uint64_t summary_start_ = 0;  // the first record after DataEnd
+  std::set<std::uint64_t> chunk_starts_;
+  std::uint64_t stats_messages_ = 0, stats_chunks_ = 0;
+  std::map<std::uint16_t, std::uint64_t> stats_per_channel_;
+  std::string statistics_where_;
+};
+
+}  // namespace
+
+Contents parse(const std::string& data, const std::string& path) { return Parser(data, path).run(); }
 
 }  // namespace facetrack::app::mcap

@@ -3,14 +3,18 @@
 // prints one line per message: the topic, a tab, and the message's fields flattened in order as
 // a JSON array (64-bit integers as strings, booleans as 0/1). Exits 1 on anything it cannot read.
 //
-//   node read.mjs FILE.mcap
+//   node read.mjs FILE.mcap             streaming, from the first byte (McapStreamReader)
+//   node read.mjs FILE.mcap --indexed   as Foxglove opens a file to seek in it: McapIndexedReader,
+//                                       through the footer, summary and chunk indexes, reading
+//                                       the messages by time range in 4 slices (zstd and lz4 by
+//                                       @mcap/support); prints "statistics: N" and per channel
+//                                       "statistics TOPIC: N" to stderr
 import { readFileSync } from "node:fs";
-import { McapStreamReader } from "@mcap/core";
+import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import { loadDecompressHandlers } from "@mcap/support";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
 
-const reader = new McapStreamReader({ validateCrcs: true });
-reader.append(readFileSync(process.argv[2]));
 const schemas = new Map();
 const channels = new Map();
 const decoder = new TextDecoder();
@@ -24,6 +28,43 @@ function flatten(value, out) {
   return out;
 }
 
+const bytes = readFileSync(process.argv[2]);
+
+if (process.argv[3] === "--indexed") {
+  const indexed = await McapIndexedReader.Initialize({
+    readable: {
+      size: async () => BigInt(bytes.length),
+      read: async (offset, size) => bytes.subarray(Number(offset), Number(offset + size)),
+    },
+    decompressHandlers: await loadDecompressHandlers(),
+  });
+  const readers = new Map();
+  for (const [id, channel] of indexed.channelsById) {
+    const schema = indexed.schemasById.get(channel.schemaId);
+    readers.set(id, { topic: channel.topic, reader: new MessageReader(schema.name, parseIDL(decoder.decode(schema.data))) });
+  }
+  const stats = indexed.statistics;
+  if (!stats) throw new Error("no statistics record");
+  process.stderr.write(`statistics: ${stats.messageCount}\n`);
+  for (const [id, n] of stats.channelMessageCounts) process.stderr.write(`statistics ${readers.get(id).topic}: ${n}\n`);
+  // Four slices of [start, end], each inclusive of its own end only: every message once.
+  const start = stats.messageStartTime, end = stats.messageEndTime;
+  const step = (end - start) / 4n + 1n;
+  let read = 0;
+  for (let k = 0n; k < 4n; k++) {
+    const from = k === 0n ? start : start + k * step + 1n, to = start + (k + 1n) * step;
+    for await (const m of indexed.readMessages({ startTime: from, endTime: to, validateCrcs: true })) {
+      const r = readers.get(m.channelId);
+      process.stdout.write(`${r.topic}\t${JSON.stringify(flatten(r.reader.readMessage(m.data), []))}\n`);
+      ++read;
+    }
+  }
+  process.stderr.write(`read.mjs: ${read} messages by time range from ${indexed.chunkIndexes.length} chunks\n`);
+  process.exit(0);
+}
+
+const reader = new McapStreamReader({ validateCrcs: true, decompressHandlers: await loadDecompressHandlers() });
+reader.append(bytes);
 let messages = 0;
 for (let record; (record = reader.nextRecord()); ) {
   if (record.type === "Schema") {

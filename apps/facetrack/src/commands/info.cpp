@@ -74,8 +74,14 @@ int info_main(const std::vector<std::string>& args) {
     for (const auto& k : c.chunk_compression) ++kinds[k.empty() ? "none" : k];
     std::printf("compression:");
     for (const auto& [k, n] : kinds) std::printf(" %s [%" PRIu64 "/%" PRIu64 " chunks]", k.c_str(), n, c.chunks);
-    std::printf(" (messages inside chunks are not counted here)\n");
+    std::printf(" (%" PRIu64 " bytes of records in %" PRIu64 ": %.1f%%)\n", c.uncompressed_bytes, c.compressed_bytes,
+                c.uncompressed_bytes > 0
+                    ? 100.0 * static_cast<double>(c.compressed_bytes) / static_cast<double>(c.uncompressed_bytes)
+                    : 0.0);
   }
+  std::printf("indexed:     %s\n", c.indexed()    ? "yes (statistics, a chunk index per chunk, message indexes)"
+                                   : c.statistics ? "statistics only"
+                                                  : "no (a reader must stream it whole)");
   std::printf("data crc:    %s\n", c.data_crc ? "present, matches" : "none");
   std::printf("channels:    %zu\n", c.channels.size());
   for (const auto& ch : c.channels) {

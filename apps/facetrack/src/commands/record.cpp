@@ -43,25 +43,41 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 const char* kRecordUsage =
-    "usage: facetrack record CONFIG -o FILE [--force] [--duration S] [--set KEY=VALUE]...\n"
+    "usage: facetrack record CONFIG -o FILE [--force] [--duration S] [--compression C]\n"
+    "                               [--split-size MB] [--split-duration S] [--set KEY=VALUE]...\n"
     "\n"
     "Records every topic of CONFIG's robot, on its domain and profile, into an MCAP file: one\n"
     "channel per topic, the omgidl schema (idl/facetrack.idl) per type, and each sample's CDR\n"
-    "bytes as on the wire with its receive (log) and source (publish) times. Stops at SIGINT or\n"
-    "SIGTERM, or after --duration, and finishes the file cleanly. Start it before a lockstep run:\n"
-    "it reads as the components do, so it gets every sample.\n"
+    "bytes as on the wire with its receive (log) and source (publish) times, in compressed\n"
+    "chunks (one a second) with message indexes and a summary (statistics, chunk indexes), so a\n"
+    "reader seeks in it by time (Foxglove). Stops at SIGINT or SIGTERM, or after --duration, and\n"
+    "finishes the file cleanly. Start it before a lockstep run: it reads as the components do,\n"
+    "so it gets every sample.\n"
     "\n"
     "options:\n"
-    "  -o FILE             the MCAP file to write (a file there is refused unless --force)\n"
+    "  -o FILE             the MCAP file to write (a file there is refused unless --force); split,\n"
+    "                      FILE_0.mcap, FILE_1.mcap, ... (FILE without its .mcap)\n"
     "  --force             replace FILE\n"
     "  --duration S        stop after S seconds\n"
+    "  --compression C     of each chunk: zstd (default), lz4 or none\n"
+    "  --split-size MB     start a new file once this one holds MB megabytes\n"
+    "  --split-duration S  start a new file once this one spans S seconds of messages\n"
     "  --set KEY=VALUE     override a config value (VALUE is YAML)\n"
     "  --keystore DIR      a secure deployment's keystore, for its tools identity (default: with\n"
     "                      dds.secure on, CONFIG's dds.keystore)\n"
     "  -h, --help          show this text\n";
 
+// A positive number of `unit` for `option`, or UsageError naming it.
+double positive_of(const std::string& option, const std::string& text, const char* unit) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !(v > 0) || !std::isfinite(v))
+    throw UsageError{option + ": must be a number of " + unit + " above 0, got '" + text + "'"};
+  return v;
+}
+
 int record(const std::vector<std::string>& args) {
-  std::string config, out, duration_text, keystore;
+  std::string config, out, duration_text, keystore, compression = "zstd", split_size_text, split_duration_text;
   std::vector<std::string> overrides;
   bool force = false;
   if (!Options("record", kRecordUsage, args)
@@ -69,26 +85,37 @@ int record(const std::vector<std::string>& args) {
            .value("-o", out)
            .flag("--force", force)
            .value("--duration", duration_text)
+           .value("--compression", compression)
+           .value("--split-size", split_size_text)
+           .value("--split-duration", split_duration_text)
            .value("--keystore", keystore)
            .repeated("--set", overrides)
            .parse())
     return 0;
   if (out.empty()) throw UsageError{"record: -o FILE is required (see facetrack record --help)"};
+  mcap::WriterOptions options;
+  options.chunked = true;
+  options.compression = compression == "none" ? "" : compression;
+  if (compression.empty() || !mcap::known_compression(options.compression))
+    throw UsageError{"--compression: must be zstd, lz4 or none, got '" + compression + "'"};
+  const double split_size = split_size_text.empty() ? 0.0 : positive_of("--split-size", split_size_text, "megabytes");
+  const double split_duration =
+      split_duration_text.empty() ? 0.0 : positive_of("--split-duration", split_duration_text, "seconds");
+  const bool split = split_size > 0 || split_duration > 0;
+  // Split: FILE_0.mcap, FILE_1.mcap, ... as ros2 bag record names its files.
+  const std::string stem =
+      out.size() > 5 && out.substr(out.size() - 5) == ".mcap" ? out.substr(0, out.size() - 5) : out;
+  const auto file_name = [&](int k) { return split ? stem + "_" + std::to_string(k) + ".mcap" : out; };
   {
     // An earlier recording is never lost to a new one by accident; a device (/dev/null) is no file.
     std::error_code ec;
-    const auto status = std::filesystem::status(out, ec);
-    if (std::filesystem::is_directory(status)) throw UsageError{"-o " + out + ": is a folder"};
+    const std::string first = file_name(0);
+    const auto status = std::filesystem::status(first, ec);
+    if (std::filesystem::is_directory(status)) throw UsageError{"-o " + first + ": is a folder"};
     if (std::filesystem::is_regular_file(status) && !force)
-      throw UsageError{"-o " + out + ": the file exists (an earlier recording?); give --force to replace it"};
+      throw UsageError{"-o " + first + ": the file exists (an earlier recording?); give --force to replace it"};
   }
-  double duration = 0.0;
-  if (!duration_text.empty()) {
-    char* end = nullptr;
-    duration = std::strtod(duration_text.c_str(), &end);
-    if (end == duration_text.c_str() || *end != '\0' || !(duration > 0) || !std::isfinite(duration))
-      throw UsageError{"--duration: must be a number of seconds above 0, got '" + duration_text + "'"};
-  }
+  const double duration = duration_text.empty() ? 0.0 : positive_of("--duration", duration_text, "seconds");
   Deployment d;
   try {
     d = load_deployment(config, overrides);
@@ -101,10 +128,12 @@ int record(const std::vector<std::string>& args) {
   if (!keystore.empty()) use_keystore(ctx.dds, keystore, d.robot);
   catch_interrupts();
   std::unique_ptr<mcap::Writer> file;
-  try {
-    file = std::make_unique<mcap::Writer>(out, "facetrack record");
-    // The schemas and channels first: a file that cannot take them (a full disk, /dev/full) is
-    // refused before anything is read.
+  std::vector<std::string> written;  // the files, in order
+  // A file with its schemas and channels first: one that cannot take them (a full disk,
+  // /dev/full) is refused before anything is read.
+  const auto open = [&](int k) {
+    file = std::make_unique<mcap::Writer>(file_name(k), "facetrack record", options);
+    written.push_back(file_name(k));
     std::uint16_t id = 0;
     runtime::for_each_topic([&](const auto& sample) {
       using T = runtime::Topic<std::decay_t<decltype(sample)>>;
@@ -118,6 +147,9 @@ int record(const std::vector<std::string>& args) {
                      {{"qos_kind", runtime::topic_kind_name(T::spec.kind)}}});
     });
     file->flush();
+  };
+  try {
+    open(0);
   } catch (const mcap::Error& e) {
     std::cerr << "facetrack: " << e.what() << "\n";
     return 2;
@@ -160,6 +192,12 @@ int record(const std::vector<std::string>& args) {
           try {
             file->message(m);
             ++counts[topic];
+            if ((split_size > 0 && static_cast<double>(file->size()) >= split_size * 1e6) ||
+                (split_duration > 0 &&
+                 static_cast<double>(file->last_time() - file->first_time()) * 1e-9 >= split_duration)) {
+              file->finish();
+              open(static_cast<int>(written.size()));
+            }
           } catch (const mcap::Error& e) {
             failure = e.what();
           }
@@ -203,7 +241,12 @@ int record(const std::vector<std::string>& args) {
   }
   std::uint64_t total = 0;
   for (const auto& [t, n] : counts) total += n;
-  std::cout << "record: " << total << " messages on " << counts.size() << " topics in " << out << "\n";
+  std::cout << "record: " << total << " messages on " << counts.size() << " topics in " << out;
+  if (split) {
+    std::cout << ", split into " << written.size() << " files:";
+    for (const auto& w : written) std::cout << " " << w;
+  }
+  std::cout << "\n";
   return 0;
 }
 
