@@ -265,6 +265,11 @@ DataWriterQos Participant::writer_qos(TopicKind kind) const {
 
 DataReaderQos Participant::reader_qos(TopicKind kind, ReaderRole role) const {
   if (role == ReaderRole::Observer) return observer_qos(kind);
+  if (role == ReaderRole::Viewer) {
+    DataReaderQos q = observer_qos(kind);
+    if (kind != TopicKind::Status) q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+    return q;
+  }
   DataReaderQos q = topic_qos(DATAREADER_QOS_DEFAULT, kind, lockstep_, settings_, false);
   if (role == ReaderRole::AnyWriter) {
     // Asks no deadline and no lease: a writer that promises neither (another vendor's tool with

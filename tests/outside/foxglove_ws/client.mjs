@@ -2,6 +2,8 @@
 // FoxgloveClient over the `ws` WebSocket, @foxglove/omgidl-parser for each channel's advertised
 // schema, @foxglove/omgidl-serialization for the CDR. Nothing of facetrack's.
 //
+//   node client.mjs URL SECONDS count     subscribe to every channel and count what arrives (a
+//                                          viewer's network load, without decoding: the benches)
 //   node client.mjs URL SECONDS read      subscribe to every channel; print a line per message:
 //                                          the topic, a tab, its fields flattened in order as a
 //                                          JSON array (64-bit integers as strings, booleans 0/1)
@@ -30,7 +32,7 @@ function flatten(value, out) {
   return out;
 }
 
-if (mode === "read" || mode === "publish") {
+if (mode === "read" || mode === "publish" || mode === "count") {
   const client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
   const readers = new Map();  // subscription id -> { topic, reader }
   let messages = 0;
@@ -58,6 +60,10 @@ if (mode === "read" || mode === "publish") {
     }
   });
   client.on("message", ({ subscriptionId, data }) => {
+    if (mode === "count") {
+      ++messages;
+      return;
+    }
     const r = readers.get(subscriptionId);
     const bytes = new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
     process.stdout.write(r.topic + "\t" + JSON.stringify(flatten(r.reader.readMessage(bytes), [])) + "\n");

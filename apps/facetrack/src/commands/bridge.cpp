@@ -5,6 +5,10 @@
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
 
+#include <pthread.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -357,6 +361,12 @@ int bridge_main(const std::vector<std::string>& args) {
   runtime::RunContext ctx = d.context("");
   if (!keystore.empty()) use_keystore(ctx.dds, keystore, d.robot, kBridgeIdentity);
   catch_interrupts();
+  // A viewer never competes with the control loop on the robot's cores: this thread, and every
+  // thread started after it (Fast DDS's, asio's), runs as batch work at nice 10.
+  sched_param batch{};
+  if (pthread_setschedparam(pthread_self(), SCHED_BATCH, &batch) != 0 ||
+      ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 10) != 0)
+    runtime::component_logger("bridge")->warn("keeps its priority (SCHED_BATCH or nice 10 refused)");
 
   Bridge server(d, d.bridge);
   const int port = server.listen(d.file);
@@ -371,7 +381,7 @@ int bridge_main(const std::vector<std::string>& args) {
         participant, typename runtime::Reader<Msg>::Callback([&server, channel](const Msg& s) {
           server.push(channel, serialized(s));
         }),
-        runtime::ReaderRole::Observer);
+        runtime::ReaderRole::Viewer);
     if constexpr (std::is_same_v<Msg, msg::ComponentStatus>) statuses = reader;
     readers.push_back(reader);
   });

@@ -164,6 +164,10 @@ enum class ReaderRole {
   Component,  // the topic's QoS: on a command topic in real time, a deadline and a lease
   AnyWriter,  // the same without deadline or lease: matches every writer, a stranger's too
   Observer,   // observer_qos: a tool watching any deployment
+  // observer_qos, best effort on every topic but Status: a live viewer (the bridge), to which a
+  // writer sends each sample once and keeps no acknowledgement state, so watching costs the
+  // pipeline as little as it can. A lost sample is replaced by the next one.
+  Viewer,
 };
 
 class Participant {
