@@ -140,7 +140,8 @@ Request Session::apply(Request r, const std::vector<Channel>& channels, double n
                    std::to_string(static_cast<int>(kRequestsPerSecond)) + " a second");
   tokens_ -= 1.0;
   std::string refused;
-  for (const auto& [id, channel] : r.subscribe) {
+  for (const auto& request : r.subscribe) {
+    const std::uint32_t id = request.first, channel = request.second;  // lambdas below take them
     const bool known = std::any_of(channels.begin(), channels.end(), [&](const Channel& c) { return c.id == channel; });
     const bool taken = std::any_of(subs_.begin(), subs_.end(), [&](const Sub& s) { return s.id == id; });
     if (!known) {

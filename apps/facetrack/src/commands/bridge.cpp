@@ -9,7 +9,6 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -40,6 +39,7 @@ using Server = websocketpp::server<websocketpp::config::asio>;
 using Handle = websocketpp::connection_hdl;
 using Clock = std::chrono::steady_clock;
 constexpr const char* kSubprotocol = "foxglove.websocket.v1";
+constexpr std::chrono::milliseconds kPeriod{20};  // the server's thread takes the DDS samples this often
 constexpr const char* kWritersSchema =
     R"({"type":"object","properties":{"alive":{"type":"array","items":{"type":"object","properties":)"
     R"({"participant":{"type":"string"},"pid":{"type":"integer"}}}}}})";
@@ -131,7 +131,9 @@ class Bridge {
     return ec ? config_.port : local.port();
   }
 
-  // From a DDS thread: hands the sample over and wakes the server's thread once.
+  // From a DDS thread: hands the sample over. The server's thread takes what has come every
+  // kPeriod, rather than waking for each sample: a viewer gains nothing from 20 ms less, and the
+  // robot's cores are spared a wake-up of the bridge and of each client per sample.
   void push(std::uint32_t channel, std::string bytes) {
     auto s = std::make_shared<bridge::Sample>();
     s->time_ns = static_cast<std::uint64_t>(runtime::system_now_ns());
@@ -145,14 +147,13 @@ class Bridge {
       }
       q.push_back(std::move(s));
     }
-    if (!posted_.exchange(true)) asio::post(io_, [this] { pump(); });
   }
 
   // The status writers' JSON ({"alive": [{"participant", "pid"}...]}), asked every 100 ms, sent
   // when it changes and once a second.
   void watch_writers(std::function<std::string()> f) { writers_ = std::move(f); }
 
-  // Runs until `stop()` returns true (checked every 50 ms).
+  // Runs until `stop()` returns true (checked every kPeriod).
   void run(const std::function<bool()>& stop) {
     tick(stop);
     io_.run();
@@ -253,7 +254,6 @@ class Bridge {
   }
 
   void pump() {
-    posted_ = false;
     std::vector<std::deque<bridge::SamplePtr>> got(pending_.size());
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -299,15 +299,15 @@ class Bridge {
       end->async_wait([this, end](const std::error_code&) { io_.stop(); });
       return;
     }
-    for (auto& [h, c] : clients_) flush(h, c);  // a socket that has drained takes more
-    if (writers_ && ++ticks_ % 2 == 0) {
+    pump();                               // and a socket that has drained takes more
+    if (writers_ && ++ticks_ % 5 == 0) {  // every 100 ms; once a second unchanged
       std::string now = writers_();
-      if (now != last_writers_ || ticks_ % 20 == 0) {
+      if (now != last_writers_ || ticks_ % 50 == 0) {
         last_writers_ = now;
         push(writers_channel_, std::move(now));
       }
     }
-    timer_ = std::make_unique<asio::steady_timer>(io_, std::chrono::milliseconds(50));
+    timer_ = std::make_unique<asio::steady_timer>(io_, kPeriod);
     timer_->async_wait([this, stop](const std::error_code& e) {
       if (!e) tick(stop);
     });
@@ -328,7 +328,6 @@ class Bridge {
   static constexpr std::size_t kLatched = 16;
   std::vector<bool> latched_;
   std::vector<std::deque<bridge::SamplePtr>> recent_;
-  std::atomic<bool> posted_{false};
   std::uint64_t behind_ = 0;  // under mutex_
   std::uint64_t sent_ = 0, dropped_ = 0, served_ = 0;
   std::uint32_t writers_channel_ = 0;
@@ -350,16 +349,11 @@ int bridge_main(const std::vector<std::string>& args) {
            .parse())
     return 0;
   const double duration = duration_text.empty() ? 0.0 : seconds_of("--duration", duration_text, 0.001, 1e9);
-  Deployment d;
-  try {
-    d = load_deployment(config, overrides);
-  } catch (const config::ConfigError& e) {
-    std::cerr << "facetrack: " << e.what() << "\n";
-    return 2;
-  }
-  if (keystore.empty() && d.secure != runtime::security::Mode::Off) keystore = d.keystore;
-  runtime::RunContext ctx = d.context("");
-  if (!keystore.empty()) use_keystore(ctx.dds, keystore, d.robot, kBridgeIdentity);
+  auto joined = join_deployment(config, overrides, keystore, kBridgeIdentity);
+  if (!joined) return 2;
+  const Deployment& d = joined->deployment;
+  const runtime::RunContext& ctx = joined->ctx;
+  const bool secure = !ctx.dds.keystore.empty();
   catch_interrupts();
   // A viewer never competes with the control loop on the robot's cores: this thread, and every
   // thread started after it (Fast DDS's, asio's), runs as batch work at nice 10.
@@ -397,7 +391,7 @@ int bridge_main(const std::vector<std::string>& args) {
   });
   std::cout << "bridge: ws://" << d.bridge.address << ":" << port << " serves " << runtime::topic_table().size()
             << " topics of robot " << d.robot << " on domain " << d.domain;
-  if (!keystore.empty()) std::cout << ", secure as " << kBridgeIdentity;
+  if (secure) std::cout << ", secure as " << kBridgeIdentity;
   if (d.bridge.page) std::cout << "; live page at http://" << d.bridge.address << ":" << port << "/";
   std::cout << "\n" << std::flush;
   const auto t0 = Clock::now();

@@ -28,6 +28,7 @@
 #include "facetrack/app/cdr.h"
 #include "facetrack/app/cli.h"
 #include "facetrack/app/deployment.h"
+#include "facetrack/app/keystore.h"
 #include "facetrack/app/mcap.h"
 #include "facetrack/app/tools.h"
 #include "facetrack/runtime/component.h"
@@ -116,16 +117,10 @@ int record(const std::vector<std::string>& args) {
       throw UsageError{"-o " + first + ": the file exists (an earlier recording?); give --force to replace it"};
   }
   const double duration = duration_text.empty() ? 0.0 : positive_of("--duration", duration_text, "seconds");
-  Deployment d;
-  try {
-    d = load_deployment(config, overrides);
-  } catch (const config::ConfigError& e) {
-    std::cerr << "facetrack: " << e.what() << "\n";
-    return 2;
-  }
-  if (keystore.empty() && d.secure != runtime::security::Mode::Off) keystore = d.keystore;
-  runtime::RunContext ctx = d.context("");
-  if (!keystore.empty()) use_keystore(ctx.dds, keystore, d.robot);
+  auto joined = join_deployment(config, overrides, keystore, kToolsIdentity);
+  if (!joined) return 2;
+  const Deployment& d = joined->deployment;
+  runtime::RunContext& ctx = joined->ctx;
   catch_interrupts();
   std::unique_ptr<mcap::Writer> file;
   std::vector<std::string> written;  // the files, in order

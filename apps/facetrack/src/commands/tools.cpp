@@ -88,6 +88,22 @@ void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const 
   dds.identity = identity;
 }
 
+std::optional<Joined> join_deployment(const std::string& config, const std::vector<std::string>& overrides,
+                                      std::string keystore, const std::string& identity) {
+  Joined j;
+  try {
+    j.deployment = load_deployment(config, overrides);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "facetrack: " << e.what() << "\n";
+    return std::nullopt;
+  }
+  const Deployment& d = j.deployment;
+  if (keystore.empty() && d.secure != runtime::security::Mode::Off) keystore = d.keystore;
+  j.ctx = d.context("");
+  if (!keystore.empty()) use_keystore(j.ctx.dds, keystore, d.robot, identity);
+  return j;
+}
+
 namespace {
 
 // A watch on one domain: the tool's participant, checked options.

@@ -5,10 +5,12 @@
 // Outputs: text on stdout. Exit 0 done, 1 nothing found within the timeout, 2 bad input.
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "facetrack/app/deployment.h"
 #include "facetrack/runtime/dds.h"
 
 namespace facetrack::app {
@@ -37,6 +39,16 @@ double seconds_of(const std::string& option, const std::string& text, double low
 // `robot` ("": any); throws UsageError naming --keystore and the file.
 void use_keystore(runtime::DdsSettings& dds, const std::string& keystore, const std::string& robot,
                   const std::string& identity = "tools");
+
+// CONFIG's deployment, for a tool that joins it (record, bridge): loaded and checked, and its
+// RunContext, with `identity` from `keystore` when it is given or dds.secure is on (CONFIG's
+// dds.keystore). A ConfigError is printed as one line and nothing comes back: exit 2.
+struct Joined {
+  Deployment deployment;
+  runtime::RunContext ctx;
+};
+std::optional<Joined> join_deployment(const std::string& config, const std::vector<std::string>& overrides,
+                                      std::string keystore, const std::string& identity);
 
 int topics_main(const std::vector<std::string>& args);
 int echo_main(const std::vector<std::string>& args);
