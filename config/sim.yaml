@@ -205,3 +205,4 @@ bridge:                     # facetrack bridge: Foxglove's WebSocket protocol an
   client_buffer: 1.0        # MB written to a client's socket and not yet sent, before its queues hold
   max_message: 1.0          # MB: a client frame above this disconnects it
   max_clients: 8            # connections at once; one more is refused
+  origins: https://app.foxglove.dev  # web origins that may connect besides the live page

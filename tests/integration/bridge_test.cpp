@@ -288,10 +288,20 @@ TEST(Bridge, ListensOnLoopbackUnlessExposedAndRefusesABadOrTakenPortWithOneLine)
   const std::string port = std::to_string(ntohs(a.sin_port));
   const ft::ProcessResult taken =
       ft::run_facetrack({"bridge", sim, "--set", ft::domain_setting(), "--set", "bridge.port=" + port});
-  ::close(fd);
   EXPECT_EQ(taken.exit_code, 2);
   EXPECT_EQ(taken.output,
             "facetrack: " + sim + ": bridge.port: cannot listen on 127.0.0.1:" + port + ": Address already in use\n");
+  // Under launch the robot runs without its viewer: the bridge is not restarted, and the run ends
+  // as it would have.
+  const ft::ProcessResult launched = ft::run_facetrack(
+      {"launch", sim, "--run-dir", ft::fresh_dir("bridge_taken") + "/run", "--force", "--set", ft::domain_setting(),
+       "--set", "duration=2", "--set", "bridge.enabled=true", "--set", "bridge.port=" + port});
+  ::close(fd);
+  EXPECT_EQ(launched.exit_code, 0) << launched.output;
+  EXPECT_NE(launched.output.find("bridge exited with code 2 (its config or port: its line above); not restarted, the "
+                                 "robot goes on"),
+            std::string::npos)
+      << launched.output;
 }
 
 }  // namespace

@@ -151,4 +151,21 @@ TEST(BridgeConfigRules, OnlyLoopbackAddressesAreLoopback) {
     EXPECT_FALSE(facetrack::app::is_loopback_address(a)) << a;
 }
 
+// A page elsewhere (another Origin) may not read the robot, nor a DNS name pointed at loopback;
+// the live page itself, a client that is no browser, and Foxglove's web app may.
+TEST(BridgeHandshake, OnlyLoopbackHostsAndTheLivePagesOwnOrAllowedOrigins) {
+  facetrack::app::BridgeConfig c;
+  EXPECT_EQ(bridge::refused_handshake(c, "127.0.0.1:8765", ""), "");
+  EXPECT_EQ(bridge::refused_handshake(c, "127.0.0.1:8765", "http://127.0.0.1:8765"), "");
+  EXPECT_EQ(bridge::refused_handshake(c, "localhost:8765", "https://app.foxglove.dev"), "");
+  EXPECT_EQ(bridge::refused_handshake(c, "[::1]:8765", ""), "");
+  EXPECT_EQ(bridge::refused_handshake(c, "127.0.0.1:8765", "https://evil.example"),
+            "Origin 'https://evil.example' is neither the live page nor in bridge.origins");
+  EXPECT_EQ(bridge::refused_handshake(c, "evil.example:8765", "http://evil.example:8765"),
+            "Host 'evil.example:8765' is not a loopback address (a DNS name pointed at this host?)");
+  c.expose = true;
+  EXPECT_EQ(bridge::refused_handshake(c, "robot.local:8765", "http://robot.local:8765"), "");
+  EXPECT_NE(bridge::refused_handshake(c, "robot.local:8765", "https://evil.example"), "");
+}
+
 }  // namespace

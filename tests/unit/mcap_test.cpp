@@ -222,6 +222,24 @@ TEST(McapChunkedRefused, AChunkThatClaimsMoreThanAGigabyteIsNotBelieved) {
   EXPECT_NE(refusal(path).find("a chunk of more than 1073741824 bytes: refused"), std::string::npos) << refusal(path);
 }
 
+// A zstd bomb: 100 MB of zeros packs into a file of a few kB, which may not unpack to more than
+// 50 times its size and 64 MB.
+TEST(McapChunkedRefused, AFileThatWouldUnpackToFarMoreThanItsSize) {
+  const std::string path = ft::fresh_dir("mcap_bomb") + "/bomb.mcap";
+  {
+    mcap::WriterOptions o = chunked("zstd");
+    o.chunk_size = 200u << 20;
+    mcap::Writer w(path, "test", o);
+    w.schema({1, "facetrack::msg::WheelCommand", "omgidl", "module facetrack { };"});
+    w.channel({1, 1, "facetrack/r1/wheel_command", "cdr", {}});
+    w.message({1, 0, 1000, 900, std::string(100u << 20, '\0')});
+    w.finish();
+  }
+  EXPECT_LT(bytes_of(path).size(), 100000u);
+  const std::string why = refusal(path);
+  EXPECT_NE(why.find("bytes uncompressed (50 times the file and 64 MB): refused"), std::string::npos) << why;
+}
+
 TEST(McapChunkedRefused, StatisticsThatDisagreeWithTheData) {
   // A file of 5 messages whose summary was copied from one of 6: written whole, then the data
   // section of the 5 and the summary of the 6 put together is caught by the counts or the CRCs.

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -119,12 +120,30 @@ Request parse_text(const std::string& text) {
     return r;
   }
   if (op == "advertise" || op == "unadvertise") return answer(2, std::string(op) + " refused: " + kReadOnly);
-  return answer(1, "'" + op + "' is not supported by this bridge (no capability for it); ignored");
+  // Its name cut short: an answer never grows with what a client sends.
+  const std::string name = op.size() > 64 ? op.substr(0, 64) + "..." : op;
+  return answer(1, "'" + name + "' is not supported by this bridge (no capability for it); ignored");
 }
 
 Request parse_binary(const std::string& bytes) {
   if (!bytes.empty() && bytes[0] == 0x01) return answer(2, std::string("message data refused: ") + kReadOnly);
   return closing("a binary frame with an opcode this protocol does not give clients");
+}
+
+std::string refused_handshake(const BridgeConfig& c, const std::string& host, const std::string& origin) {
+  std::string name = host;
+  if (!name.empty() && name.front() == '[') {
+    name = name.substr(1, name.find(']') == std::string::npos ? std::string::npos : name.find(']') - 1);
+  } else if (const auto colon = name.rfind(':'); colon != std::string::npos) {
+    name = name.substr(0, colon);
+  }
+  if (!c.expose && !is_loopback_address(name))
+    return "Host '" + host.substr(0, 64) + "' is not a loopback address (a DNS name pointed at this host?)";
+  if (origin.empty() || origin == "http://" + host) return "";
+  std::istringstream allowed(c.origins);
+  for (std::string o; allowed >> o;)
+    if (o == origin) return "";
+  return "Origin '" + origin.substr(0, 64) + "' is neither the live page nor in bridge.origins";
 }
 
 Session::Session(std::size_t queue, double now_s) : queue_(queue), tokens_(kRequestBurst), last_s_(now_s) {}
@@ -177,6 +196,11 @@ void Session::queue(Sub& sub, const SamplePtr& s) {
 void Session::offer(std::uint32_t channel, const SamplePtr& s) {
   for (auto& sub : subs_)
     if (sub.channel == channel) queue(sub, s);
+}
+
+bool Session::has(std::uint32_t subscription, std::uint32_t channel) const {
+  return std::any_of(subs_.begin(), subs_.end(),
+                     [&](const Sub& s) { return s.id == subscription && s.channel == channel; });
 }
 
 void Session::offer_to(std::uint32_t subscription, const SamplePtr& s) {

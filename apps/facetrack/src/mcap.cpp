@@ -82,11 +82,29 @@ std::string compressed(const std::string& how, const std::string& in, const std:
 
 // A chunk's records as they were before compression, exactly `size` bytes, or why not.
 std::string decompressed(const std::string& how, const std::string& in, std::uint64_t size, std::string& why) {
-  std::string out(static_cast<std::size_t>(size), '\0');
   if (how == "") {
     if (in.size() != size) why = "its records are " + std::to_string(in.size()) + " bytes, not its uncompressed size";
     return in;
   }
+  if (how != "zstd" && how != "lz4") {
+    why = "compression '" + how.substr(0, 32) + "' is not one this reader knows (zstd, lz4 or none)";
+    return {};
+  }
+  if (how == "zstd") {
+    // A frame says its size (when its writer put it in): a chunk of one frame that claims
+    // another is refused before anything is allocated for it.
+    const unsigned long long framed = ZSTD_getFrameContentSize(in.data(), in.size());
+    if (framed == ZSTD_CONTENTSIZE_ERROR) {
+      why = "its zstd data is not a zstd frame";
+      return {};
+    }
+    const std::size_t first = ZSTD_findFrameCompressedSize(in.data(), in.size());
+    if (framed != ZSTD_CONTENTSIZE_UNKNOWN && !ZSTD_isError(first) && first == in.size() && framed != size) {
+      why = "its zstd frame holds " + std::to_string(framed) + " bytes, not its uncompressed size";
+      return {};
+    }
+  }
+  std::string out(static_cast<std::size_t>(size), '\0');
   if (how == "zstd") {
     const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
     if (ZSTD_isError(n))
@@ -116,9 +134,7 @@ std::string decompressed(const std::string& how, const std::string& in, std::uin
     LZ4F_freeDecompressionContext(ctx);
     if (why.empty() && (hint != 0 || at_out != size))
       why = "its lz4 data decompresses to " + std::to_string(at_out) + " bytes, not its uncompressed size";
-    return out;
   }
-  why = "compression '" + how + "' is not one this reader knows (zstd, lz4 or none)";
   return out;
 }
 
@@ -449,9 +465,10 @@ class Parser {
           break;
         }
         case kDataEnd: {
+          if (summary_) b.fail("a second data end");
           // The CRC of every byte before this record; 0: not computed (a writer may leave it out).
           const auto crc = b.get<std::uint32_t>("data section crc");
-          const std::uint32_t actual = crc32_update(0, data_.data(), at);
+          const std::uint32_t actual = crc == 0 ? 0 : crc32_update(0, data_.data(), at);
           if (crc != 0 && crc != actual)
             b.fail("the data section's CRC does not match (recorded " + std::to_string(crc) + ", computed " +
                    std::to_string(actual) + "): the file was damaged after it was written");
@@ -520,6 +537,12 @@ class Parser {
     const auto length = b.get<std::uint64_t>("records length");
     if (length > kMaxChunk || size > kMaxChunk)
       b.fail("a chunk of more than " + std::to_string(kMaxChunk) + " bytes: refused");
+    // A file may not unpack to more than 50 times its size (and 64 MB): a zstd bomb is refused, not read.
+    const std::uint64_t cap = (64ull << 20) + 50ull * data_.size();
+    if (c_.uncompressed_bytes + size > cap)
+      b.fail("its chunks hold more than " + std::to_string(cap) +
+             " bytes uncompressed (50 times the file and 64 MB): "
+             "refused");
     const std::string stored = b.bytes(static_cast<std::size_t>(length), "records");
     std::string why;
     const std::string records = decompressed(how, stored, size, why);
@@ -551,11 +574,13 @@ class Parser {
       s.encoding = b.string("schema encoding");
       s.data = b.string("schema data");
       if (s.id == 0) b.fail("schema id 0 is reserved");
-      if (const Schema* known = c_.schema(s.id)) {
+      if (schema_at_[s.id] >= 0) {
+        const Schema* known = &c_.schemas[static_cast<std::size_t>(schema_at_[s.id])];
         if (known->name != s.name || known->encoding != s.encoding || known->data != s.data)
           b.fail("schema " + std::to_string(s.id) + " is declared twice, differently");
         return;
       }
+      schema_at_[s.id] = static_cast<std::int32_t>(c_.schemas.size());
       c_.schemas.push_back(std::move(s));
     } else if (op == kChannel) {
       Channel ch;
@@ -574,15 +599,17 @@ class Parser {
       } catch (const Error& e) {
         b.fail(std::string("metadata: ") + e.what());
       }
-      if (ch.schema_id != 0 && c_.schema(ch.schema_id) == nullptr)
+      if (ch.schema_id != 0 && schema_at_[ch.schema_id] < 0)
         b.fail("channel " + std::to_string(ch.id) + " names schema " + std::to_string(ch.schema_id) +
                ", which no earlier record declares");
-      if (const Channel* known = c_.channel(ch.id)) {
+      if (channel_at_[ch.id] >= 0) {
+        const Channel* known = &c_.channels[static_cast<std::size_t>(channel_at_[ch.id])];
         if (known->schema_id != ch.schema_id || known->topic != ch.topic ||
             known->message_encoding != ch.message_encoding || known->metadata != ch.metadata)
           b.fail("channel " + std::to_string(ch.id) + " is declared twice, differently");
         return;
       }
+      channel_at_[ch.id] = static_cast<std::int32_t>(c_.channels.size());
       c_.channels.push_back(std::move(ch));
     } else {
       if (summary_) b.fail("a message after the data section's end");
@@ -592,7 +619,7 @@ class Parser {
       msg.log_time = b.get<std::uint64_t>("log time");
       msg.publish_time = b.get<std::uint64_t>("publish time");
       msg.data = b.rest();
-      if (c_.channel(msg.channel_id) == nullptr)
+      if (channel_at_[msg.channel_id] < 0)  // not c_.channel(): a search per message
         b.fail("a message on channel " + std::to_string(msg.channel_id) + ", which no earlier record declares");
       c_.messages.push_back(std::move(msg));
     }
@@ -601,6 +628,9 @@ class Parser {
   const std::string& data_;
   const std::string& path_;
   Contents c_;
+  // Where each id's schema and channel are in c_ (-1: not declared): no search per record.
+  std::vector<std::int32_t> schema_at_ = std::vector<std::int32_t>(65536, -1);
+  std::vector<std::int32_t> channel_at_ = std::vector<std::int32_t>(65536, -1);
   bool summary_ = false;             // past DataEnd
   std::uint64_t summary_start_ = 0;  // the first record after DataEnd
   std::set<std::uint64_t> chunk_starts_;

@@ -144,6 +144,7 @@ struct Child {
   // A service's command line: the discovery server (`fastdds discovery ...`) or the bridge
   // (`facetrack bridge ...`). Empty for components.
   std::vector<std::string> command;
+  bool viewer = false;  // the bridge: the robot runs without it, so its end never stops the others
   RestartPolicy policy;
   pid_t pid = -1;
   int out = -1;
@@ -181,10 +182,12 @@ class Supervisor {
       for (const auto& n : g) name += (name.empty() ? "" : "+") + n;
       children_.emplace_back(g, name, d.launch);
     }
-    // The bridge, its own process: a crash of it never touches the robot, and it is restarted
-    // like the discovery server, and stopped once the components have ended.
+    // The bridge, its own process: a crash of it never touches the robot. It is restarted like
+    // the discovery server and stopped once the components have ended; but past its restart
+    // budget, or refusing its config or port (exit 2), it is left stopped and the robot goes on.
     if (d.bridge.enabled) {
       children_.emplace_back(std::vector<std::string>{}, "bridge", d.launch);
+      children_.back().viewer = true;
       auto& cmd = children_.back().command;
       cmd = {self_exe, "bridge", d.file};
       for (const auto& ov : d.overrides) cmd.insert(cmd.end(), {"--set", ov});
@@ -546,6 +549,11 @@ class Supervisor {
       c.restart_at = Clock::now() + period(*delay);
       return;
     }
+    if (c.viewer) {
+      say(c.name + " " + c.last_error + ", more than " + std::to_string(d_.launch.max_restarts) + " crashes in " +
+          config::exact_number(d_.launch.restart_window) + " s; not restarted, the robot goes on");
+      return;
+    }
     say(c.name + " " + c.last_error + ", more than " + std::to_string(d_.launch.max_restarts) + " crashes in " +
         config::exact_number(d_.launch.restart_window) + " s; stopping the others");
     code_ = 1;
@@ -557,6 +565,10 @@ class Supervisor {
   void on_server_exit(Child& c, int status) {
     if (c.stop_sent || stopping_) return;
     c.last_error = exit_text(status);
+    if (c.viewer && WIFEXITED(status) && WEXITSTATUS(status) == 2) {
+      say(c.name + " " + c.last_error + " (its config or port: its line above); not restarted, the robot goes on");
+      return;
+    }
     restart_or_stop(c);
   }
 

@@ -29,7 +29,12 @@ try {
     const seen = await page.evaluate(async () => {
       const text = (id) => document.getElementById(id).textContent;
       const img = document.getElementById("image");
-      const bytes = new Uint8Array(await (await fetch(img.src)).arrayBuffer());
+      let bytes = new Uint8Array();
+      for (let k = 0; k < 5 && !bytes.length; k++) {
+        try {  // the page frees an image's URL once the next one is shown: then try that one
+          bytes = new Uint8Array(await (await fetch(img.src)).arrayBuffer());
+        } catch (e) {}
+      }
       let h = 2166136261;
       for (const b of bytes) h = Math.imul(h ^ b, 16777619) >>> 0;
       return { seq: text("n-seq"), values: ["n-x_e", "n-y_e", "n-d_e", "n-v", "n-w", "n-w_t"].map(text),

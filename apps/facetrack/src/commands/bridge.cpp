@@ -15,8 +15,11 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "facetrack/app/bridge.h"
 #include "facetrack/app/cdr.h"
@@ -178,6 +181,14 @@ class Bridge {
       con->set_body(std::string("this server speaks ") + kSubprotocol + " only\n");
       return false;
     }
+    if (const std::string why =
+            bridge::refused_handshake(config_, con->get_request_header("Host"), con->get_request_header("Origin"));
+        !why.empty()) {
+      con->set_status(websocketpp::http::status_code::forbidden);
+      con->set_body(why + "\n");
+      log_->warn("refused a client from {}: {}", con->get_remote_endpoint(), why);
+      return false;
+    }
     if (clients_.size() >= static_cast<std::size_t>(config_.max_clients)) {
       con->set_status(websocketpp::http::status_code::service_unavailable);
       con->set_body("bridge.max_clients (" + std::to_string(config_.max_clients) + ") are connected\n");
@@ -219,11 +230,20 @@ class Bridge {
     if (it == clients_.end()) return;
     const bool text = m->get_opcode() == websocketpp::frame::opcode::text;
     bridge::Request r = text ? bridge::parse_text(m->get_payload()) : bridge::parse_binary(m->get_payload());
-    const auto subscribed = r.subscribe;
+    const auto asked = r.subscribe;
+    std::set<std::uint32_t> before;  // the subscriptions that were there already
+    for (const auto& [sub, channel] : asked)
+      if (it->second.session.has(sub, channel)) before.insert(sub);
     r = it->second.session.apply(std::move(r), channels_, seconds_since(t0_));
     std::error_code ec;
+    auto con = server_.get_con_from_hdl(h, ec);
+    if (!ec && !r.close && r.level >= 0 &&
+        con->get_buffered_amount() >= static_cast<std::size_t>(config_.client_buffer * 1e6)) {
+      // A client that asks and never reads would have its answers pile up: it goes instead.
+      r.close = true;
+      r.message = "answers waiting unread past bridge.client_buffer";
+    }
     if (r.close) {
-      auto con = server_.get_con_from_hdl(h, ec);
       if (!ec) log_->warn("client {} disconnected: {}", con->get_remote_endpoint(), r.message);
       server_.close(h, websocketpp::close::status::policy_violation, r.message.substr(0, 120), ec);
       clients_.erase(it);
@@ -231,9 +251,11 @@ class Bridge {
     }
     if (r.level >= 0) server_.send(h, bridge::status_json(r.level, r.message), websocketpp::frame::opcode::text, ec);
     // A status topic is transient-local in DDS: a new subscriber gets each component's last status
-    // at once, as a DDS observer would, not after up to a second.
-    for (const auto& [sub, channel] : subscribed)
-      if (channel < latched_.size() && latched_[channel])
+    // at once, as a DDS observer would, not after up to a second. Only to a subscription this
+    // request made (not one refused, nor one asked twice).
+    for (const auto& [sub, channel] : asked)
+      if (channel < latched_.size() && latched_[channel] && before.insert(sub).second &&
+          it->second.session.has(sub, channel))
         for (const auto& s : recent_[channel]) it->second.session.offer_to(sub, s);
     flush(h, it->second);
   }
@@ -383,11 +405,10 @@ int bridge_main(const std::vector<std::string>& args) {
     std::vector<std::pair<std::string, int>> alive;
     for (const auto& w : statuses->live_writers()) alive.emplace_back(w.who.participant, w.who.pid);
     std::sort(alive.begin(), alive.end());
-    std::string json = "{\"alive\":[";
-    for (const auto& [name, pid] : alive)
-      json += std::string(json.back() == '[' ? "" : ",") + "{\"participant\":\"" + name +
-              "\",\"pid\":" + std::to_string(pid) + "}";
-    return json + "]}";
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& [name, pid] : alive) list.push_back({{"participant", name}, {"pid", pid}});
+    // A name from discovery may hold anything: replaced, not refused, where it is not UTF-8.
+    return nlohmann::json{{"alive", list}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   });
   std::cout << "bridge: ws://" << d.bridge.address << ":" << port << " serves " << runtime::topic_table().size()
             << " topics of robot " << d.robot << " on domain " << d.domain;
@@ -397,6 +418,7 @@ int bridge_main(const std::vector<std::string>& args) {
   const auto t0 = Clock::now();
   server.run([&] { return interrupt_requested() || (duration > 0 && seconds_since(t0) >= duration); });
   readers.clear();
+  statuses.reset();  // the last reader: no DDS thread pushes after this
   std::cout << "bridge: stopped; " << server.served() << " clients served, " << server.sent() << " messages sent, "
             << server.dropped() << " dropped for slow clients, " << server.behind()
             << " before any client (the bridge was behind)\n";

@@ -115,6 +115,10 @@ int record(const std::vector<std::string>& args) {
     if (std::filesystem::is_directory(status)) throw UsageError{"-o " + first + ": is a folder"};
     if (std::filesystem::is_regular_file(status) && !force)
       throw UsageError{"-o " + first + ": the file exists (an earlier recording?); give --force to replace it"};
+    // A split recording's later parts too: none of an earlier one is overwritten, nor left beside
+    // a new one as if it belonged to it.
+    if (split && !force && std::filesystem::exists(file_name(1), ec))
+      throw UsageError{"-o " + file_name(1) + ": the file exists (an earlier recording?); give --force to replace it"};
   }
   const double duration = duration_text.empty() ? 0.0 : positive_of("--duration", duration_text, "seconds");
   auto joined = join_deployment(config, overrides, keystore, kToolsIdentity);
@@ -178,10 +182,10 @@ int record(const std::vector<std::string>& args) {
         typename runtime::Reader<Msg>::TimedCallback([&, channel, topic](const Msg& s, std::int64_t source_ns) {
           mcap::Message m;
           m.channel_id = channel;
-          m.log_time = static_cast<std::uint64_t>(runtime::system_now_ns());
           m.publish_time = static_cast<std::uint64_t>(source_ns);
           m.data = serialized(s);
           std::lock_guard<std::mutex> lock(mutex);
+          m.log_time = static_cast<std::uint64_t>(runtime::system_now_ns());  // in file order
           if (!failure.empty() || !file) return;
           m.sequence = sequence++;
           try {

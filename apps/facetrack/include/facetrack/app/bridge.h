@@ -2,7 +2,8 @@
 // and its DDS-free core. The server (src/commands/bridge.cpp) is websocketpp over asio.
 //
 // Inputs:  BridgeConfig (`bridge:`); the robot's channels (topic, schema name, the omgidl text);
-//          each DDS sample's CDR bytes as received, with its receive time (ns since the epoch);
+//          each DDS sample's CDR bytes (serialised again from the sample taken, which gives the
+//          bytes its writer sent), with its receive time (ns since the epoch);
 //          a client's text (JSON) and binary frames.
 // Outputs: the server's text frames (serverInfo, advertise, status) and Message Data frames
 //          (opcode 0x01, subscription id uint32 LE, receive time uint64 LE, the CDR bytes), and per
@@ -35,9 +36,14 @@ struct BridgeConfig {
   int port = 8765;                    // 0: any free port (printed)
   bool page = true;                   // serve the live page over HTTP on the same port
   int queue = 4;                      // messages per subscription waiting for a slow client
-  double client_buffer = 1.0;         // MB written to a client's socket and not yet sent, before its queues hold
-  double max_message = 1.0;           // MB: a client frame above this disconnects it
+  // MB queued in websocketpp for a client before its queues hold (what is being written and the
+  // socket's 256 KB come on top: about twice this at most).
+  double client_buffer = 1.0;
+  double max_message = 1.0;  // MB: a client frame above this disconnects it
   int max_clients = 8;
+  // Web pages (their Origin) that may connect besides the live page itself; a client that is no
+  // browser sends none and may connect.
+  std::string origins = "https://app.foxglove.dev";
 };
 
 // True for 127.0.0.0/8 and ::1 ("localhost" too).
@@ -60,9 +66,18 @@ inline void declare(config::Fields& f, BridgeConfig& c) {
   f.field("max_message", c.max_message, "MB", config::in_range(0.001, 16.0),
           "a client frame above this disconnects it");
   f.field("max_clients", c.max_clients, "", config::in_range(1, 100), "connections at once; one more is refused");
+  f.field("origins", c.origins, "", {},
+          "space-separated web origins that may connect besides the live page (a page elsewhere may not read the "
+          "robot)");
 }
 
 namespace bridge {
+
+// Why a WebSocket handshake is refused, or "" when it may go on. A browser sends every page's
+// requests with that page's Origin, and a DNS name of an attacker's can point at 127.0.0.1: so
+// unless the bridge is exposed, the Host must be a loopback address, and an Origin must be the
+// live page's own (http://HOST) or one of `origins`.
+std::string refused_handshake(const BridgeConfig& c, const std::string& host, const std::string& origin);
 
 // Active subscriptions per client: more in one go is a flood, and disconnects.
 inline constexpr std::size_t kMaxSubscriptions = 64;
@@ -84,7 +99,7 @@ std::string server_info_json(const std::string& name, const std::string& session
 std::string advertise_json(const std::vector<Channel>& channels);
 // level: 0 info, 1 warning, 2 error.
 std::string status_json(int level, const std::string& message);
-// A Message Data frame into `out` (reused: a steady stream allocates nothing once it is big enough).
+// A Message Data frame into `out` (reused: it grows to the largest message and stays).
 void message_frame(std::uint32_t subscription, std::uint64_t time_ns, const std::string& payload, std::string& out);
 
 // One DDS sample, shared by every client that waits for it.
@@ -116,6 +131,8 @@ class Session {
   void offer(std::uint32_t channel, const SamplePtr& s);
   // The same for one subscription only (a status channel's last samples, for a new subscriber).
   void offer_to(std::uint32_t subscription, const SamplePtr& s);
+  // Whether `subscription` is active, on `channel`.
+  bool has(std::uint32_t subscription, std::uint32_t channel) const;
   // The next frame to send, taking subscriptions in turn so that no channel starves another.
   bool next(std::string& frame);
   std::size_t subscriptions() const { return subs_.size(); }
