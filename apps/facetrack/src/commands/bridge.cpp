@@ -1,6 +1,7 @@
 // facetrack bridge: every topic of a robot over the Foxglove WebSocket protocol (bridge.h), and
 // the live page (page/live.html) over HTTP on the same port. websocketpp over standalone asio, one
-// thread: the DDS readers only hand a sample over and wake it, so a socket never holds them up.
+// thread: the DDS readers only hand a sample over (the thread takes them every 20 ms), so a
+// socket never holds them up.
 #define ASIO_STANDALONE
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
