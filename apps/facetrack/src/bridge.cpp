@@ -215,7 +215,6 @@ bool Session::next(std::string& frame) {
     message_frame(sub.id, sub.waiting.front()->time_ns, sub.waiting.front()->data, frame);
     sub.waiting.pop_front();
     turn_ = (turn_ + k + 1) % subs_.size();
-    ++sent_;
     return true;
   }
   return false;

@@ -138,7 +138,6 @@ class Session {
   std::size_t subscriptions() const { return subs_.size(); }
   std::size_t waiting() const;
   std::uint64_t dropped() const { return dropped_; }
-  std::uint64_t sent() const { return sent_; }
 
  private:
   struct Sub {
@@ -149,7 +148,7 @@ class Session {
   std::vector<Sub> subs_;
   std::size_t turn_ = 0;
   double tokens_, last_s_;
-  std::uint64_t dropped_ = 0, sent_ = 0;
+  std::uint64_t dropped_ = 0;
   void queue(Sub& sub, const SamplePtr& s);
 };
 
