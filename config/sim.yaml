@@ -205,4 +205,6 @@ bridge:                     # facetrack bridge: Foxglove's WebSocket protocol an
   client_buffer: 1.0        # MB written to a client's socket and not yet sent, before its queues hold
   max_message: 1.0          # MB: a client frame above this disconnects it
   max_clients: 8            # connections at once; one more is refused
+  rate: 10.0                # Hz: how often each pipeline topic reaches the bridge (the newest sample,
+                            # from a tap in its writer's process, off the control path)
   origins: https://app.foxglove.dev  # web origins that may connect besides the live page

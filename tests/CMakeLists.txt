@@ -65,6 +65,10 @@ facetrack_test(nodes_test integration THREADED
   LIBS facetrack_tracking_controller facetrack_quantizer_robust_law facetrack_base_tilt_driver
        facetrack_camera_face_detector facetrack_dds_test_support)
 
+facetrack_test(view_tap_test integration THREADED
+  SOURCES integration/view_tap_test.cpp
+  LIBS facetrack_dds_test_support)
+
 facetrack_test(system_test integration THREADED
   SOURCES integration/system_test.cpp)
 

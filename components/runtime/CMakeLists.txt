@@ -16,7 +16,7 @@ target_include_directories(facetrack_security PUBLIC include)
 target_link_libraries(facetrack_security PRIVATE OpenSSL::Crypto facetrack_warnings)
 
 # The DDS runtime all components share: participant, QoS, topic table, ports, status, recording.
-add_library(facetrack_runtime src/dds.cpp src/discovery.cpp src/topics.cpp src/log.cpp src/recorder.cpp src/component.cpp
+add_library(facetrack_runtime src/dds.cpp src/view_tap.cpp src/discovery.cpp src/topics.cpp src/log.cpp src/recorder.cpp src/component.cpp
             src/heartbeat.cpp)
 target_include_directories(facetrack_runtime PUBLIC include)
 target_link_libraries(facetrack_runtime PUBLIC facetrack_idl facetrack_config facetrack_security facetrack_csv spdlog::spdlog Threads::Threads)

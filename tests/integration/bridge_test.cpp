@@ -85,7 +85,7 @@ void expect_decoded_as_logged(const Decoded& d, const std::string& run) {
       EXPECT_EQ(c, logged[seq]);
       ++matched;
     }
-    EXPECT_GE(matched, 90u) << "30 Hz for 4 s";
+    EXPECT_GE(matched, 36u) << "bridge.rate, 10 Hz, for 4 s";
   }
 }
 
@@ -183,8 +183,8 @@ TEST(Bridge, RefusesPublishingAndDisconnectsGarbageBigFramesAndFloodsWhileTheRob
               said["flood"].find("closed 1006 ") != std::string::npos)
       << said["flood"];
   const Decoded after = read_with_foxglove(client, url, 2, dir);
-  EXPECT_GE(after.rows.count("face_observation") ? after.rows.at("face_observation").size() : 0u, 30u)
-      << "the next client is served";
+  EXPECT_GE(after.rows.count("face_observation") ? after.rows.at("face_observation").size() : 0u, 15u)
+      << "the next client is served (bridge.rate, 10 Hz, for 2 s)";
   EXPECT_EQ(bridge.finish(), 0) << bridge.output();
   EXPECT_EQ(robot.finish(), 0) << robot.output();
   EXPECT_NE(bridge.output().find("disconnected: a text frame that is not JSON"), std::string::npos) << bridge.output();

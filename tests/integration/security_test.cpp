@@ -73,9 +73,18 @@ TEST(Keystore, MakesTwoCAsPrivateKeysAndSignedPermissionsFromTheTopicTable) {
   EXPECT_EQ(publish.find("wheel_command"), std::string::npos) << driver;
   EXPECT_NE(subscribe.find("facetrack/sim_robot/wheel_command"), std::string::npos) << driver;
   EXPECT_EQ(subscribe.find("face_observation"), std::string::npos) << driver;
+  // Its tap for a live viewer writes robot_state in the viewer's partition, and nothing else there.
+  const auto view_publish =
+      driver.substr(driver.rfind("<publish>"), driver.rfind("</publish>") - driver.rfind("<publish>"));
+  EXPECT_NE(view_publish.find("<partition>facetrack.view</partition>"), std::string::npos) << driver;
+  EXPECT_NE(view_publish.find("facetrack/sim_robot/robot_state"), std::string::npos) << driver;
+  EXPECT_EQ(view_publish.find("component_status"), std::string::npos) << driver;
   const std::string tools = sec::verified_text(sec::files_of(ks, "tools").permissions, ca.permissions_ca);
   EXPECT_EQ(tools.find("<publish>"), std::string::npos) << tools;
   EXPECT_NE(tools.find("facetrack/sim_robot/wheel_command"), std::string::npos) << tools;
+  const std::string bridge = sec::verified_text(sec::files_of(ks, "bridge").permissions, ca.permissions_ca);
+  EXPECT_EQ(bridge.find("<publish>"), std::string::npos) << bridge;
+  EXPECT_NE(bridge.find("<partition>facetrack.view</partition>"), std::string::npos) << "reads the taps\n" << bridge;
   const std::string governance = sec::verified_text(ca.governance, ca.permissions_ca);
   EXPECT_NE(governance.find("<allow_unauthenticated_participants>false"), std::string::npos);
   for (const char* kind : {"discovery_protection_kind", "liveliness_protection_kind", "data_protection_kind"})

@@ -206,6 +206,8 @@ TEST(Tools, WatchALaunchedRealTimeRun) {
     const std::string block = topics.output.substr(at, topics.output.find("\nfacetrack/", at + 1) - at);
     EXPECT_NE(block.find("  writer  facetrack.sim_robot." + writer + " on "), std::string::npos) << block;
     EXPECT_NE(block.find("  reader  facetrack.sim_robot." + reader + " on "), std::string::npos) << block;
+    // The writer's tap for a live viewer (runtime/view_tap.h) is no second writer of the topic.
+    EXPECT_EQ(block.find("  writer  ", block.find("  writer  ") + 1), std::string::npos) << block;
   }
 
   const ft::ProcessResult json = tool({"echo", "wheel_command", "--json", "--count", "5"});

@@ -170,6 +170,7 @@ runtime::RunContext Deployment::context(const std::string& run_dir) const {
   // (a recorder's, on a busy machine) hears the next within half a second, not the profile's 3 s.
   if (clock == runtime::ClockMode::Lockstep) ctx.dds.announcement_period = 0.5;
   ctx.stall_timeout = stall_timeout;
+  ctx.view_rate = bridge.rate;
   ctx.start_ns = static_cast<std::int64_t>(std::llround(start_time * 1e9));
   if (clock == runtime::ClockMode::Realtime && record_cap > 0.0) {
     // Each file keeps itself and one older generation: two shares per file of the folder. The

@@ -2,7 +2,6 @@
 
 #include <pthread.h>
 #include <sched.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <opencv2/highgui.hpp>
@@ -96,14 +95,13 @@ void CameraFaceDetectorNode::offer_image(std::int64_t stamp_ns) {
 }
 
 void CameraFaceDetectorNode::encode_images() {
-  // The operator's view yields to control: a batch thread never preempts another on waking, and
-  // at nice 10 it gets a tenth of a busy core's share (an image needs 1-2%), so a composed
-  // process's controller does not wait behind an encode (measured: capture -> TrackingCommand
-  // p99 1.7x on 2 cores without this). Any user may lower a thread's priority.
-  const sched_param batch{};
-  if (pthread_setschedparam(pthread_self(), SCHED_BATCH, &batch) != 0 ||
-      ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 10) != 0)
-    log_->warn("camera_image: the encoder keeps its priority (SCHED_BATCH or nice 10 refused)");
+  // The operator's view yields to control: any of the robot's threads preempts an idle-policy
+  // thread at once on waking, so a composed process's controller never waits behind an encode
+  // (measured: capture -> TrackingCommand p99 1.7x on 2 cores at normal priority; batch at nice
+  // 10 still waited for the scheduler's next pick). Any user may take this policy.
+  const sched_param idle{};
+  if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle) != 0)
+    log_->warn("camera_image: the encoder keeps its priority (SCHED_IDLE refused)");
   // Nothing may escape this thread; an image that cannot be made is a warning, never a stop.
   while (true) {
     std::int64_t stamp = 0;

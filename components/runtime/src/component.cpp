@@ -16,7 +16,7 @@ Component::Component(const std::string& name, const RunContext& ctx)
       ctx_(ctx),
       log_(component_logger(name)),
       participant_(ctx.dds, name, ctx.lockstep()),
-      status_(participant_, ctx.run_dir, ctx.record, nullptr, "component_status_" + name),
+      status_(participant_, ctx.run_dir, ctx.record, nullptr, 0.0, "component_status_" + name),
       beat_(heartbeat_slot(name)) {}
 
 void Component::check_port(const char* suffix, bool publishes) const {

@@ -175,6 +175,30 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
     throw DdsError("cannot create publisher or subscriber for " + component);
 }
 
+Publisher* Participant::view_publisher() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (view_publisher_ == nullptr) {
+    PublisherQos q = PUBLISHER_QOS_DEFAULT;
+    q.partition().push_back(kViewPartition);
+    view_publisher_ = participant_->create_publisher(q);
+    if (view_publisher_ == nullptr)
+      throw DdsError(std::string("cannot create the publisher of partition ") + kViewPartition);
+  }
+  return view_publisher_;
+}
+
+Subscriber* Participant::view_subscriber() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (view_subscriber_ == nullptr) {
+    SubscriberQos q = SUBSCRIBER_QOS_DEFAULT;
+    q.partition().push_back(kViewPartition);
+    view_subscriber_ = participant_->create_subscriber(q);
+    if (view_subscriber_ == nullptr)
+      throw DdsError(std::string("cannot create the subscriber of partition ") + kViewPartition);
+  }
+  return view_subscriber_;
+}
+
 Participant::~Participant() {
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
@@ -263,8 +287,25 @@ DataWriterQos Participant::writer_qos(TopicKind kind) const {
   return topic_qos(DATAWRITER_QOS_DEFAULT, kind, lockstep_, settings_, true);
 }
 
+DataWriterQos Participant::view_writer_qos() const {
+  // What a viewer needs of a tap: the newest sample, once; a lost one is replaced by the next.
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  if (!settings_.shared_memory) q.data_sharing().off();
+  q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  return q;
+}
+
 DataReaderQos Participant::reader_qos(TopicKind kind, ReaderRole role) const {
   if (role == ReaderRole::Observer) return observer_qos(kind);
+  if (role == ReaderRole::View) {
+    DataReaderQos q = observer_qos(kind);
+    q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind = VOLATILE_DURABILITY_QOS;
+    return q;
+  }
   if (role == ReaderRole::Viewer) {
     DataReaderQos q = observer_qos(kind);
     if (kind != TopicKind::Status) q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;

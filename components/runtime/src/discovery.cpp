@@ -1,5 +1,7 @@
 #include "facetrack/runtime/discovery.h"
 
+#include "facetrack/runtime/dds.h"
+
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/reader/ReaderDiscoveryInfo.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
@@ -10,6 +12,16 @@
 #include <sstream>
 
 namespace facetrack::runtime {
+
+namespace {
+
+bool in_view_partition(const eprosima::fastdds::dds::PartitionQosPolicy& p) {
+  for (const auto& name : p.names())
+    if (name == kViewPartition) return true;
+  return false;
+}
+
+}  // namespace
 
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
 using eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
@@ -66,6 +78,9 @@ void Discovery::on_participant_discovery(eprosima::fastdds::dds::DomainParticipa
 }
 
 void Discovery::on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*, WriterDiscoveryInfo&& info) {
+  // A live viewer's tap (view_tap.h) is no writer of the topic for the one-writer rule or the tools:
+  // only a viewer's reader, in its partition, ever matches it.
+  if (in_view_partition(info.info.m_qos.m_partition)) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (info.status == WriterDiscoveryInfo::REMOVED_WRITER) {
     writers_.erase(info.info.guid());
@@ -79,6 +94,7 @@ void Discovery::on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant
 }
 
 void Discovery::on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*, ReaderDiscoveryInfo&& info) {
+  if (in_view_partition(info.info.m_qos.m_partition)) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (info.status == ReaderDiscoveryInfo::REMOVED_READER)
     endpoints_.erase(info.info.guid());

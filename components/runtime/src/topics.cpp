@@ -11,7 +11,7 @@ const std::vector<TopicInfo>& topic_table() {
     for_each_topic([&rows](const auto& sample) {
       using T = Topic<std::decay_t<decltype(sample)>>;
       typename T::PubSubType type;
-      TopicInfo row{T::spec.suffix, type.getName(), T::spec.kind, T::spec.publisher, {}, {}};
+      TopicInfo row{T::spec.suffix, type.getName(), T::spec.kind, T::spec.publisher, {}, {}, T::spec.view};
       for (const char* reader : T::spec.readers)
         if (reader != nullptr) row.readers.emplace_back(reader);
       T::fields(sample, [&row](const char* name, const auto&) { row.columns.emplace_back(name); });

@@ -7,7 +7,6 @@
 #include <websocketpp/server.hpp>
 
 #include <pthread.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -379,11 +378,12 @@ int bridge_main(const std::vector<std::string>& args) {
   const bool secure = !ctx.dds.keystore.empty();
   catch_interrupts();
   // A viewer never competes with the control loop on the robot's cores: this thread, and every
-  // thread started after it (Fast DDS's, asio's), runs as batch work at nice 10.
-  sched_param batch{};
-  if (pthread_setschedparam(pthread_self(), SCHED_BATCH, &batch) != 0 ||
-      ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 10) != 0)
-    runtime::component_logger("bridge")->warn("keeps its priority (SCHED_BATCH or nice 10 refused)");
+  // thread started after it (Fast DDS's, asio's), takes the idle policy, which any of the robot's
+  // threads preempts at once on waking (batch at nice 10 was preempted only at the scheduler's
+  // next pick: docs/performance.md).
+  sched_param idle{};
+  if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle) != 0)
+    runtime::component_logger("bridge")->warn("keeps its priority (SCHED_IDLE refused)");
 
   Bridge server(d, d.bridge);
   const int port = server.listen(d.file);
@@ -398,7 +398,9 @@ int bridge_main(const std::vector<std::string>& args) {
         participant, typename runtime::Reader<Msg>::Callback([&server, channel](const Msg& s) {
           server.push(channel, serialized(s));
         }),
-        runtime::ReaderRole::Viewer);
+        // A pipeline topic from its writer's tap, off the control path (view_tap.h).
+        runtime::Topic<Msg>::spec.view == runtime::ViewPath::Tap ? runtime::ReaderRole::View
+                                                                 : runtime::ReaderRole::Viewer);
     if constexpr (std::is_same_v<Msg, msg::ComponentStatus>) statuses = reader;
     readers.push_back(reader);
   });

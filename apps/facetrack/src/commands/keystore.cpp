@@ -184,14 +184,18 @@ std::string governance_xml(int domain) {
 
 std::string permissions_xml(const std::string& identity, const std::string& robot, int domain,
                             const std::string& not_before, const std::string& not_after) {
-  std::vector<std::string> publish, subscribe;
+  // *_view: the same topics in the live viewer's partition (view_tap.h): a component's taps write
+  // there, and the read-only identities may read there.
+  std::vector<std::string> publish, subscribe, publish_view, subscribe_view;
   const bool tools = identity == kToolsIdentity || identity == kBridgeIdentity;  // read-only
   for (const auto& t : runtime::topic_table()) {
     const std::string name = runtime::topic_name(robot, t.suffix);
     if (tools) {
       subscribe.push_back(name);
+      if (t.view == runtime::ViewPath::Tap) subscribe_view.push_back(name);
       continue;
     }
+    if (t.publisher == identity && t.view == runtime::ViewPath::Tap) publish_view.push_back(name);
     if (t.publisher == identity || t.kind == runtime::TopicKind::Status) publish.push_back(name);
     const auto& reads = runtime::topics_read_by(identity);
     if (std::find(reads.begin(), reads.end(), t.suffix) != reads.end()) subscribe.push_back(name);
@@ -216,11 +220,17 @@ std::string permissions_xml(const std::string& identity, const std::string& robo
        "      <allow_rule>\n"
        "        <domains><id>"
     << domain << "</id></domains>\n";
-  if (!publish.empty())
-    x << "        <publish>\n          <topics>\n" << topics(publish) << "          </topics>\n        </publish>\n";
-  if (!subscribe.empty())
-    x << "        <subscribe>\n          <topics>\n"
-      << topics(subscribe) << "          </topics>\n        </subscribe>\n";
+  // With no <partitions>, a rule covers the default partition only (DDS Security 1.1, 9.4.1.3).
+  const auto rule = [&x, &topics](const char* what, const std::vector<std::string>& names, const char* partition) {
+    if (names.empty()) return;
+    x << "        <" << what << ">\n          <topics>\n" << topics(names) << "          </topics>\n";
+    if (partition != nullptr) x << "          <partitions><partition>" << partition << "</partition></partitions>\n";
+    x << "        </" << what << ">\n";
+  };
+  rule("publish", publish, nullptr);
+  rule("publish", publish_view, runtime::kViewPartition);
+  rule("subscribe", subscribe, nullptr);
+  rule("subscribe", subscribe_view, runtime::kViewPartition);
   x << "      </allow_rule>\n"
        "      <default>DENY</default>\n"
        "    </grant>\n"

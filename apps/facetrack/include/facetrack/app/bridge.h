@@ -41,6 +41,9 @@ struct BridgeConfig {
   double client_buffer = 1.0;
   double max_message = 1.0;  // MB: a client frame above this disconnects it
   int max_clients = 8;
+  // Hz: how often each pipeline topic reaches the bridge, from a tap in the process that writes
+  // it (runtime/view_tap.h), off the control path.
+  double rate = 10.0;
   // Web pages (their Origin) that may connect besides the live page itself; a client that is no
   // browser sends none and may connect.
   std::string origins = "https://app.foxglove.dev";
@@ -66,6 +69,9 @@ inline void declare(config::Fields& f, BridgeConfig& c) {
   f.field("max_message", c.max_message, "MB", config::in_range(0.001, 16.0),
           "a client frame above this disconnects it");
   f.field("max_clients", c.max_clients, "", config::in_range(1, 100), "connections at once; one more is refused");
+  f.field("rate", c.rate, "Hz", config::in_range(1.0, 60.0),
+          "how often each pipeline topic reaches the bridge: the newest sample, from a tap in the process that writes "
+          "it, off the control path (status and image: every sample)");
   f.field("origins", c.origins, "", {},
           "space-separated web origins that may connect besides the live page (a page elsewhere may not read the "
           "robot)");

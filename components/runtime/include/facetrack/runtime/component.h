@@ -48,6 +48,9 @@ struct RunContext {
   // deployment (0 until the runner sets it); the sim person moves on this clock.
   std::int64_t start_ns = 0;
   RecordOptions record;  // how the CSV files are written
+  // Hz: how often each output of a ViewPath::Tap topic hands a live viewer its newest sample
+  // (bridge.rate; view_tap.h); 0: no taps.
+  double view_rate = 0.0;
   // Lockstep also picks the pipeline topics' durability (TopicKind).
   bool lockstep() const { return clock == ClockMode::Lockstep; }
   std::int64_t stamp_of(std::uint32_t seq) const { return static_cast<std::int64_t>(seq) * period_ns; }
@@ -112,8 +115,8 @@ class Component {
   template <class Msg>
   Output<Msg>& output(bool counted = true) {
     check_port(Topic<Msg>::spec.suffix, true);
-    return own(
-        std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, ctx_.record, counted ? &samples_out_ : nullptr));
+    return own(std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, ctx_.record, counted ? &samples_out_ : nullptr,
+                                             ctx_.view_rate));
   }
   template <class Msg, std::size_t N = 64>
   Input<Msg, N>& input(ReaderRole role = ReaderRole::Component) {

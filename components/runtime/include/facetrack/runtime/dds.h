@@ -168,7 +168,17 @@ enum class ReaderRole {
   // writer sends each sample once and keeps no acknowledgement state, so watching costs the
   // pipeline as little as it can. A lost sample is replaced by the next one.
   Viewer,
+  // A live viewer's reader of a ViewPath::Tap topic: the writers' taps in kViewPartition (view_tap.h),
+  // best effort, keep-last 1.
+  View,
 };
+
+// The DDS partition of the taps that hand a live viewer the pipeline topics (view_tap.h): no
+// component's reader and no tool's is in it, so those never match a tap, nor a tap them.
+inline constexpr const char* kViewPartition = "facetrack.view";
+
+// Which writer of a topic: the component's own, or its tap for a viewer (kViewPartition).
+enum class WriterRole { Component, View };
 
 class Participant {
  public:
@@ -206,6 +216,11 @@ class Participant {
   QosEvents& qos_events() { return qos_events_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
+  // The publisher and subscriber in kViewPartition, made on first use.
+  eprosima::fastdds::dds::Publisher* view_publisher();
+  eprosima::fastdds::dds::Subscriber* view_subscriber();
+  // A tap's writer and a viewer's reader of it: best effort, keep-last 1, volatile, no deadline.
+  eprosima::fastdds::dds::DataWriterQos view_writer_qos() const;
   const DdsSettings& settings() const { return settings_; }
 
  private:
@@ -216,6 +231,8 @@ class Participant {
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  eprosima::fastdds::dds::Publisher* view_publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* view_subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };
@@ -227,10 +244,13 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   using Sample = Msg;
 
   // `robot`: another robot's topic than the participant's (replay).
-  explicit Writer(Participant& p, const std::string& robot = "")
-      : participant_(p), name_(topic_name(robot.empty() ? p.settings().robot : robot, Topic<Msg>::spec.suffix)) {
-    writer_ = p.publisher()->create_datawriter(p.topic<typename Topic<Msg>::PubSubType>(name_),
-                                               p.writer_qos(Topic<Msg>::spec.kind), this);
+  explicit Writer(Participant& p, const std::string& robot = "", WriterRole role = WriterRole::Component)
+      : participant_(p),
+        name_(topic_name(robot.empty() ? p.settings().robot : robot, Topic<Msg>::spec.suffix)),
+        publisher_(role == WriterRole::View ? p.view_publisher() : p.publisher()) {
+    writer_ = publisher_->create_datawriter(
+        p.topic<typename Topic<Msg>::PubSubType>(name_),
+        role == WriterRole::View ? p.view_writer_qos() : p.writer_qos(Topic<Msg>::spec.kind), this);
     if (writer_ == nullptr) throw DdsError("cannot create writer for " + name_);
   }
   ~Writer() {
@@ -238,7 +258,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
     // give reliable readers a bounded time to acknowledge what is in flight.
     writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     writer_->set_listener(nullptr);
-    participant_.publisher()->delete_datawriter(writer_);
+    publisher_->delete_datawriter(writer_);
   }
 
   // Blocks until at least `count` readers are matched, or the timeout; true when they are.
@@ -279,6 +299,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 
   Participant& participant_;
   std::string name_;
+  eprosima::fastdds::dds::Publisher* publisher_;
   std::atomic<bool> late_{false};  // a deadline missed, and nothing written since
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::mutex match_mutex_;
@@ -311,9 +332,10 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
          const std::string& robot = "")
       : participant_(p),
         on_sample_(std::move(on_sample)),
-        name_(topic_name(robot.empty() ? p.settings().robot : robot, Topic<Msg>::spec.suffix)) {
-    reader_ = p.subscriber()->create_datareader(p.topic<typename Topic<Msg>::PubSubType>(name_),
-                                                p.reader_qos(Topic<Msg>::spec.kind, role), this);
+        name_(topic_name(robot.empty() ? p.settings().robot : robot, Topic<Msg>::spec.suffix)),
+        subscriber_(role == ReaderRole::View ? p.view_subscriber() : p.subscriber()) {
+    reader_ = subscriber_->create_datareader(p.topic<typename Topic<Msg>::PubSubType>(name_),
+                                             p.reader_qos(Topic<Msg>::spec.kind, role), this);
     if (reader_ == nullptr) throw DdsError("cannot create reader for " + name_);
   }
   int matched_writers() const { return matched_count_.load(); }
@@ -346,7 +368,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   ~Reader() {
     if (late_.exchange(false)) participant_.qos_events().input_late(false);
     reader_->set_listener(nullptr);
-    participant_.subscriber()->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -422,6 +444,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   Participant& participant_;
   TimedCallback on_sample_;
   std::string name_;
+  eprosima::fastdds::dds::Subscriber* subscriber_;
   struct Seen {
     std::chrono::steady_clock::time_point matched, last;  // last: its newest sample, or `matched`
     std::uint64_t decoded, undecodable;

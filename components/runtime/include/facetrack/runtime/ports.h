@@ -2,7 +2,8 @@
 // base class, which tears them down in a safe order.
 //
 // Output<Msg>: publish() writes the sample, records it in <run_dir>/<topic>.csv and counts it, in
-//              one call; resend() writes the last sample again (lockstep asks), unrecorded.
+//              one call, and offers it to the live viewer's tap (view_tap.h); resend() writes the
+//              last sample again (lockstep asks), unrecorded.
 // Input<Msg, N>: the DDS listener pushes each sample into a guarded queue of N and wakes the
 //              loop; the loop pops. The reader is destroyed before its queue. In real time it
 //              also logs when each sample arrived, to
@@ -20,6 +21,7 @@
 #include "facetrack/runtime/dds.h"
 #include "facetrack/runtime/inbox.h"
 #include "facetrack/runtime/recorder.h"
+#include "facetrack/runtime/view_tap.h"
 
 namespace facetrack::runtime {
 
@@ -32,12 +34,18 @@ template <class Msg>
 class Output : public Port {
  public:
   // `published` (may be null) counts the samples; the CSV is <run_dir>/<file_stem>.csv.
+  // `view_rate` > 0 (Hz): a ViewPath::Tap topic's samples also go to a live viewer's tap.
   Output(Participant& p, const std::string& run_dir, const RecordOptions& record, std::atomic<std::uint64_t>* published,
-         const std::string& file_stem = Topic<Msg>::spec.suffix)
-      : writer_(p), csv_(run_dir, record, file_stem), published_(published) {}
+         double view_rate = 0.0, const std::string& file_stem = Topic<Msg>::spec.suffix)
+      : writer_(p), csv_(run_dir, record, file_stem), published_(published) {
+    if constexpr (Topic<Msg>::spec.view == ViewPath::Tap)
+      if (view_rate > 0.0) view_ = std::make_unique<ViewSlot<Msg>>(p, view_rate);
+  }
 
   void publish(const Msg& s) {
     writer_.write(s);
+    if constexpr (Topic<Msg>::spec.view == ViewPath::Tap)
+      if (view_) view_->offer(s);  // after the write: the pipeline's reader first
     csv_.write(s);
     last_ = s;
     any_ = true;
@@ -46,12 +54,19 @@ class Output : public Port {
   void resend() {
     if (any_) writer_.write(last_);
   }
+  // Blocks until `count` live viewers read this output's tap, or the timeout; false without a tap.
+  bool wait_for_viewers(int count, std::chrono::milliseconds timeout) {
+    if constexpr (Topic<Msg>::spec.view == ViewPath::Tap)
+      if (view_) return view_->wait_for_viewers(count, timeout);
+    return false;
+  }
   // Whether the last sample published answers input `seq` (lockstep: re-send it, do not recompute).
   bool answered(std::uint32_t seq) const { return any_ && last_.seq() == seq; }
   const Msg& last() const { return last_; }
 
  private:
   Writer<Msg> writer_;
+  std::unique_ptr<ViewSlot<Msg>> view_;
   CsvRecorder<Msg> csv_;
   std::atomic<std::uint64_t>* published_;
   Msg last_{};

@@ -39,11 +39,20 @@ inline constexpr const char* kEveryComponent = "every component";
 // (some only in some configs), at most kMaxReaders, the rest nullptr. A component may read only
 // the topics that name it (Component::input), and its DDS permissions are written from them.
 inline constexpr std::size_t kMaxReaders = 3;
+// How a live viewer (`facetrack bridge`) gets a topic:
+// - Tap: the writing process hands it the newest sample at bridge.rate, from a thread of its own
+//   in the DDS partition kViewPartition (view_tap.h), so a 30 Hz writer never delivers to the
+//   viewer on the control path;
+// - Direct: the viewer reads the topic itself (the status, and the image, which are written off
+//   the control path at their own low rate).
+enum class ViewPath { Tap, Direct };
+
 struct TopicSpec {
   const char* suffix;
   TopicKind kind;
   const char* publisher;
   const char* readers[kMaxReaders];
+  ViewPath view = ViewPath::Tap;
 };
 template <class PubSub>
 struct TopicOf {
@@ -136,7 +145,8 @@ struct Topic<msg::PersonState> : TopicOf<msg::PersonStatePubSubType> {
 
 template <>
 struct Topic<msg::ComponentStatus> : TopicOf<msg::ComponentStatusPubSubType> {
-  static constexpr TopicSpec spec{"component_status", TopicKind::Status, kEveryComponent, {}};  // tools only
+  static constexpr TopicSpec spec{
+      "component_status", TopicKind::Status, kEveryComponent, {}, ViewPath::Direct};  // tools only
   template <class V>
   static void fields(const msg::ComponentStatus& s, V&& v) {
     v("stamp_ns", s.stamp_ns()), v("name", s.name().c_str()), v("state", s.state());
@@ -149,7 +159,8 @@ struct Topic<msg::ComponentStatus> : TopicOf<msg::ComponentStatusPubSubType> {
 // with its overlay, JPEG, at `image_rate`. Observation QoS: a lost image is replaced by the next.
 template <>
 struct Topic<foxglove::CompressedImage> : TopicOf<foxglove::CompressedImagePubSubType> {
-  static constexpr TopicSpec spec{"camera_image", TopicKind::Observation, "camera_face_detector", {}};  // tools only
+  static constexpr TopicSpec spec{
+      "camera_image", TopicKind::Observation, "camera_face_detector", {}, ViewPath::Direct};  // tools only
   static std::int64_t stamp_ns(const foxglove::CompressedImage& s) {
     return static_cast<std::int64_t>(s.timestamp().sec()) * 1000000000 + s.timestamp().nsec();
   }
@@ -187,6 +198,7 @@ struct TopicInfo {
   std::string publisher;
   std::vector<std::string> readers;  // pipeline components; tools read every topic
   std::vector<std::string> columns;
+  ViewPath view = ViewPath::Tap;
 };
 const std::vector<TopicInfo>& topic_table();
 // The row of `suffix`; throws std::out_of_range for a topic not in the table.
