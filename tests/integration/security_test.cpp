@@ -262,6 +262,12 @@ TEST(RogueIdentity, WithAnIdentityButNoGrantCannotWriteCommandsNorReadState) {
     const std::string line = std::string("<topic>facetrack/sim_robot/") + topic + "</topic>";
     grant.erase(grant.find(line), line.size());
   }
+  // And no read of the live viewer's taps: that rule names the same topics in their partition.
+  // (Fast DDS 2.9 checks a topic and a partition each against any rule of the grant, so a topic
+  // granted in one partition would be granted in the default one too.)
+  const auto view = grant.rfind("<subscribe>");
+  ASSERT_NE(grant.find("<partitions>", view), std::string::npos) << grant;
+  grant.erase(view, grant.find("</subscribe>", view) + std::string("</subscribe>").size() - view);
   sec::sign_document(r.permissions_ca, r.permissions_ca_key, grant, r.permissions);
   EXPECT_TRUE(sec::check(ks, "rogue", sec::Mode::Strict).empty());
   rt::RunContext ctx = ft::test_context(domain, rt::ClockMode::Realtime, 0);
