@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <thread>
 #include <vector>
 
@@ -84,11 +85,6 @@ void ViewTap::remove(Entry* e) {
   }
   t.changed.notify_all();
   if (done.joinable()) done.join();
-}
-
-std::atomic<std::uint64_t>& ViewTap::skipped() {
-  static std::atomic<std::uint64_t> n{0};
-  return n;
 }
 
 }  // namespace facetrack::runtime

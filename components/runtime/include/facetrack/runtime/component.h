@@ -115,8 +115,14 @@ class Component {
   template <class Msg>
   Output<Msg>& output(bool counted = true) {
     check_port(Topic<Msg>::spec.suffix, true);
-    return own(std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, ctx_.record, counted ? &samples_out_ : nullptr,
-                                             ctx_.view_rate));
+    Output<Msg>& out = own(std::make_unique<Output<Msg>>(participant_, ctx_.run_dir, ctx_.record,
+                                                         counted ? &samples_out_ : nullptr, ctx_.view_rate));
+    if (!out.view_error().empty())
+      log_->warn(
+          "{}: a live viewer will not see it: {} (with dds.secure: remake the permissions, facetrack "
+          "keystore permissions)",
+          Topic<Msg>::spec.suffix, out.view_error());
+    return out;
   }
   template <class Msg, std::size_t N = 64>
   Input<Msg, N>& input(ReaderRole role = ReaderRole::Component) {

@@ -38,9 +38,19 @@ class Output : public Port {
   Output(Participant& p, const std::string& run_dir, const RecordOptions& record, std::atomic<std::uint64_t>* published,
          double view_rate = 0.0, const std::string& file_stem = Topic<Msg>::spec.suffix)
       : writer_(p), csv_(run_dir, record, file_stem), published_(published) {
-    if constexpr (Topic<Msg>::spec.view == ViewPath::Tap)
-      if (view_rate > 0.0) view_ = std::make_unique<ViewSlot<Msg>>(p, view_rate);
+    if constexpr (Topic<Msg>::spec.view == ViewPath::Tap) {
+      if (view_rate <= 0.0) return;
+      try {
+        view_ = std::make_unique<ViewSlot<Msg>>(p, view_rate);
+      } catch (const DdsError& e) {
+        // A viewer's copy is never worth the component: it goes on without (view_error()). With
+        // dds.secure, permissions made before the taps existed refuse the tap's partition.
+        view_error_ = e.what();
+      }
+    }
   }
+  // Why this output has no tap though it was given a rate, or "".
+  const std::string& view_error() const { return view_error_; }
 
   void publish(const Msg& s) {
     writer_.write(s);
@@ -67,6 +77,7 @@ class Output : public Port {
  private:
   Writer<Msg> writer_;
   std::unique_ptr<ViewSlot<Msg>> view_;
+  std::string view_error_;
   CsvRecorder<Msg> csv_;
   std::atomic<std::uint64_t>* published_;
   Msg last_{};

@@ -14,9 +14,7 @@
 // preempts it at once.
 #pragma once
 
-#include <atomic>
 #include <chrono>
-#include <cstdint>
 #include <mutex>
 
 #include "facetrack/runtime/dds.h"
@@ -36,8 +34,6 @@ class ViewTap {
   static void add(Entry* e, double rate);
   // Returns once the thread no longer uses `e`.
   static void remove(Entry* e);
-  // Samples a tap skipped because its slot was busy (process-wide).
-  static std::atomic<std::uint64_t>& skipped();
 };
 
 template <class Msg>
@@ -51,10 +47,7 @@ class ViewSlot final : public ViewTap::Entry {
   // On the writer's thread: never blocks, never allocates (a pipeline sample has a fixed size).
   void offer(const Msg& s) {
     std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
-    if (!lock.owns_lock()) {
-      ViewTap::skipped().fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
+    if (!lock.owns_lock()) return;  // the tap is copying the one before: the viewer gets the next
     slot_ = s;
     fresh_ = true;
   }
