@@ -175,28 +175,32 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
     throw DdsError("cannot create publisher or subscriber for " + component);
 }
 
-Publisher* Participant::view_publisher() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (view_publisher_ == nullptr) {
-    PublisherQos q = PUBLISHER_QOS_DEFAULT;
+namespace {
+
+// The participant's one publisher or subscriber in kViewPartition, made on first use.
+template <class Entity, class Qos, class Make>
+Entity* in_view_partition(std::mutex& mutex, Entity*& made, Qos q, Make make, const char* what) {
+  std::lock_guard<std::mutex> lock(mutex);
+  if (made == nullptr) {
     q.partition().push_back(kViewPartition);
-    view_publisher_ = participant_->create_publisher(q);
-    if (view_publisher_ == nullptr)
-      throw DdsError(std::string("cannot create the publisher of partition ") + kViewPartition);
+    made = make(q);
+    if (made == nullptr) throw DdsError(std::string("cannot create the ") + what + " of partition " + kViewPartition);
   }
-  return view_publisher_;
+  return made;
+}
+
+}  // namespace
+
+Publisher* Participant::view_publisher() {
+  return in_view_partition(
+      mutex_, view_publisher_, PUBLISHER_QOS_DEFAULT,
+      [this](const PublisherQos& q) { return participant_->create_publisher(q); }, "publisher");
 }
 
 Subscriber* Participant::view_subscriber() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (view_subscriber_ == nullptr) {
-    SubscriberQos q = SUBSCRIBER_QOS_DEFAULT;
-    q.partition().push_back(kViewPartition);
-    view_subscriber_ = participant_->create_subscriber(q);
-    if (view_subscriber_ == nullptr)
-      throw DdsError(std::string("cannot create the subscriber of partition ") + kViewPartition);
-  }
-  return view_subscriber_;
+  return in_view_partition(
+      mutex_, view_subscriber_, SUBSCRIBER_QOS_DEFAULT,
+      [this](const SubscriberQos& q) { return participant_->create_subscriber(q); }, "subscriber");
 }
 
 Participant::~Participant() {
@@ -300,13 +304,8 @@ DataWriterQos Participant::view_writer_qos() const {
 
 DataReaderQos Participant::reader_qos(TopicKind kind, ReaderRole role) const {
   if (role == ReaderRole::Observer) return observer_qos(kind);
-  if (role == ReaderRole::View) {
-    DataReaderQos q = observer_qos(kind);
-    q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
-    q.durability().kind = VOLATILE_DURABILITY_QOS;
-    return q;
-  }
-  if (role == ReaderRole::Viewer) {
+  // A tap's reader differs from a viewer's only by its subscriber's partition (taps write no status).
+  if (role == ReaderRole::Viewer || role == ReaderRole::View) {
     DataReaderQos q = observer_qos(kind);
     if (kind != TopicKind::Status) q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
     return q;

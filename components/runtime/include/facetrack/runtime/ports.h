@@ -38,7 +38,7 @@ class Output : public Port {
   Output(Participant& p, const std::string& run_dir, const RecordOptions& record, std::atomic<std::uint64_t>* published,
          double view_rate = 0.0, const std::string& file_stem = Topic<Msg>::spec.suffix)
       : writer_(p), csv_(run_dir, record, file_stem), published_(published) {
-    if constexpr (Topic<Msg>::spec.view == ViewPath::Tap) {
+    if constexpr (kTapped) {
       if (view_rate <= 0.0) return;
       try {
         view_ = std::make_unique<ViewSlot<Msg>>(p, view_rate);
@@ -54,7 +54,7 @@ class Output : public Port {
 
   void publish(const Msg& s) {
     writer_.write(s);
-    if constexpr (Topic<Msg>::spec.view == ViewPath::Tap)
+    if constexpr (kTapped)
       if (view_) view_->offer(s);  // after the write: the pipeline's reader first
     csv_.write(s);
     last_ = s;
@@ -66,7 +66,7 @@ class Output : public Port {
   }
   // Blocks until `count` live viewers read this output's tap, or the timeout; false without a tap.
   bool wait_for_viewers(int count, std::chrono::milliseconds timeout) {
-    if constexpr (Topic<Msg>::spec.view == ViewPath::Tap)
+    if constexpr (kTapped)
       if (view_) return view_->wait_for_viewers(count, timeout);
     return false;
   }
@@ -76,6 +76,7 @@ class Output : public Port {
 
  private:
   Writer<Msg> writer_;
+  static constexpr bool kTapped = Topic<Msg>::spec.view == ViewPath::Tap;
   std::unique_ptr<ViewSlot<Msg>> view_;
   std::string view_error_;
   CsvRecorder<Msg> csv_;
