@@ -85,7 +85,9 @@ void expect_decoded_as_logged(const Decoded& d, const std::string& run) {
       EXPECT_EQ(c, logged[seq]);
       ++matched;
     }
-    EXPECT_GE(matched, 36u) << "bridge.rate, 10 Hz, for 4 s";
+    // bridge.rate, 10 Hz, for 4 s, from idle-priority taps: another test on the same 2 cores took
+    // it to 22 once, so the floor is half the rate.
+    EXPECT_GE(matched, 20u) << "bridge.rate, 10 Hz, for 4 s";
   }
 }
 
