@@ -43,6 +43,19 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx, c
   }
 }
 
+namespace {
+// The frame with its overlay, into `canvas`: a copy of the device's frame, or grey where the
+// source has none (the sim source) or its frame is not the camera's size and type.
+void compose(cv::Mat& canvas, const cv::Mat* frame, const CameraConfig& config, const Overlay& o) {
+  const cv::Size size(config.camera.width, config.camera.height);
+  if (frame != nullptr)
+    frame->copyTo(canvas);
+  else
+    canvas.create(size, CV_8UC3), canvas.setTo(cv::Scalar(40, 40, 40));
+  draw_overlay(canvas, config.camera, config.desired, o);
+}
+}  // namespace
+
 void CameraFaceDetectorNode::show(const FaceMeasurement& m, std::int64_t stamp_ns) {
   // An image is due once a period has passed since the last (by capture time: in lockstep, the
   // same frames every run).
@@ -50,45 +63,49 @@ void CameraFaceDetectorNode::show(const FaceMeasurement& m, std::int64_t stamp_n
   // Drained every frame, drawn or not: the queue never fills.
   msg::TrackingCommand c;
   while (commands_ != nullptr && commands_->pop(c)) last_command_ = c;
-  if (!config_.view && !video_.isOpened() && !image_due) return;
+  // In real time the image alone is drawn by the encoder, off this thread: the loop hands it the
+  // overlay's numbers (and a device's frame), so the frame's cost is a copy at most.
+  const bool draw_here = config_.view || video_.isOpened() || (image_due && ctx_.lockstep());
+  if (!draw_here && !image_due) return;
   const cv::Mat* frame = source_->frame();
-  const cv::Size size(config_.camera.width, config_.camera.height);
-  if (frame != nullptr && !frame->empty() && frame->size() == size && frame->type() == CV_8UC3)
-    frame->copyTo(canvas_);
-  else
-    canvas_.create(size, CV_8UC3), canvas_.setTo(cv::Scalar(40, 40, 40));  // the sim source has no image: grey
-  Overlay o;
-  o.detected = m.detected;
-  o.box = {m.left, m.top, m.width, m.height, m.confidence};
-  o.si = last_command_.si();
-  o.mode = runtime::controller_mode_name(static_cast<int>(last_command_.mode()));
-  o.v = last_command_.v(), o.w = last_command_.w(), o.w_t = last_command_.w_t();
-  draw_overlay(canvas_, config_.camera, config_.desired, o);
-  if (video_.isOpened()) video_.write(canvas_);
-  if (config_.view) {
-    std::lock_guard<std::mutex> lock(view_mutex_);
-    canvas_.copyTo(view_frame_);
-    ++view_seq_;
+  if (frame != nullptr && (frame->empty() || frame->size() != cv::Size(config_.camera.width, config_.camera.height) ||
+                           frame->type() != CV_8UC3))
+    frame = nullptr;
+  overlay_.detected = m.detected;
+  overlay_.box = {m.left, m.top, m.width, m.height, m.confidence};
+  overlay_.si = last_command_.si();
+  overlay_.mode = runtime::controller_mode_name(static_cast<int>(last_command_.mode()));  // short: no allocation
+  overlay_.v = last_command_.v(), overlay_.w = last_command_.w(), overlay_.w_t = last_command_.w_t();
+  if (draw_here) {
+    compose(canvas_, frame, config_, overlay_);
+    if (video_.isOpened()) video_.write(canvas_);
+    if (config_.view) {
+      std::lock_guard<std::mutex> lock(view_mutex_);
+      canvas_.copyTo(view_frame_);
+      ++view_seq_;
+    }
   }
   if (image_due) {
     // On the rate's own beat (frames come at the camera's), unless a period or more was missed.
     next_image_ns_ =
         next_image_ns_ + image_period_ns_ > stamp_ns ? next_image_ns_ + image_period_ns_ : stamp_ns + image_period_ns_;
-    offer_image(stamp_ns);
+    if (ctx_.lockstep())
+      publish_image(canvas_, stamp_ns);
+    else
+      offer_image(draw_here ? &canvas_ : frame, draw_here, stamp_ns);
   }
 }
 
-void CameraFaceDetectorNode::offer_image(std::int64_t stamp_ns) {
-  if (ctx_.lockstep()) {
-    publish_image(canvas_, stamp_ns);
-    return;
-  }
+void CameraFaceDetectorNode::offer_image(const cv::Mat* frame, bool drawn, std::int64_t stamp_ns) {
   {
     // Into the slot the encoder has not taken yet, if any: the newest frame wins. The slot keeps
     // its buffer, so after the first frame this allocates nothing.
     std::lock_guard<std::mutex> lock(image_mutex_);
-    canvas_.copyTo(image_slot_);
-    image_slot_stamp_ = stamp_ns;
+    image_slot_.has_frame = frame != nullptr;
+    if (frame != nullptr) frame->copyTo(image_slot_.frame);
+    image_slot_.drawn = drawn;
+    image_slot_.overlay = overlay_;
+    image_slot_.stamp_ns = stamp_ns;
     image_ready_ = true;
   }
   image_cv_.notify_one();
@@ -104,17 +121,20 @@ void CameraFaceDetectorNode::encode_images() {
     log_->warn("camera_image: the encoder keeps its priority (SCHED_IDLE refused)");
   // Nothing may escape this thread; an image that cannot be made is a warning, never a stop.
   while (true) {
-    std::int64_t stamp = 0;
     {
       std::unique_lock<std::mutex> lock(image_mutex_);
       image_cv_.wait(lock, [this] { return image_ready_ || image_stop_; });
       if (!image_ready_) return;  // stopping, and nothing left
       std::swap(image_slot_, image_work_);
-      stamp = image_slot_stamp_;
       image_ready_ = false;
     }
     try {
-      publish_image(image_work_, stamp);
+      ImageJob& job = image_work_;
+      if (!job.drawn && job.has_frame)
+        draw_overlay(job.frame, config_.camera, config_.desired, job.overlay);  // the copy is the encoder's own
+      else if (!job.drawn)
+        compose(job.frame, nullptr, config_, job.overlay);
+      publish_image(job.frame, job.stamp_ns);
     } catch (const std::exception& e) {
       warn_throttled(image_throttle_, "camera_image not published: {}", e.what());
     }
