@@ -222,9 +222,11 @@ TEST_P(Rogues, NeitherMoveTheSecureDriverNorSeeItsData) {
       if (s.stamp_ns() >= started_ns) fastest = std::max({fastest, std::abs(s.v_left()), std::abs(s.v_right())});
   }
   std::uint64_t reached = 0;
+  std::string last_error;
   {
     std::lock_guard<std::mutex> lock(status.m);  // the listener thread still pushes
     reached = status.samples.back().samples_in();
+    last_error = status.samples.back().last_error();
   }
   kill(driver.pid(), SIGTERM);
   EXPECT_EQ(driver.finish(), 0) << driver.output();
@@ -233,6 +235,14 @@ TEST_P(Rogues, NeitherMoveTheSecureDriverNorSeeItsData) {
     EXPECT_EQ(fastest, 0.0) << "the driver moved on the rogue's commands";
     EXPECT_EQ(reached, 0u);
     EXPECT_TRUE(stolen.samples.empty()) << stolen.samples.size() << " RobotStates reached the rogue";
+    if (c.rogue == Rogue::Plain) {
+      // Refused at authentication, and said so: in the driver's ComponentStatus and its log. (A
+      // forged grant passes authentication and fails the permissions check, which Fast DDS 2.9
+      // reports only in its own error line, through no listener.)
+      EXPECT_EQ(last_error.rfind("DDS Security refused participant ", 0), 0u) << last_error;
+      EXPECT_NE(driver.output().find("[warning] DDS Security refused participant "), std::string::npos)
+          << driver.output();
+    }
   } else {
     EXPECT_GT(fastest, 0.1);
     EXPECT_GT(reached, 50u);

@@ -164,6 +164,7 @@ Participant::Participant(const DdsSettings& settings, const std::string& compone
   const std::string who = own_user_data();
   qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(who.begin(), who.end()));
   // No statuses: the listener is for discovery, which Fast DDS reports whatever the mask.
+  discovery_.report_refusals_to(&qos_events_);
   participant_ =
       factory->create_participant(static_cast<DomainId_t>(settings.domain), qos, &discovery_, StatusMask::none());
   if (participant_ == nullptr)

@@ -77,6 +77,21 @@ void Discovery::on_participant_discovery(eprosima::fastdds::dds::DomainParticipa
   changed_.notify_all();
 }
 
+#if HAVE_SECURITY
+void Discovery::onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
+                                            eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+  using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+  if (info.status != Info::UNAUTHORIZED_PARTICIPANT || refusals_ == nullptr) return;
+  // Before authentication a participant has shown nothing but its GUID: its prefix is all there
+  // is to name it by (the same prefix `tshark` shows in the RTPS header).
+  std::ostringstream prefix;
+  prefix << info.guid.guidPrefix;
+  refusals_->participant_refused("DDS Security refused participant " + prefix.str() +
+                                 ": its certificate or permissions are not this keystore's, or its handshake did "
+                                 "not complete; nothing is exchanged with it");
+}
+#endif
+
 void Discovery::on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*, WriterDiscoveryInfo&& info) {
   // A live viewer's tap (view_tap.h) is no writer of the topic for the one-writer rule or the tools:
   // only a viewer's reader, in its partition, ever matches it.

@@ -73,12 +73,15 @@ struct DdsSettings {
 // component's log and ComponentStatus. Written on DDS threads, read by the component's loop.
 class QosEvents {
  public:
-  // Malformed: a sample whose bytes are not its type's (CheckedType), dropped.
-  enum Kind { Deadline = 0, Liveliness = 1, Malformed = 2 };
-  static constexpr int kKinds = 3;
+  // Malformed: a sample whose bytes are not its type's (CheckedType), dropped. Unauthenticated: a
+  // participant DDS Security refused (its identity or permissions are not the keystore's, or its
+  // handshake never completed): it will exchange nothing with this one.
+  enum Kind { Deadline = 0, Liveliness = 1, Malformed = 2, Unauthenticated = 3 };
+  static constexpr int kKinds = 4;
   void deadline_missed(const std::string& what) { note(Deadline, what); }
   void liveliness_lost(const std::string& what) { note(Liveliness, what); }
   void malformed_sample(const std::string& what) { note(Malformed, what); }
+  void participant_refused(const std::string& what) { note(Unauthenticated, what); }
   // Readers of this participant whose deadline passed and that have received nothing since. A
   // writer that goes quiet while its input is quiet is not reported: the reader said why.
   void input_late(bool late) { late ? ++late_inputs_ : --late_inputs_; }

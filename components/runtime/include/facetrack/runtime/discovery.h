@@ -23,6 +23,8 @@
 
 namespace facetrack::runtime {
 
+class QosEvents;
+
 // This process's USER_DATA text.
 std::string own_user_data();
 // The name of this host.
@@ -72,8 +74,15 @@ class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
   // The writer with this GUID (as a matched-status instance handle names it), if known and alive.
   bool describe_writer(const eprosima::fastrtps::rtps::GUID_t& guid, PeerWriter& out) const;
 
+  // Where a participant that DDS Security refuses is reported (set before the participant exists).
+  void report_refusals_to(QosEvents* events) { refusals_ = events; }
+
   void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+#if HAVE_SECURITY
+  void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+#endif
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
   void on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*,
@@ -100,6 +109,7 @@ class Discovery : public eprosima::fastdds::dds::DomainParticipantListener {
   };
   std::map<eprosima::fastrtps::rtps::GUID_t, Seen> endpoints_;  // writers and readers
   std::uint64_t generation_ = 0;
+  QosEvents* refusals_ = nullptr;
 };
 
 }  // namespace facetrack::runtime
