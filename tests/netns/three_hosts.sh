@@ -16,6 +16,8 @@ bin=$1 src=$2 work=$3 domain=$4 profile_kind=$5 loss=$6
 duration=20
 tag="f$$"                       # namespace and link names stay unique per run (and short)
 cam="${tag}cam" cmp="${tag}cmp" base="${tag}base"
+# An earlier run's folders go (each run has its tag); this run's stay for a look after it.
+rm -rf "$work"/f[0-9]*
 
 cleanup() {
   for ns in "$cam" "$cmp" "$base"; do
