@@ -168,8 +168,9 @@ void Component::clear_device_fault() {
 
 void Component::check_qos_events() {
   // A missed deadline or a lost writer on the command path, a malformed sample (also counted as
-  // dropped), or a participant DDS Security refused: counted as a warning, logged (each kind throttled on its own), and
-  // the reason kept in last_error for ComponentStatus. Not while stopping: a pipeline that ends goes quiet on purpose.
+  // dropped), or a participant DDS Security refused: counted as a warning, logged (each kind
+  // throttled on its own), and the reason kept in last_error for ComponentStatus. Not while
+  // stopping: a pipeline that ends goes quiet on purpose.
   auto& events = participant_.qos_events();
   for (const auto kind : {runtime::QosEvents::Deadline, runtime::QosEvents::Liveliness, runtime::QosEvents::Malformed,
                           runtime::QosEvents::Unauthenticated}) {

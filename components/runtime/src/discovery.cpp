@@ -87,8 +87,8 @@ void Discovery::onParticipantAuthentication(eprosima::fastdds::dds::DomainPartic
   std::ostringstream prefix;
   prefix << info.guid.guidPrefix;
   refusals_->participant_refused("DDS Security refused participant " + prefix.str() +
-                                 ": its certificate or permissions are not this keystore's, or its handshake did "
-                                 "not complete; nothing is exchanged with it");
+                                 ": it has no certificate, or one this keystore's identity CA did not sign, or its "
+                                 "handshake did not complete; nothing is exchanged with it");
 }
 #endif
 

@@ -74,8 +74,9 @@ struct DdsSettings {
 class QosEvents {
  public:
   // Malformed: a sample whose bytes are not its type's (CheckedType), dropped. Unauthenticated: a
-  // participant DDS Security refused (its identity or permissions are not the keystore's, or its
-  // handshake never completed): it will exchange nothing with this one.
+  // participant DDS Security refused at authentication (no certificate, one of another identity
+  // CA, or a handshake that never completed): it will exchange nothing with this one. Fast DDS
+  // 2.9 reports a refused grant (valid identity, foreign permissions) only in its own log.
   enum Kind { Deadline = 0, Liveliness = 1, Malformed = 2, Unauthenticated = 3 };
   static constexpr int kKinds = 4;
   void deadline_missed(const std::string& what) { note(Deadline, what); }
