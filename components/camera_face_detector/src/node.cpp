@@ -44,8 +44,8 @@ CameraFaceDetectorNode::CameraFaceDetectorNode(const runtime::RunContext& ctx, c
 }
 
 namespace {
-// The frame with its overlay, into `canvas`: a copy of the device's frame, or grey where the
-// source has none (the sim source) or its frame is not the camera's size and type.
+// The frame with its overlay, into `canvas`: a copy of `frame`, or grey when there is none (the
+// sim source's, or a device frame show() found not to be the camera's size and type).
 void compose(cv::Mat& canvas, const cv::Mat* frame, const CameraConfig& config, const Overlay& o) {
   const cv::Size size(config.camera.width, config.camera.height);
   if (frame != nullptr)
@@ -130,10 +130,12 @@ void CameraFaceDetectorNode::encode_images() {
     }
     try {
       ImageJob& job = image_work_;
-      if (!job.drawn && job.has_frame)
-        draw_overlay(job.frame, config_.camera, config_.desired, job.overlay);  // the copy is the encoder's own
-      else if (!job.drawn)
-        compose(job.frame, nullptr, config_, job.overlay);
+      if (!job.drawn) {
+        if (job.has_frame)
+          draw_overlay(job.frame, config_.camera, config_.desired, job.overlay);  // on the encoder's own copy
+        else
+          compose(job.frame, nullptr, config_, job.overlay);
+      }
       publish_image(job.frame, job.stamp_ns);
     } catch (const std::exception& e) {
       warn_throttled(image_throttle_, "camera_image not published: {}", e.what());
